@@ -1,0 +1,52 @@
+cmake_minimum_required(VERSION 3.18)
+project(ilnet VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ILNET_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ILNET_BUILD_TESTS "Build the tests" ON)
+option(ILNET_BUILD_BENCHMARKS "Build the micro-benchmarks" ON)
+
+if(ILNET_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+add_compile_options(-Wall -Wextra)
+
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio tracking)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_library(ilnet
+  src/util/error.cpp
+  src/util/box.cpp
+  src/data/box_file.cpp
+  src/data/sequence.cpp
+  src/data/frame_source.cpp
+  src/track/opencv_trackers.cpp
+  src/track/factory.cpp
+  src/track/run.cpp
+  src/eval/otb_eval.cpp
+  src/eval/report.cpp
+  src/eval/plots.cpp
+)
+target_include_directories(ilnet PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(ilnet PUBLIC ${OpenCV_LIBS} PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
+
+add_executable(ilnet_cli apps/main.cpp apps/cmd_track.cpp apps/cmd_score.cpp apps/cmd_eval.cpp)
+set_target_properties(ilnet_cli PROPERTIES OUTPUT_NAME ilnet RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+target_link_libraries(ilnet_cli PRIVATE ilnet CLI11::CLI11 Threads::Threads)
+
+if(ILNET_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(ILNET_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

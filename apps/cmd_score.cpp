@@ -1,0 +1,95 @@
+// `ilnet score`: OTB scoring of any tracker's result files.
+#include <cstdio>
+#include <fstream>
+
+#include "commands.hpp"
+#include "ilnet/ilnet.hpp"
+#include "ilnet/report.hpp"
+#include "output.hpp"
+#include <opencv2/core.hpp>
+
+namespace ilnet::app {
+
+namespace {
+
+struct ScoreArgs {
+  std::string dataset, groundtruth;
+  std::vector<std::string> results;
+  std::string sequences;
+  std::string json, markdown, plots;
+  bool strict = false, details = false;
+};
+
+// "NAME=PATH" or "PATH" (the name is then the folder's or file's name).
+std::pair<std::string, fs::path> named_path(const std::string& spec) {
+  const auto eq = spec.find('=');
+  if (eq != std::string::npos && eq > 0) return {spec.substr(0, eq), spec.substr(eq + 1)};
+  fs::path p = spec;
+  while (p.has_parent_path() && p.filename().empty()) p = p.parent_path();  // trailing slash
+  return {p.stem().string(), spec};
+}
+
+}  // namespace
+
+void print_overall(const std::vector<TrackerSummary>& trackers, std::size_t sequences) {
+  std::printf("%-16s %7s %7s %8s   (%zu sequences)\n", "tracker", "AUC", "P@20", "fps", sequences);
+  std::vector<const TrackerSummary*> order;
+  for (const auto& t : trackers) order.push_back(&t);
+  std::stable_sort(order.begin(), order.end(), [](auto a, auto b) { return a->auc > b->auc; });
+  for (const auto* t : order) {
+    const std::string fps = t->fps ? cv::format("%.1f", *t->fps) : std::string("-");
+    std::printf("%-16s %7.4f %7.4f %8s\n", t->name.c_str(), t->auc, t->precision20, fps.c_str());
+  }
+}
+
+void write_text_file(const fs::path& file, const std::string& text) {
+  if (file.has_parent_path()) {
+    std::error_code ec;
+    fs::create_directories(file.parent_path(), ec);
+  }
+  std::ofstream out(file);
+  if (!out) fail(file, "cannot be written");
+  out << text;
+  if (!out) fail(file, "write failed");
+}
+
+Command add_score_command(CLI::App& app) {
+  auto a = std::make_shared<ScoreArgs>();
+  app.add_option("--dataset,-d", a->dataset,
+                 "Ground truth: a folder of OTB sequences, or the toolkit layout groundtruth/<Seq>/ + *meta*.json");
+  app.add_option("--groundtruth,-g", a->groundtruth, "One ground-truth file (with one result file)");
+  app.add_option("--results,-r", a->results, "[NAME=]PATH: a folder of <Seq>.txt, or one file; repeatable")
+      ->required();
+  app.add_option("--sequences", a->sequences, "Only these sequences (comma-separated)");
+  app.add_option("--json", a->json, "Write the scores as JSON (summary.json's format)");
+  app.add_option("--markdown", a->markdown, "Write the scores as a Markdown report");
+  app.add_option("--plots", a->plots, "Write success/precision plots (PNG) into this folder");
+  app.add_flag("--strict", a->strict, "A result shorter than its ground truth is an error, not failures");
+  app.add_flag("--details", a->details, "Print per-sequence and per-attribute tables");
+  return [a] {
+    std::vector<Annotation> annotations;
+    if (!a->groundtruth.empty() == !a->dataset.empty()) throw Error("give exactly one of --dataset or --groundtruth");
+    if (!a->groundtruth.empty()) {
+      const fs::path gt = a->groundtruth;
+      annotations.push_back({named_path(a->results.front()).first, read_box_file(gt), gt, {}});
+    } else {
+      annotations = load_annotations(a->dataset, split_list(a->sequences));
+    }
+    std::vector<TrackerSummary> summaries;
+    for (const auto& spec : a->results) {
+      const auto [name, path] = named_path(spec);
+      std::vector<std::string> warnings;
+      TrackerResults results{name, false, {score_result_files(path, annotations, a->strict, warnings)}};
+      for (const auto& w : warnings) std::fprintf(stderr, "ilnet: warning: %s\n", w.c_str());
+      summaries.push_back(summarize(results, annotations));
+    }
+    if (a->details) std::fputs(summary_markdown(summaries, annotations).c_str(), stdout);
+    else print_overall(summaries, annotations.size());
+    if (!a->json.empty()) write_text_file(a->json, summary_json(summaries, annotations));
+    if (!a->markdown.empty()) write_text_file(a->markdown, summary_markdown(summaries, annotations));
+    if (!a->plots.empty()) write_plots(a->plots, summaries, annotations);
+    return 0;
+  };
+}
+
+}  // namespace ilnet::app

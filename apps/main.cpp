@@ -1,0 +1,38 @@
+// ilnet: command-line front end of the ilnet tracking library.
+#include <cstdio>
+#include <map>
+
+#include "commands.hpp"
+#include "ilnet/error.hpp"
+
+int main(int argc, char** argv) {
+  using namespace ilnet::app;
+  CLI::App app{"ilnet: fast CNN-based single-object tracking (ILNET) and OTB evaluation"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "ilnet 0.1.0");
+  std::map<CLI::App*, Command> commands;
+  auto add = [&](Command (*make)(CLI::App&), const char* name, const char* help) {
+    CLI::App* sub = app.add_subcommand(name, help);
+    commands[sub] = make(*sub);
+  };
+  add(add_track_command, "track", "Track one object through a sequence, image folder, video or camera");
+  add(add_demo_command, "demo", "Track a pedestrian in OpenCV's vtest.avi (the embedded default job)");
+  add(add_score_command, "score", "Score result files against ground truth as the OTB toolkit does");
+  add(add_eval_command, "eval", "Run trackers over a dataset, score them and plot the results");
+  add(add_trackers_command, "trackers", "List the trackers the factory can build");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    for (auto* sub : app.get_subcommands()) return commands.at(sub)();
+  } catch (const ilnet::Error& e) {
+    std::fprintf(stderr, "ilnet: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ilnet: internal error: %s\n", e.what());
+    return 3;
+  }
+  return 0;
+}

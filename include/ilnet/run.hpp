@@ -1,0 +1,56 @@
+#pragma once
+// Running one tracker over one input: the loop behind `ilnet track` and each
+// job of `ilnet eval`.
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ilnet/box.hpp"
+#include "ilnet/data.hpp"
+#include "ilnet/tracker.hpp"
+
+namespace ilnet {
+
+struct FrameStat {
+  std::size_t frame = 0;         // 1-based
+  std::optional<double> score;   // empty when the tracker gives none
+  bool located = true;
+  double ms = 0;                 // wall time of init (frame 1) or update
+};
+
+struct RunSummary {
+  std::string tracker;
+  std::vector<Box> boxes;        // file coordinates (OTB, 1-based), frame 1 = the initial box
+  std::vector<FrameStat> frames;
+  double first_frame_s = 0;      // init time
+  double tracking_s = 0;         // sum of update times (frames 2..N)
+  double fps = 0;                // (N - 1) / tracking_s, 0 when N < 2
+  std::size_t lost_frames = 0;   // frames with located == false
+  double peak_rss_mb = 0;        // peak resident memory of the process so far
+  StageTimes stage_times;
+};
+
+struct RunOptions {
+  std::filesystem::path boxes_out;   // OTB box file, one line a frame, flushed each frame
+  std::filesystem::path stats_out;   // JSON stats, written at the end and on error
+  std::filesystem::path video_out;   // annotated video (.avi: MJPG, .mp4: mp4v)
+  std::vector<Box> groundtruth;      // file coordinates; drawn on the video when given
+  std::size_t max_frames = 0;        // 0: all
+  std::uint64_t seed = 0;            // recorded in the stats
+  std::string input;                 // recorded in the stats
+  std::string init_source = "initial box";  // names the initial box in error messages
+  std::function<void(std::size_t done, std::optional<std::size_t> total)> progress;
+};
+
+// Requires: initial_box in file coordinates (1-based), valid, overlapping
+// frame 1. Guarantees: boxes_out holds one line per processed frame even when
+// a later frame fails; stats_out is written in both cases (with "error" set on
+// failure). Throws ilnet::Error on bad input, after writing what it has.
+RunSummary run_tracker(Tracker& tracker, FrameSource& frames, const Box& initial_box, const RunOptions& options);
+
+// Peak resident set size of this process in MiB.
+double peak_rss_mb();
+
+}  // namespace ilnet

@@ -1,0 +1,72 @@
+#pragma once
+// The single-object tracker interface and the factory that builds trackers by
+// name (in the manner of OpenCV's tracking module).
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "ilnet/box.hpp"
+
+namespace ilnet {
+
+// What update() reports for one frame.
+struct TrackResult {
+  Box box;                       // 0-based image coordinates
+  std::optional<double> score;   // confidence in [0, 1]; empty when the tracker has none
+  bool located = true;           // false: the tracker lost the target and kept its last box
+};
+
+// Accumulated per-stage wall time of one tracker instance, seconds, keyed by
+// stage name. Trackers that do not break their work down report nothing.
+using StageTimes = std::map<std::string, double>;
+
+class Tracker {
+ public:
+  virtual ~Tracker() = default;
+
+  // Requires: frame is a non-empty 8-bit BGR image; box.valid() and the box
+  // overlaps the frame. Guarantees: the tracker forgets any earlier target and
+  // the next update() follows this one. Calling init() again re-initialises the
+  // same instance. Throws ilnet::Error on a box that breaks the requirement.
+  virtual void init(const cv::Mat& frame, const Box& box) = 0;
+
+  // Requires: init() was called; frame has the size of the init frame.
+  // Guarantees: a valid box; when located is false the box is the last located
+  // one (the tracker never jumps to a box it does not believe in).
+  virtual TrackResult update(const cv::Mat& frame) = 0;
+
+  virtual std::string name() const = 0;
+  // True when update() fills TrackResult::score.
+  virtual bool provides_score() const = 0;
+  // True when results depend on the seed (eval repeats such trackers --seeds times).
+  virtual bool randomised() const = 0;
+  // Why there is no score, when provides_score() is false.
+  virtual std::string score_note() const { return {}; }
+  virtual StageTimes stage_times() const { return {}; }
+};
+
+// Options every tracker of the factory understands.
+struct TrackerOptions {
+  std::uint64_t seed = 0;  // fixes every random choice of a randomised tracker
+};
+
+// Names create_tracker() accepts, in display order.
+std::vector<std::string> tracker_names();
+
+// The tracker used when none is named.
+std::string default_tracker_name();
+
+// Builds a tracker by name. Throws ilnet::Error naming the unknown name and
+// the available ones.
+std::unique_ptr<Tracker> create_tracker(const std::string& name, const TrackerOptions& options = {});
+
+// Throws ilnet::Error unless box is valid and overlaps a width x height frame.
+// `what` names the box in the message (a file:line or "--init").
+void check_init_box(const Box& box, int width, int height, const std::string& what);
+
+}  // namespace ilnet

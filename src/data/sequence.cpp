@@ -1,0 +1,318 @@
+// OTB sequences, image folders, videos and datasets.
+#include <algorithm>
+#include <cctype>
+#include <fstream>
+#include <map>
+#include <regex>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "ilnet/data.hpp"
+#include "ilnet/error.hpp"
+#include "text.hpp"
+
+namespace ilnet {
+
+namespace {
+
+const char* const kGroundtruthName = "groundtruth_rect.txt";
+
+bool is_image_file(const fs::path& p) {
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  static const char* const kExts[] = {".jpg", ".jpeg", ".png", ".bmp", ".tif", ".tiff", ".webp", ".ppm", ".pgm"};
+  return std::any_of(std::begin(kExts), std::end(kExts), [&](const char* e) { return ext == e; });
+}
+
+bool all_digits(const std::string& s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c); });
+}
+
+std::vector<fs::path> list_images(const fs::path& dir) {
+  std::vector<fs::path> images;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec))
+    if (entry.is_regular_file() && is_image_file(entry.path())) images.push_back(entry.path());
+  if (ec) fail(dir, "cannot list folder: " + ec.message());
+  return images;
+}
+
+// Compares names with digit runs taken as numbers ("img2" < "img10").
+bool natural_less(const std::string& a, const std::string& b) {
+  std::size_t i = 0, j = 0;
+  while (i < a.size() && j < b.size()) {
+    if (std::isdigit((unsigned char)a[i]) && std::isdigit((unsigned char)b[j])) {
+      std::size_t i2 = i, j2 = j;
+      while (i2 < a.size() && std::isdigit((unsigned char)a[i2])) ++i2;
+      while (j2 < b.size() && std::isdigit((unsigned char)b[j2])) ++j2;
+      std::string na = a.substr(i, i2 - i), nb = b.substr(j, j2 - j);
+      na.erase(0, std::min(na.find_first_not_of('0'), na.size()));
+      nb.erase(0, std::min(nb.find_first_not_of('0'), nb.size()));
+      if (na.size() != nb.size()) return na.size() < nb.size();
+      if (na != nb) return na < nb;
+      i = i2, j = j2;
+    } else {
+      if (a[i] != b[j]) return a[i] < b[j];
+      ++i, ++j;
+    }
+  }
+  return a.size() - i < b.size() - j;
+}
+
+struct SequenceMeta {
+  std::optional<int> start_frame, end_frame;
+  int gt_skip = 0;
+  std::vector<std::string> attributes;
+};
+
+std::vector<std::string> parse_attributes(const std::string& text) {
+  std::vector<std::string> out;
+  for (const auto& token : split_numbers_line(text)) out.push_back(token);
+  return out;
+}
+
+nlohmann::json read_json_file(const fs::path& file) {
+  std::ifstream in(file);
+  if (!in) fail(file, "cannot be opened for reading");
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    fail(file, std::string("invalid JSON: ") + e.what());
+  }
+}
+
+SequenceMeta meta_from_json(const nlohmann::json& j, const fs::path& file) {
+  SequenceMeta meta;
+  if (!j.is_object()) fail(file, "expected a JSON object of sequence metadata");
+  try {
+    if (j.contains("startFrame")) meta.start_frame = j.at("startFrame").get<int>();
+    if (j.contains("endFrame")) meta.end_frame = j.at("endFrame").get<int>();
+    if (j.contains("gt_skip")) meta.gt_skip = j.at("gt_skip").get<int>();
+    if (j.contains("attributes")) {
+      const auto& a = j.at("attributes");
+      if (a.is_string()) meta.attributes = parse_attributes(a.get<std::string>());
+      else meta.attributes = a.get<std::vector<std::string>>();
+    }
+  } catch (const nlohmann::json::exception& e) {
+    fail(file, std::string("bad metadata field: ") + e.what());
+  }
+  if (meta.gt_skip < 0) fail(file, "gt_skip must not be negative");
+  if (meta.start_frame && meta.end_frame && *meta.end_frame < *meta.start_frame)
+    fail(file, "endFrame is before startFrame");
+  return meta;
+}
+
+// otb_meta.json, else attrs.txt, else nothing.
+SequenceMeta read_sequence_meta(const fs::path& dir) {
+  const fs::path meta_file = dir / "otb_meta.json";
+  if (fs::exists(meta_file)) return meta_from_json(read_json_file(meta_file), meta_file);
+  SequenceMeta meta;
+  const fs::path attrs = dir / "attrs.txt";
+  if (fs::exists(attrs)) {
+    std::ifstream in(attrs);
+    std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    meta.attributes = parse_attributes(all);
+  }
+  return meta;
+}
+
+// Applies gt_skip and cuts the ground truth to `frames` boxes.
+std::vector<Box> cut_groundtruth(std::vector<Box> gt, const fs::path& file, int skip, std::size_t frames) {
+  if (std::size_t(skip) >= gt.size()) fail(file, "gt_skip " + std::to_string(skip) + " leaves no boxes");
+  gt.erase(gt.begin(), gt.begin() + skip);
+  if (gt.size() < frames)
+    fail(file, "has " + std::to_string(gt.size()) + " boxes for " + std::to_string(frames) + " frames");
+  gt.resize(frames);
+  return gt;
+}
+
+// The ground-truth files of a sequence folder: {name suffix, file name}.
+std::vector<std::pair<std::string, std::string>> groundtruth_files(const fs::path& dir) {
+  std::vector<std::pair<std::string, std::string>> out;
+  std::error_code ec;
+  if (fs::exists(dir / kGroundtruthName, ec)) out.push_back({"", kGroundtruthName});
+  static const std::regex numbered(R"(groundtruth_rect\.(\d+)\.txt)");
+  std::vector<std::pair<std::string, std::string>> numbered_files;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    std::smatch m;
+    const std::string fname = entry.path().filename().string();
+    if (std::regex_match(fname, m, numbered)) numbered_files.push_back({"-" + m[1].str(), fname});
+  }
+  std::sort(numbered_files.begin(), numbered_files.end(),
+            [](const auto& a, const auto& b) { return natural_less(a.second, b.second); });
+  if (out.empty()) out = numbered_files;
+  return out;
+}
+
+void keep_only(std::vector<std::string>& names, const std::vector<std::string>& only, const fs::path& dir) {
+  if (only.empty()) return;
+  for (const auto& want : only)
+    if (std::find(names.begin(), names.end(), want) == names.end()) fail(dir, "has no sequence '" + want + "'");
+  names = only;
+}
+
+}  // namespace
+
+bool is_otb_sequence(const fs::path& dir) {
+  std::error_code ec;
+  return fs::is_directory(dir, ec) && !groundtruth_files(dir).empty();
+}
+
+Sequence load_otb_sequence(const fs::path& dir, const std::string& groundtruth_name, const std::string& name) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) fail(dir, "no such sequence folder");
+  const fs::path img_dir = dir / "img";
+  if (!fs::is_directory(img_dir, ec)) fail(img_dir, "no such folder (an OTB sequence keeps its frames in img/)");
+  const SequenceMeta meta = read_sequence_meta(dir);
+
+  std::map<long, fs::path> numbered;
+  for (const auto& p : list_images(img_dir)) {
+    const std::string stem = p.stem().string();
+    if (!all_digits(stem)) fail(p, "frame name is not a number (OTB frames are img/0001.jpg, ...)");
+    const long number = std::stol(stem);
+    if (numbered.count(number)) fail(p, "frame number " + std::to_string(number) + " appears twice");
+    numbered[number] = p;
+  }
+  if (numbered.empty()) fail(img_dir, "contains no images");
+  const long start = meta.start_frame.value_or(numbered.begin()->first);
+  const long end = meta.end_frame.value_or(numbered.rbegin()->first);
+
+  Sequence seq;
+  seq.name = name.empty() ? dir.filename().string() : name;
+  seq.root = dir;
+  seq.start_frame = int(start);
+  seq.attributes = meta.attributes;
+  const fs::path sample = numbered.begin()->second;
+  for (long n = start; n <= end; ++n) {
+    const auto it = numbered.find(n);
+    if (it == numbered.end()) {
+      std::string digits = std::to_string(n);
+      const std::size_t width = sample.stem().string().size();
+      if (digits.size() < width) digits.insert(0, width - digits.size(), '0');
+      fail(img_dir / (digits + sample.extension().string()),
+           "missing frame " + std::to_string(n) + " (sequence runs from " + std::to_string(start) + " to " +
+               std::to_string(end) + ")");
+    }
+    seq.frames.push_back(it->second);
+  }
+  seq.groundtruth_file = dir / groundtruth_name;
+  seq.groundtruth = cut_groundtruth(read_box_file(seq.groundtruth_file), seq.groundtruth_file, meta.gt_skip,
+                                    seq.frames.size());
+  return seq;
+}
+
+Sequence load_image_folder(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) fail(dir, "no such folder");
+  auto images = list_images(dir);
+  if (images.empty()) fail(dir, "contains no images (.jpg, .png, .bmp, ...)");
+  std::sort(images.begin(), images.end(), [](const fs::path& a, const fs::path& b) {
+    return natural_less(a.filename().string(), b.filename().string());
+  });
+  Sequence seq;
+  seq.name = dir.filename().string();
+  seq.root = dir;
+  seq.frames = std::move(images);
+  return seq;
+}
+
+Sequence load_video(const fs::path& file) {
+  std::error_code ec;
+  if (!fs::exists(file, ec)) fail(file, "no such video file");
+  if (!fs::is_regular_file(file, ec)) fail(file, "is not a regular file");
+  cv::VideoCapture capture(file.string());
+  if (!capture.isOpened()) fail(file, "cannot be opened as a video");
+  Sequence seq;
+  seq.name = file.stem().string();
+  seq.root = file.parent_path();
+  seq.video = file;
+  return seq;
+}
+
+Sequence load_input(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) fail(path, "no such file or folder");
+  if (fs::is_directory(path, ec)) {
+    const auto gts = groundtruth_files(path);
+    if (!gts.empty()) {
+      std::string name = path.filename().string() + gts.front().first;
+      return load_otb_sequence(path, gts.front().second, name);
+    }
+    if (fs::is_directory(path / "img", ec)) return load_image_folder(path / "img");
+    return load_image_folder(path);
+  }
+  return load_video(path);
+}
+
+std::vector<Sequence> load_dataset(const fs::path& dir, const std::vector<std::string>& only) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) fail(dir, "no such dataset folder");
+  // name -> (folder, ground-truth file)
+  std::map<std::string, std::pair<fs::path, std::string>> found;
+  std::vector<std::string> names;
+  if (is_otb_sequence(dir)) {
+    for (const auto& [suffix, file] : groundtruth_files(dir)) {
+      names.push_back(dir.filename().string() + suffix);
+      found[names.back()] = {dir, file};
+    }
+  } else {
+    std::vector<fs::path> subdirs;
+    for (const auto& entry : fs::directory_iterator(dir, ec))
+      if (entry.is_directory()) subdirs.push_back(entry.path());
+    std::sort(subdirs.begin(), subdirs.end());
+    for (const auto& sub : subdirs)
+      for (const auto& [suffix, file] : groundtruth_files(sub)) {
+        names.push_back(sub.filename().string() + suffix);
+        found[names.back()] = {sub, file};
+      }
+  }
+  if (names.empty()) fail(dir, "contains no OTB sequences (folders with img/ and groundtruth_rect.txt)");
+  keep_only(names, only, dir);
+  std::vector<Sequence> out;
+  for (const auto& name : names) out.push_back(load_otb_sequence(found[name].first, found[name].second, name));
+  return out;
+}
+
+std::vector<Annotation> load_annotations(const fs::path& dir, const std::vector<std::string>& only) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) fail(dir, "no such dataset folder");
+  std::vector<Annotation> out;
+  const fs::path toolkit_gt = dir / "groundtruth";
+  if (fs::is_directory(toolkit_gt, ec)) {
+    // Toolkit layout: groundtruth/<Seq>/groundtruth_rect.txt plus one *meta*.json.
+    nlohmann::json meta_all = nlohmann::json::object();
+    fs::path meta_file;
+    for (const auto& entry : fs::directory_iterator(dir, ec)) {
+      const std::string fname = entry.path().filename().string();
+      if (entry.is_regular_file() && fname.find("meta") != std::string::npos && entry.path().extension() == ".json")
+        meta_file = entry.path();
+    }
+    if (!meta_file.empty()) meta_all = read_json_file(meta_file);
+    std::vector<std::string> names;
+    for (const auto& entry : fs::directory_iterator(toolkit_gt, ec))
+      if (entry.is_directory() && fs::exists(entry.path() / kGroundtruthName)) names.push_back(entry.path().filename().string());
+    std::sort(names.begin(), names.end());
+    if (names.empty()) fail(toolkit_gt, "contains no <Seq>/groundtruth_rect.txt");
+    keep_only(names, only, dir);
+    for (const auto& name : names) {
+      Annotation a;
+      a.name = name;
+      a.groundtruth_file = toolkit_gt / name / kGroundtruthName;
+      auto gt = read_box_file(a.groundtruth_file);
+      SequenceMeta meta;
+      if (meta_all.contains(name)) meta = meta_from_json(meta_all.at(name), meta_file);
+      std::size_t frames = gt.size() - std::min<std::size_t>(gt.size(), meta.gt_skip);
+      if (meta.start_frame && meta.end_frame) frames = std::size_t(*meta.end_frame - *meta.start_frame + 1);
+      a.groundtruth = cut_groundtruth(std::move(gt), a.groundtruth_file, meta.gt_skip, frames);
+      a.attributes = meta.attributes;
+      out.push_back(std::move(a));
+    }
+    return out;
+  }
+  for (const auto& seq : load_dataset(dir, only))
+    out.push_back({seq.name, seq.groundtruth, seq.groundtruth_file, seq.attributes});
+  return out;
+}
+
+}  // namespace ilnet

@@ -1,0 +1,155 @@
+// OTB-style success and precision plots, drawn by gnuplot (Debian's
+// gnuplot-nox, pngcairo terminal). The .dat and .gp files stay beside each PNG
+// so a figure can be restyled without rerunning anything.
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <set>
+#include <sstream>
+
+#include "ilnet/error.hpp"
+#include "ilnet/report.hpp"
+
+extern char** environ;
+
+namespace ilnet {
+
+namespace {
+
+struct Series {
+  std::string label;
+  const std::vector<double>* y;
+};
+
+std::string gnuplot_quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += (c == '\'') ? std::string("''") : std::string(1, c);
+  return out + "'";
+}
+
+void run_gnuplot(const fs::path& script) {
+  const fs::path log = script.string() + ".log";
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  std::string prog = "gnuplot", arg = script.string();
+  char* argv[] = {prog.data(), arg.data(), nullptr};
+  pid_t pid = 0;
+  const int rc = posix_spawnp(&pid, "gnuplot", &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) fail(script, "cannot run gnuplot (install gnuplot-nox; scripts/setup.sh does)");
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    std::ifstream in(log);
+    std::string first, line;
+    while (std::getline(in, line))
+      if (!line.empty()) { first = line; break; }
+    fail(script, "gnuplot failed: " + first);
+  }
+  std::error_code ec;
+  fs::remove(log, ec);
+}
+
+void plot(const fs::path& dir, const std::string& stem, const std::string& title, const std::string& xlabel,
+          const std::string& ylabel, const std::vector<double>& x, const std::vector<Series>& series,
+          const std::string& key_position) {
+  const fs::path dat = dir / (stem + ".dat"), gp = dir / (stem + ".gp"), png = dir / (stem + ".png");
+  {
+    std::ofstream out(dat);
+    if (!out) fail(dat, "cannot be written");
+    out << "# threshold";
+    for (const auto& s : series) out << "\t" << s.label;
+    out << "\n" << std::setprecision(6);
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      out << x[i];
+      for (const auto& s : series) out << "\t" << (*s.y)[i];
+      out << "\n";
+    }
+  }
+  {
+    std::ofstream out(gp);
+    if (!out) fail(gp, "cannot be written");
+    out << "set terminal pngcairo size 900,680 font 'DejaVu Sans,13' noenhanced\n"
+        << "set output " << gnuplot_quote(png.string()) << "\n"
+        << "set title " << gnuplot_quote(title) << " font 'DejaVu Sans,15'\n"
+        << "set xlabel " << gnuplot_quote(xlabel) << "\nset ylabel " << gnuplot_quote(ylabel) << "\n"
+        << "set xrange [" << x.front() << ":" << x.back() << "]\nset yrange [0:1]\n"
+        << "set grid lc rgb '#d0d0d0'\nset border lw 1.2\n"
+        << "set key " << key_position << " box opaque spacing 1.2 width 1\n";
+    static const char* const kColors[] = {"#d62728", "#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd",
+                                          "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+    out << "plot ";
+    for (std::size_t i = 0; i < series.size(); ++i) {
+      out << (i ? ", \\\n     " : "") << gnuplot_quote(dat.string()) << " using 1:" << i + 2
+          << " with lines lw 2.5 dt " << (i / 10) % 5 + 1 << " lc rgb '" << kColors[i % 10] << "' title "
+          << gnuplot_quote(series[i].label);
+    }
+    out << "\n";
+  }
+  run_gnuplot(gp);
+}
+
+std::vector<double> success_axis() {
+  std::vector<double> x;
+  for (int i = 0; i < kSuccessThresholds; ++i) x.push_back(success_threshold(i));
+  return x;
+}
+
+std::string legend(const std::string& name, double value) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, " [%.3f]", value);
+  return name + buf;
+}
+
+}  // namespace
+
+void write_plots(const fs::path& dir, const std::vector<TrackerSummary>& trackers,
+                 const std::vector<Annotation>& annotations) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) fail(dir, "cannot create folder: " + ec.message());
+  const std::string n = " (" + std::to_string(annotations.size()) + " sequences)";
+
+  auto sorted = [&](auto key) {
+    std::vector<const TrackerSummary*> order;
+    for (const auto& t : trackers) order.push_back(&t);
+    std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return key(*a) > key(*b); });
+    return order;
+  };
+
+  std::vector<Series> success;
+  for (const auto* t : sorted([](const TrackerSummary& t) { return t.auc; }))
+    success.push_back({legend(t->name, t->auc), &t->curves.success});
+  plot(dir, "success", "Success plots of OPE" + n, "Overlap threshold", "Success rate", success_axis(), success,
+       "left bottom");
+
+  std::vector<double> px;
+  for (int i = 0; i < kPrecisionThresholds; ++i) px.push_back(i);
+  std::vector<Series> precision;
+  for (const auto* t : sorted([](const TrackerSummary& t) { return t.precision20; }))
+    precision.push_back({legend(t->name, t->precision20), &t->curves.precision});
+  plot(dir, "precision", "Precision plots of OPE" + n, "Location error threshold", "Precision", px, precision,
+       "right bottom");
+
+  std::set<std::string> codes;
+  for (const auto& a : annotations) codes.insert(a.attributes.begin(), a.attributes.end());
+  for (const auto& code : codes) {
+    const auto count = std::count_if(annotations.begin(), annotations.end(), [&](const Annotation& a) {
+      return std::count(a.attributes.begin(), a.attributes.end(), code) > 0;
+    });
+    std::vector<Series> series;
+    for (const auto* t : sorted([&](const TrackerSummary& t) { return t.attributes.at(code).auc(); }))
+      series.push_back({legend(t->name, t->attributes.at(code).auc()), &t->attributes.at(code).success});
+    plot(dir, "success_" + code, "Success plots of OPE - " + attribute_name(code) + " (" + std::to_string(count) + ")",
+         "Overlap threshold", "Success rate", success_axis(), series, "left bottom");
+  }
+}
+
+}  // namespace ilnet

@@ -1,0 +1,53 @@
+// The tracker factory: names -> constructors.
+#include <functional>
+
+#include "ilnet/error.hpp"
+#include "ilnet/tracker.hpp"
+#include "opencv_trackers.hpp"
+
+namespace ilnet {
+
+namespace {
+
+struct Entry {
+  const char* name;
+  std::function<std::unique_ptr<Tracker>(const TrackerOptions&)> make;
+};
+
+const std::vector<Entry>& registry() {
+  static const std::vector<Entry> entries = {
+      {"csrt", [](const TrackerOptions&) { return make_opencv_tracker({OpenCvTrackerKind::kCsrt}); }},
+      {"kcf", [](const TrackerOptions&) { return make_opencv_tracker({OpenCvTrackerKind::kKcf}); }},
+  };
+  return entries;
+}
+
+}  // namespace
+
+std::vector<std::string> tracker_names() {
+  std::vector<std::string> names;
+  for (const auto& e : registry()) names.push_back(e.name);
+  return names;
+}
+
+// CSRT until the ILNET tracker lands (issue 4).
+std::string default_tracker_name() { return "csrt"; }
+
+std::unique_ptr<Tracker> create_tracker(const std::string& name, const TrackerOptions& options) {
+  std::string available;
+  for (const auto& e : registry()) {
+    if (name == e.name) return e.make(options);
+    available += (available.empty() ? "" : ", ") + std::string(e.name);
+  }
+  throw Error("unknown tracker '" + name + "' (available: " + available + ")");
+}
+
+void check_init_box(const Box& box, int width, int height, const std::string& what) {
+  if (!box.valid())
+    throw Error(what + ": box " + format_box(box) + " must have finite coordinates and positive width and height");
+  if (area_inside(box, width, height) <= 0)
+    throw Error(what + ": box " + format_box(box) + " lies outside the " + std::to_string(width) + "x" +
+                std::to_string(height) + " frame");
+}
+
+}  // namespace ilnet

@@ -1,0 +1,19 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(ilnet_tests
+  test_main.cpp
+  test_box_file.cpp
+  test_sequence.cpp
+  test_otb_eval.cpp
+  test_trackers.cpp
+  test_report.cpp
+  test_cli.cpp
+)
+target_link_libraries(ilnet_tests PRIVATE ilnet GTest::gtest nlohmann_json::nlohmann_json)
+target_include_directories(ilnet_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(ilnet_tests PRIVATE
+  ILNET_CLI="$<TARGET_FILE:ilnet_cli>"
+  ILNET_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_dependencies(ilnet_tests ilnet_cli)
+gtest_discover_tests(ilnet_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
