@@ -118,7 +118,7 @@ Command add_track_command(CLI::App& app) {
 
 // The embedded default job: a pedestrian in vtest.avi from Debian's opencv-doc.
 constexpr const char* kDemoVideo = "/usr/share/doc/opencv-doc/examples/data/vtest.avi";
-constexpr const char* kDemoBox = "DEMO_BOX";
+constexpr const char* kDemoBox = "639,239,48,84";
 
 Command add_demo_command(CLI::App& app) {
   auto a = std::make_shared<TrackArgs>();
@@ -132,7 +132,7 @@ Command add_demo_command(CLI::App& app) {
   return [a, out_dir] {
     const std::string stem = *out_dir + "/vtest_" + a->tracker;
     if (a->stats.empty()) a->stats = stem + ".stats.json";
-    if (a->video_out.empty()) a->video_out = stem + ".avi";
+    if (a->video_out.empty()) a->video_out = stem + ".mp4";
     return run_track(*a, stem + ".txt");
   };
 }

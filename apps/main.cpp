@@ -2,11 +2,15 @@
 #include <cstdio>
 #include <map>
 
+#include <opencv2/core/utils/logger.hpp>
+
 #include "commands.hpp"
 #include "ilnet/error.hpp"
 
 int main(int argc, char** argv) {
   using namespace ilnet::app;
+  // OpenCV's warnings (backend probing and the like) are not ours to show.
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
   CLI::App app{"ilnet: fast CNN-based single-object tracking (ILNET) and OTB evaluation"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "ilnet 0.1.0");

@@ -2,7 +2,6 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_executable(ilnet_tests
-  test_main.cpp
   test_box_file.cpp
   test_sequence.cpp
   test_otb_eval.cpp
@@ -10,7 +9,7 @@ add_executable(ilnet_tests
   test_report.cpp
   test_cli.cpp
 )
-target_link_libraries(ilnet_tests PRIVATE ilnet GTest::gtest nlohmann_json::nlohmann_json)
+target_link_libraries(ilnet_tests PRIVATE ilnet GTest::gtest_main nlohmann_json::nlohmann_json)
 target_include_directories(ilnet_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(ilnet_tests PRIVATE
   ILNET_CLI="$<TARGET_FILE:ilnet_cli>"

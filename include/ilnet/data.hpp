@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <opencv2/core.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "ilnet/box.hpp"
 
@@ -96,6 +97,10 @@ class FrameSource {
 };
 
 std::unique_ptr<FrameSource> open_frames(const Sequence& sequence);
+// Opens a video file (FFmpeg backend first). The result is not opened when
+// the file is not a readable video; nothing is printed in that case.
+cv::VideoCapture open_video_file(const fs::path& file);
+
 // A camera by index (cv::VideoCapture). Throws ilnet::Error if it cannot open.
 std::unique_ptr<FrameSource> open_camera(int index);
 

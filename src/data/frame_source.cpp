@@ -1,4 +1,9 @@
 // Frame sources: image lists, videos and cameras.
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cstdio>
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -72,9 +77,26 @@ class CaptureSource : public FrameSource {
 
 }  // namespace
 
+cv::VideoCapture open_video_file(const fs::path& file) {
+  // FFmpeg first (GStreamer, OpenCV's other file backend here, is slower to
+  // give up on a non-video); the probe's complaints about a file that is not a
+  // video would bury our one-line error, so stderr is muted while it opens.
+  std::fflush(stderr);
+  const int saved = ::dup(STDERR_FILENO);
+  const int null_fd = ::open("/dev/null", O_WRONLY);
+  if (saved >= 0 && null_fd >= 0) ::dup2(null_fd, STDERR_FILENO);
+  cv::VideoCapture capture(file.string(), cv::CAP_FFMPEG);
+  if (!capture.isOpened()) capture.open(file.string(), cv::CAP_ANY);
+  std::fflush(stderr);
+  if (saved >= 0 && null_fd >= 0) ::dup2(saved, STDERR_FILENO);
+  if (saved >= 0) ::close(saved);
+  if (null_fd >= 0) ::close(null_fd);
+  return capture;
+}
+
 std::unique_ptr<FrameSource> open_frames(const Sequence& sequence) {
   if (!sequence.video.empty()) {
-    cv::VideoCapture capture(sequence.video.string());
+    cv::VideoCapture capture = open_video_file(sequence.video);
     if (!capture.isOpened()) fail(sequence.video, "cannot be opened as a video");
     return std::make_unique<CaptureSource>(std::move(capture), sequence.video, true);
   }

@@ -221,8 +221,7 @@ Sequence load_video(const fs::path& file) {
   std::error_code ec;
   if (!fs::exists(file, ec)) fail(file, "no such video file");
   if (!fs::is_regular_file(file, ec)) fail(file, "is not a regular file");
-  cv::VideoCapture capture(file.string());
-  if (!capture.isOpened()) fail(file, "cannot be opened as a video");
+  if (!open_video_file(file).isOpened()) fail(file, "cannot be opened as a video");
   Sequence seq;
   seq.name = file.stem().string();
   seq.root = file.parent_path();

@@ -81,8 +81,8 @@ void plot(const fs::path& dir, const std::string& stem, const std::string& title
         << "set title " << gnuplot_quote(title) << " font 'DejaVu Sans,15'\n"
         << "set xlabel " << gnuplot_quote(xlabel) << "\nset ylabel " << gnuplot_quote(ylabel) << "\n"
         << "set xrange [" << x.front() << ":" << x.back() << "]\nset yrange [0:1]\n"
-        << "set grid lc rgb '#d0d0d0'\nset border lw 1.2\n"
-        << "set key " << key_position << " box opaque spacing 1.2 width 1\n";
+        << "set grid lc rgb '#b0b0b0' dt 3\nset border lw 1.2\n"
+        << "set key " << key_position << " Left reverse box opaque spacing 1.2 width 1\n";
     static const char* const kColors[] = {"#d62728", "#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd",
                                           "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
     out << "plot ";

@@ -16,8 +16,8 @@ struct Entry {
 
 const std::vector<Entry>& registry() {
   static const std::vector<Entry> entries = {
-      {"csrt", [](const TrackerOptions&) { return make_opencv_tracker({OpenCvTrackerKind::kCsrt}); }},
-      {"kcf", [](const TrackerOptions&) { return make_opencv_tracker({OpenCvTrackerKind::kKcf}); }},
+      {"csrt", [](const TrackerOptions&) { return make_opencv_tracker({OpenCvTrackerKind::kCsrt, {}, {}}); }},
+      {"kcf", [](const TrackerOptions&) { return make_opencv_tracker({OpenCvTrackerKind::kKcf, {}, {}}); }},
   };
   return entries;
 }

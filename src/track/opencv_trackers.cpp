@@ -41,8 +41,8 @@ class OpenCvTracker : public Tracker {
 
  private:
   cv::Ptr<cv::Tracker> create() const {
-    if (params_.kind == OpenCvTrackerKind::kCsrt) return cv::TrackerCSRT::create();
-    return cv::TrackerKCF::create();
+    if (params_.kind == OpenCvTrackerKind::kCsrt) return cv::TrackerCSRT::create(params_.csrt);
+    return cv::TrackerKCF::create(params_.kcf);
   }
   static cv::Rect to_rect(const Box& b) {
     return cv::Rect(int(std::lround(b.x)), int(std::lround(b.y)), std::max(1, int(std::lround(b.w))),

@@ -84,13 +84,26 @@ nlohmann::json stats_json(const RunSummary& s, const Tracker& tracker, const Run
   return j;
 }
 
+// Indented JSON with one line per frame, so that long runs stay readable.
+std::string format_stats(nlohmann::json j) {
+  nlohmann::json per_frame = std::move(j["per_frame"]);
+  j.erase("per_frame");
+  std::string text = j.dump(1);
+  text.pop_back();  // the closing brace
+  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+  text += ",\n \"per_frame\": [";
+  for (std::size_t i = 0; i < per_frame.size(); ++i) text += (i ? ",\n  " : "\n  ") + per_frame[i].dump();
+  text += "\n ]\n}\n";
+  return text;
+}
+
 void write_stats(const fs::path& file, const nlohmann::json& j) {
   ensure_parent(file);
   const fs::path tmp = file.string() + ".tmp";
   {
     std::ofstream out(tmp);
     if (!out) fail(file, "cannot be written");
-    out << j.dump(1) << "\n";
+    out << format_stats(j);
     if (!out) fail(file, "write failed");
   }
   std::error_code ec;

@@ -1,0 +1,261 @@
+// End-to-end tests of the ilnet binary: outputs, and one clear error line with
+// a non-zero exit for each kind of bad input.
+#include <nlohmann/json.hpp>
+
+#include "ilnet/data.hpp"
+#include "test_util.hpp"
+
+using namespace ilnet;
+using namespace ilnet::test;
+
+namespace {
+
+// The command failed with exit code 1, and its stderr ends in one error line
+// ("ilnet: error: ...") that contains every one of `parts`; earlier lines may
+// only be progress reports.
+void expect_clean_error(const CommandResult& r, const std::vector<std::string>& parts) {
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  ASSERT_FALSE(r.err.empty());
+  ASSERT_EQ(r.err.back(), '\n') << r.err;
+  const auto start = r.err.rfind('\n', r.err.size() - 2);
+  const std::string last = r.err.substr(start == std::string::npos ? 0 : start + 1);
+  const std::string before = r.err.substr(0, r.err.size() - last.size());
+  EXPECT_EQ(last.rfind("ilnet: error: ", 0), 0u) << r.err;
+  EXPECT_EQ(before.find("error"), std::string::npos) << "noise before the error line: " << r.err;
+  EXPECT_EQ(before.find("WARN"), std::string::npos) << "noise before the error line: " << r.err;
+  for (const auto& p : parts) EXPECT_NE(last.find(p), std::string::npos) << "'" << p << "' not in: " << r.err;
+}
+
+fs::path make_sequence(const TempDir& dir, const std::string& name, int frames = 15) {
+  SyntheticScene scene;
+  scene.frames = frames;
+  scene.write_otb(dir / name);
+  return dir / name;
+}
+
+}  // namespace
+
+TEST(Cli, TrackWritesBoxesStatsAndVideo) {
+  TempDir dir;
+  const fs::path seq = make_sequence(dir, "S");
+  const auto r = run_ilnet("track " + q(seq) + " --tracker csrt --out " + q(dir / "out/boxes.txt") + " --stats " +
+                           q(dir / "out/stats.json") + " --video-out " + q(dir / "out/video.avi") + " --seed 3");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("15 frames"), std::string::npos) << r.out;
+  const auto boxes = read_box_file(dir / "out/boxes.txt");
+  ASSERT_EQ(boxes.size(), 15u);
+  EXPECT_EQ(boxes[0], to_otb(SyntheticScene{}.box(0)));  // frame 1 = the initial box, 1-based
+  const auto stats = nlohmann::json::parse(read_file(dir / "out/stats.json"));
+  EXPECT_EQ(stats.at("tracker"), "csrt");
+  EXPECT_EQ(stats.at("seed"), 3);
+  EXPECT_EQ(stats.at("score_available"), false);
+  EXPECT_FALSE(stats.at("score_note").get<std::string>().empty());
+  const auto& summary = stats.at("summary");
+  EXPECT_EQ(summary.at("frames"), 15);
+  EXPECT_GT(summary.at("fps").get<double>(), 0);
+  EXPECT_GT(summary.at("first_frame_s").get<double>(), 0);
+  EXPECT_GT(summary.at("peak_rss_mb").get<double>(), 1);
+  ASSERT_EQ(stats.at("per_frame").size(), 15u);
+  EXPECT_TRUE(stats.at("per_frame")[4].at("score").is_null());
+  EXPECT_TRUE(stats.at("per_frame")[4].contains("located"));
+  EXPECT_TRUE(stats.at("per_frame")[4].contains("ms"));
+  cv::VideoCapture video((dir / "out/video.avi").string());
+  ASSERT_TRUE(video.isOpened());
+  EXPECT_EQ(int(video.get(cv::CAP_PROP_FRAME_COUNT)), 15);
+}
+
+TEST(Cli, TrackVideoAndImageFolderWithInit) {
+  TempDir dir;
+  SyntheticScene scene;
+  scene.frames = 10;
+  scene.write_video(dir / "clip.avi");
+  const Box init = to_otb(scene.box(0));
+  auto r = run_ilnet("track " + q(dir / "clip.avi") + " --init " + format_box(init) + " -o " + q(dir / "v.txt"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(count_lines(dir / "v.txt"), 10u);
+  EXPECT_EQ(read_box_file(dir / "v.txt")[0], init);
+  // Boxes on stdout when --out is not given.
+  scene.write_otb(dir / "S");
+  r = run_ilnet("track " + q(dir / "S" / "img") + " --tracker kcf --init " + format_box(init) + " --max-frames 5");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 5);
+  EXPECT_EQ(r.out.substr(0, r.out.find('\n')), format_box(init));
+}
+
+TEST(Cli, UnreadableFrameKeepsTheBoxesAlreadyWritten) {
+  TempDir dir;
+  const fs::path seq = make_sequence(dir, "S", 10);
+  write_file(seq / "img" / "0007.jpg", "corrupt");
+  const auto r = run_ilnet("track " + q(seq) + " --out " + q(dir / "b.txt") + " --stats " + q(dir / "s.json"));
+  expect_clean_error(r, {(seq / "img" / "0007.jpg").string(), "cannot be read"});
+  EXPECT_EQ(count_lines(dir / "b.txt"), 6u);
+  const auto stats = nlohmann::json::parse(read_file(dir / "s.json"));
+  EXPECT_NE(stats.at("error").get<std::string>().find("0007.jpg"), std::string::npos);
+  EXPECT_EQ(stats.at("summary").at("frames"), 6);
+}
+
+TEST(Cli, MissingFrameInSequence) {
+  TempDir dir;
+  const fs::path seq = make_sequence(dir, "S", 8);
+  fs::remove(seq / "img" / "0005.jpg");
+  expect_clean_error(run_ilnet("track " + q(seq)), {(seq / "img" / "0005.jpg").string(), "missing frame 5"});
+}
+
+TEST(Cli, MalformedAndShortGroundTruth) {
+  TempDir dir;
+  const fs::path seq = make_sequence(dir, "S", 8);
+  const fs::path gt = seq / "groundtruth_rect.txt";
+  write_file(gt, "41,31,24,32\n43,32,24,32\n45;33;x;32\n");
+  expect_clean_error(run_ilnet("track " + q(seq)), {gt.string() + ":3:", "'x' is not a number"});
+  write_file(gt, "41,31,24,32\n43,32,24,32\n");
+  expect_clean_error(run_ilnet("track " + q(seq)), {gt.string() + ":", "has 2 boxes for 8 frames"});
+  write_file(gt, "");
+  expect_clean_error(run_ilnet("track " + q(seq)), {gt.string() + ":", "contains no boxes"});
+}
+
+TEST(Cli, BadInitialBoxes) {
+  TempDir dir;
+  const fs::path seq = make_sequence(dir, "S", 4);
+  expect_clean_error(run_ilnet("track " + q(seq) + " --init 10,10,0,20"), {"--init", "positive width and height"});
+  expect_clean_error(run_ilnet("track " + q(seq) + " --init 10,10,-5,20"), {"--init", "positive width and height"});
+  expect_clean_error(run_ilnet("track " + q(seq) + " --init 400,10,20,20"), {"--init", "outside the 160x120 frame"});
+  expect_clean_error(run_ilnet("track " + q(seq) + " --init 1,2,3"), {"--init", "expected x,y,w,h"});
+  // A bad box in the ground truth names the file and line.
+  write_file(seq / "groundtruth_rect.txt", "500,500,10,10\n1,1,5,5\n1,1,5,5\n1,1,5,5\n");
+  expect_clean_error(run_ilnet("track " + q(seq)), {(seq / "groundtruth_rect.txt").string() + ":1", "outside"});
+  write_file(seq / "groundtruth_rect.txt", "5,5,0,0\n1,1,5,5\n1,1,5,5\n1,1,5,5\n");
+  expect_clean_error(run_ilnet("track " + q(seq)), {(seq / "groundtruth_rect.txt").string() + ":1", "positive"});
+}
+
+TEST(Cli, EmptyFoldersVideosAndMissingInputs) {
+  TempDir dir;
+  fs::create_directories(dir / "empty");
+  expect_clean_error(run_ilnet("track " + q(dir / "empty") + " --init 1,1,5,5"), {"empty", "contains no images"});
+  write_file(dir / "broken.mp4", "not a video at all");
+  expect_clean_error(run_ilnet("track " + q(dir / "broken.mp4") + " --init 1,1,5,5"),
+                     {"broken.mp4", "cannot be opened as a video"});
+  expect_clean_error(run_ilnet("track " + q(dir / "nothing_here")), {"nothing_here", "no such file or folder"});
+  SyntheticScene scene;
+  scene.write_video(dir / "clip.avi");
+  expect_clean_error(run_ilnet("track " + q(dir / "clip.avi")), {"clip.avi", "--init"});
+  expect_clean_error(run_ilnet("eval --dataset " + q(dir / "empty")), {"empty", "contains no OTB sequences"});
+}
+
+TEST(Cli, UnknownTrackerName) {
+  TempDir dir;
+  const fs::path seq = make_sequence(dir, "S", 3);
+  expect_clean_error(run_ilnet("track " + q(seq) + " --tracker foo"), {"unknown tracker 'foo'", "csrt"});
+  expect_clean_error(run_ilnet("eval --dataset " + q(dir.path()) + " --trackers csrt,bar --out " + q(dir / "o")),
+                     {"unknown tracker 'bar'"});
+  EXPECT_FALSE(fs::exists(dir / "o"));  // names are checked before any work
+}
+
+TEST(Cli, ScoreReportsShortAndLongResults) {
+  TempDir dir;
+  const fs::path seq = make_sequence(dir, "data/S", 6);
+  fs::create_directories(dir / "res");
+  fs::copy_file(seq / "groundtruth_rect.txt", dir / "res" / "S.txt");
+  auto r = run_ilnet("score --dataset " + q(dir / "data") + " --results " + q(dir / "res") + " --json " +
+                     q(dir / "score.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("0.9524"), std::string::npos) << r.out;  // perfect: 20/21
+  const auto j = nlohmann::json::parse(read_file(dir / "score.json"));
+  EXPECT_NEAR(j.at("trackers").at("res").at("auc").get<double>(), 20.0 / 21.0, 1e-6);
+
+  write_file(dir / "res" / "S.txt", "41,31,24,32\n41,31,24,32\n");
+  r = run_ilnet("score --dataset " + q(dir / "data") + " --results " + q(dir / "res"));
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.err.find("S.txt: result shorter than its ground truth (2 boxes"), std::string::npos) << r.err;
+  expect_clean_error(run_ilnet("score --strict --dataset " + q(dir / "data") + " --results " + q(dir / "res")),
+                     {"S.txt", "result shorter than its ground truth"});
+  std::string longer;
+  for (int i = 0; i < 7; ++i) longer += "41,31,24,32\n";
+  write_file(dir / "res" / "S.txt", longer);
+  expect_clean_error(run_ilnet("score --dataset " + q(dir / "data") + " --results " + q(dir / "res")),
+                     {(dir / "res" / "S.txt").string(), "result longer than its ground truth: 7 boxes", "has 6"});
+  fs::remove(dir / "res" / "S.txt");
+  expect_clean_error(run_ilnet("score --dataset " + q(dir / "data") + " --results " + q(dir / "res")),
+                     {"S.txt", "missing result file"});
+}
+
+TEST(Cli, ScoreSingleFiles) {
+  TempDir dir;
+  write_file(dir / "gt.txt", "1,1,10,10\n1,1,10,10\n");
+  write_file(dir / "r.txt", "1,1,10,10\n6,1,10,10\n");
+  const auto r = run_ilnet("score --groundtruth " + q(dir / "gt.txt") + " --results " + q(dir / "r.txt"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("r "), std::string::npos) << r.out;
+}
+
+TEST(Cli, EvalWritesResultsSummaryAndPlots) {
+  TempDir dir;
+  make_sequence(dir, "data/Alpha", 12);
+  make_sequence(dir, "data/Beta", 10);
+  write_file(dir / "data/Beta/otb_meta.json", R"({"attributes": "SV, OCC"})");
+  // A published result folder joins the comparison.
+  fs::create_directories(dir / "pub");
+  fs::copy_file(dir / "data/Alpha/groundtruth_rect.txt", dir / "pub/Alpha.txt");
+  fs::copy_file(dir / "data/Beta/groundtruth_rect.txt", dir / "pub/Beta.txt");
+  const fs::path out = dir / "out";
+  const auto r = run_ilnet("eval --dataset " + q(dir / "data") + " --trackers csrt,kcf --jobs 2 --seeds 2 --out " +
+                           q(out) + " --external Oracle=" + q(dir / "pub"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"csrt/Alpha.txt", "csrt/Beta.txt", "kcf/Alpha.txt", "csrt/Alpha.stats.json", "summary.json",
+                        "summary.md", "plots/success.png", "plots/precision.png", "plots/success_SV.png",
+                        "plots/success_OCC.png"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  EXPECT_FALSE(fs::exists(out / "csrt/seed2"));  // deterministic trackers run once
+  EXPECT_EQ(count_lines(out / "csrt/Alpha.txt"), 12u);
+  const auto j = nlohmann::json::parse(read_file(out / "summary.json"));
+  for (const char* t : {"csrt", "kcf", "Oracle"}) {
+    const auto& e = j.at("trackers").at(t);
+    for (const char* key : {"auc", "precision20", "auc_std", "fps", "sequences"}) EXPECT_TRUE(e.contains(key)) << t << key;
+    EXPECT_EQ(e.at("sequences").at("Alpha").at("frames"), 12);
+  }
+  EXPECT_GT(j.at("trackers").at("csrt").at("fps").get<double>(), 0);
+  EXPECT_TRUE(j.at("trackers").at("Oracle").at("fps").is_null());
+  EXPECT_NEAR(j.at("trackers").at("Oracle").at("auc").get<double>(), 20.0 / 21.0, 1e-6);
+  EXPECT_GT(j.at("trackers").at("csrt").at("auc").get<double>(), 0.5);
+  EXPECT_NE(read_file(out / "summary.md").find("Oracle (published)"), std::string::npos);
+}
+
+TEST(Cli, EvalExternalFolderMissingASequence) {
+  TempDir dir;
+  make_sequence(dir, "data/Alpha", 5);
+  fs::create_directories(dir / "pub");
+  expect_clean_error(run_ilnet("eval --dataset " + q(dir / "data") + " --trackers kcf --out " + q(dir / "o") +
+                               " --external P=" + q(dir / "pub")),
+                     {(dir / "pub" / "Alpha.txt").string(), "missing result file"});
+  EXPECT_EQ(count_lines(dir / "o/kcf/Alpha.txt"), 5u);  // tracking results are kept
+  expect_clean_error(run_ilnet("eval --dataset " + q(dir / "data") + " --trackers kcf --external nodir"),
+                     {"--external", "NAME=DIR"});
+}
+
+// The README's main job, shortened: the default tracker on vtest.avi.
+TEST(Cli, DemoOnVtest) {
+  if (!fs::exists("/usr/share/doc/opencv-doc/examples/data/vtest.avi")) GTEST_SKIP() << "opencv-doc is not installed";
+  TempDir dir;
+  const auto r = run_ilnet("demo --max-frames 30 --out-dir " + q(dir / "demo"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("fps"), std::string::npos);
+  EXPECT_EQ(count_lines(dir / "demo" / "vtest_csrt.txt"), 30u);
+  cv::VideoCapture video((dir / "demo" / "vtest_csrt.mp4").string());
+  ASSERT_TRUE(video.isOpened());
+  cv::Mat frame;
+  ASSERT_TRUE(video.read(frame));
+  EXPECT_EQ(frame.size(), cv::Size(768, 576));
+}
+
+// The issue's acceptance run on the shared OTB sequences (skipped without them).
+TEST(Cli, EvalOnSharedOtbSequences) {
+  ILNET_REQUIRE_SHARED();
+  TempDir dir;
+  const auto r = run_ilnet("eval --trackers csrt,kcf --jobs 2 --dataset " + q(shared_dir() / "data" / "otb") +
+                           " --out " + q(dir / "out"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(read_file(dir / "out" / "summary.json"));
+  // CSRT follows these three sequences reasonably (AUC 0.53 measured); a broken
+  // pipeline scores near 0.
+  EXPECT_GT(j.at("trackers").at("csrt").at("auc").get<double>(), 0.4);
+  EXPECT_EQ(j.at("trackers").at("csrt").at("sequences").size(), 3u);
+}

@@ -1,0 +1,193 @@
+#include "ilnet/data.hpp"
+#include "ilnet/error.hpp"
+#include "test_util.hpp"
+
+using namespace ilnet;
+using namespace ilnet::test;
+
+namespace {
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(OtbSequence, LoadsFramesGroundTruthAndAnyDigitCount) {
+  for (int digits : {1, 4, 6}) {
+    TempDir dir;
+    SyntheticScene scene;
+    scene.frames = 12;  // 1-digit names run past 9: natural order matters
+    scene.write_otb(dir / "Seq", digits, ".png", "\t");
+    const Sequence seq = load_otb_sequence(dir / "Seq");
+    EXPECT_EQ(seq.name, "Seq");
+    ASSERT_EQ(seq.frames.size(), 12u) << digits;
+    ASSERT_EQ(seq.groundtruth.size(), 12u);
+    EXPECT_EQ(seq.frames[9].stem().string().back(), '0');  // frame 10
+    EXPECT_EQ(seq.groundtruth[0], to_otb(scene.box(0)));
+    EXPECT_EQ(seq.groundtruth[11], to_otb(scene.box(11)));
+  }
+}
+
+TEST(OtbSequence, MetaStartEndFrameAndGroundTruthSkip) {
+  TempDir dir;
+  SyntheticScene scene;
+  scene.frames = 10;
+  scene.write_otb(dir / "S", 4, ".jpg", ",");
+  // Frames 3..8 of 10, ground truth keeps all 10 lines: skip the first 2.
+  write_file(dir / "S" / "otb_meta.json", R"({"startFrame": 3, "endFrame": 8, "gt_skip": 2, "attributes": "SV, OCC"})");
+  const Sequence seq = load_otb_sequence(dir / "S");
+  ASSERT_EQ(seq.frames.size(), 6u);
+  EXPECT_EQ(seq.frames.front().filename(), "0003.jpg");
+  EXPECT_EQ(seq.start_frame, 3);
+  ASSERT_EQ(seq.groundtruth.size(), 6u);
+  EXPECT_EQ(seq.groundtruth[0], to_otb(scene.box(2)));
+  EXPECT_EQ(seq.attributes, (std::vector<std::string>{"SV", "OCC"}));
+}
+
+TEST(OtbSequence, MissingFrameIsAnError) {
+  TempDir dir;
+  SyntheticScene scene;
+  scene.frames = 6;
+  scene.write_otb(dir / "S");
+  fs::remove(dir / "S" / "img" / "0004.jpg");
+  const std::string msg = error_of([&] { load_otb_sequence(dir / "S"); });
+  EXPECT_NE(msg.find((dir / "S" / "img" / "0004.jpg").string()), std::string::npos) << msg;
+  EXPECT_NE(msg.find("missing frame 4"), std::string::npos) << msg;
+}
+
+TEST(OtbSequence, ShortGroundTruthIsAnError) {
+  TempDir dir;
+  SyntheticScene scene;
+  scene.frames = 6;
+  scene.write_otb(dir / "S");
+  write_file(dir / "S" / "groundtruth_rect.txt", "1,2,3,4\n1,2,3,4\n");
+  const std::string msg = error_of([&] { load_otb_sequence(dir / "S"); });
+  EXPECT_NE(msg.find("groundtruth_rect.txt: has 2 boxes for 6 frames"), std::string::npos) << msg;
+}
+
+TEST(OtbSequence, EmptyImageFolderAndMissingImgAreErrors) {
+  TempDir dir;
+  fs::create_directories(dir / "S" / "img");
+  write_file(dir / "S" / "groundtruth_rect.txt", "1,2,3,4\n");
+  EXPECT_NE(error_of([&] { load_otb_sequence(dir / "S"); }).find("contains no images"), std::string::npos);
+  fs::remove_all(dir / "S" / "img");
+  EXPECT_NE(error_of([&] { load_otb_sequence(dir / "S"); }).find("img: no such folder"), std::string::npos);
+}
+
+TEST(OtbSequence, BadMetaIsAnError) {
+  TempDir dir;
+  SyntheticScene scene;
+  scene.frames = 3;
+  scene.write_otb(dir / "S");
+  write_file(dir / "S" / "otb_meta.json", "{ not json");
+  EXPECT_NE(error_of([&] { load_otb_sequence(dir / "S"); }).find("otb_meta.json: invalid JSON"), std::string::npos);
+  write_file(dir / "S" / "otb_meta.json", R"({"startFrame": "one"})");
+  EXPECT_NE(error_of([&] { load_otb_sequence(dir / "S"); }).find("otb_meta.json: bad metadata field"), std::string::npos);
+}
+
+TEST(ImageFolder, NaturalOrderAndEmptyFolder) {
+  TempDir dir;
+  SyntheticScene scene;
+  for (const char* name : {"frame10.png", "frame2.png", "frame1.png"})
+    cv::imwrite((dir / name).string(), scene.frame(0));
+  write_file(dir / "notes.txt", "not an image");
+  const Sequence seq = load_image_folder(dir.path());
+  ASSERT_EQ(seq.frames.size(), 3u);
+  EXPECT_EQ(seq.frames[0].filename(), "frame1.png");
+  EXPECT_EQ(seq.frames[2].filename(), "frame10.png");
+  TempDir empty;
+  EXPECT_NE(error_of([&] { load_image_folder(empty.path()); }).find("contains no images"), std::string::npos);
+}
+
+TEST(Frames, ReadsImagesAndReportsUndecodableFrame) {
+  TempDir dir;
+  SyntheticScene scene;
+  scene.frames = 4;
+  scene.write_otb(dir / "S");
+  write_file(dir / "S" / "img" / "0003.jpg", "garbage, not a jpeg");
+  auto frames = open_frames(load_otb_sequence(dir / "S"));
+  cv::Mat frame;
+  ASSERT_TRUE(frames->next(frame));
+  EXPECT_EQ(frame.size(), cv::Size(scene.width, scene.height));
+  EXPECT_EQ(frame.type(), CV_8UC3);
+  ASSERT_TRUE(frames->next(frame));
+  const std::string msg = error_of([&] { frames->next(frame); });
+  EXPECT_NE(msg.find("0003.jpg: frame cannot be read"), std::string::npos) << msg;
+}
+
+TEST(Video, ReadsFramesAndRejectsNonVideo) {
+  TempDir dir;
+  SyntheticScene scene;
+  scene.frames = 7;
+  scene.write_video(dir / "clip.avi");
+  const Sequence seq = load_input(dir / "clip.avi");
+  EXPECT_EQ(seq.video, dir / "clip.avi");
+  auto frames = open_frames(seq);
+  cv::Mat frame;
+  int n = 0;
+  while (frames->next(frame)) ++n;
+  EXPECT_EQ(n, 7);
+  write_file(dir / "fake.avi", "this is not a video");
+  EXPECT_NE(error_of([&] { load_input(dir / "fake.avi"); }).find("fake.avi: cannot be opened as a video"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { load_input(dir / "absent.mp4"); }).find("no such file or folder"), std::string::npos);
+}
+
+TEST(Dataset, FindsSequencesAndTwoTargetFolders) {
+  TempDir dir;
+  SyntheticScene scene;
+  scene.frames = 5;
+  scene.write_otb(dir / "B");
+  scene.write_otb(dir / "A");
+  scene.write_otb(dir / "Jog");
+  fs::rename(dir / "Jog" / "groundtruth_rect.txt", dir / "Jog" / "groundtruth_rect.1.txt");
+  fs::copy_file(dir / "Jog" / "groundtruth_rect.1.txt", dir / "Jog" / "groundtruth_rect.2.txt");
+  fs::create_directories(dir / "not_a_sequence");
+  auto all = load_dataset(dir.path());
+  ASSERT_EQ(all.size(), 4u);
+  EXPECT_EQ(all[0].name, "A");
+  EXPECT_EQ(all[2].name, "Jog-1");
+  EXPECT_EQ(all[3].name, "Jog-2");
+  auto some = load_dataset(dir.path(), {"Jog-2", "A"});
+  ASSERT_EQ(some.size(), 2u);
+  EXPECT_EQ(some[0].name, "Jog-2");
+  EXPECT_NE(error_of([&] { load_dataset(dir.path(), {"Nope"}); }).find("has no sequence 'Nope'"), std::string::npos);
+  TempDir empty;
+  EXPECT_NE(error_of([&] { load_dataset(empty.path()); }).find("contains no OTB sequences"), std::string::npos);
+}
+
+TEST(Annotations, ToolkitLayoutWithMeta) {
+  TempDir dir;
+  write_file(dir / "groundtruth" / "T" / "groundtruth_rect.txt", "1,1,5,5\n2,2,5,5\n3,3,5,5\n4,4,5,5\n");
+  write_file(dir / "groundtruth" / "U" / "groundtruth_rect.txt", "1,1,5,5\n2,2,5,5\n");
+  write_file(dir / "set_meta.json", R"({"T": {"startFrame": 2, "endFrame": 4, "gt_skip": 1, "attributes": "IV"}})");
+  const auto ann = load_annotations(dir.path());
+  ASSERT_EQ(ann.size(), 2u);
+  EXPECT_EQ(ann[0].name, "T");
+  ASSERT_EQ(ann[0].groundtruth.size(), 3u);
+  EXPECT_EQ(ann[0].groundtruth[0], (Box{2, 2, 5, 5}));
+  EXPECT_EQ(ann[0].attributes, std::vector<std::string>{"IV"});
+  EXPECT_EQ(ann[1].groundtruth.size(), 2u);
+}
+
+TEST(SharedData, LoadsTheThreeOtbSequences) {
+  ILNET_REQUIRE_SHARED();
+  const auto seqs = load_dataset(shared_dir() / "data" / "otb");
+  ASSERT_EQ(seqs.size(), 3u);
+  std::map<std::string, std::size_t> frames;
+  for (const auto& s : seqs) frames[s.name] = s.frames.size();
+  EXPECT_EQ(frames["Couple"], 140u);
+  EXPECT_EQ(frames["Crossing"], 120u);
+  EXPECT_EQ(frames["DragonBaby"], 113u);
+  for (const auto& s : seqs) EXPECT_EQ(s.groundtruth.size(), s.frames.size());
+  const auto ann = load_annotations(shared_dir() / "data" / "otb100");
+  ASSERT_EQ(ann.size(), 100u);
+  for (const auto& a : ann)
+    if (a.name == "Tiger1") EXPECT_EQ(a.groundtruth.size(), 349u);
+}

@@ -1,0 +1,83 @@
+#include "ilnet/error.hpp"
+#include "ilnet/tracker.hpp"
+#include "test_util.hpp"
+
+using namespace ilnet;
+using namespace ilnet::test;
+
+TEST(Factory, KnowsItsTrackersAndNamesTheUnknown) {
+  const auto names = tracker_names();
+  EXPECT_NE(std::find(names.begin(), names.end(), "csrt"), names.end());
+  EXPECT_NE(std::find(names.begin(), names.end(), "kcf"), names.end());
+  EXPECT_NE(std::find(names.begin(), names.end(), default_tracker_name()), names.end());
+  for (const auto& n : names) EXPECT_EQ(create_tracker(n)->name(), n);
+  try {
+    create_tracker("nosuch");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown tracker 'nosuch' (available: csrt, kcf"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(Factory, InitRejectsBadBoxes) {
+  SyntheticScene scene;
+  const cv::Mat frame = scene.frame(0);
+  for (const auto& name : tracker_names()) {
+    auto t = create_tracker(name);
+    EXPECT_THROW(t->init(frame, {10, 10, 0, 10}), Error) << name;
+    EXPECT_THROW(t->init(frame, {10, 10, 10, -3}), Error) << name;
+    EXPECT_THROW(t->init(frame, {500, 10, 10, 10}), Error) << name;
+    EXPECT_THROW(t->init(frame, {-30, -30, 10, 10}), Error) << name;
+    EXPECT_THROW(t->update(frame), Error) << name;  // no init yet
+  }
+}
+
+// Both OpenCV trackers follow a textured object moving 2 px/frame.
+TEST(OpenCvTrackers, FollowASyntheticTarget) {
+  SyntheticScene scene;
+  scene.frames = 30;
+  for (const std::string name : {"csrt", "kcf"}) {
+    auto t = create_tracker(name);
+    EXPECT_FALSE(t->provides_score());
+    EXPECT_FALSE(t->randomised());
+    EXPECT_FALSE(t->score_note().empty());
+    t->init(scene.frame(0), scene.box(0));
+    double mean_iou = 0;
+    for (int i = 1; i < scene.frames; ++i) {
+      const TrackResult r = t->update(scene.frame(i));
+      EXPECT_FALSE(r.score.has_value());
+      EXPECT_TRUE(r.box.valid());
+      mean_iou += iou(r.box, scene.box(i)) / (scene.frames - 1);
+    }
+    EXPECT_GT(mean_iou, 0.6) << name;
+  }
+}
+
+// init() again on the same instance starts over on the new target.
+TEST(OpenCvTrackers, ReinitOnTheSameInstance) {
+  SyntheticScene a, b;
+  b.seed = 99;
+  b.start = {100, 70, 30, 28};
+  b.dx = -2;
+  b.dy = -1;
+  auto t = create_tracker("csrt");
+  t->init(a.frame(0), a.box(0));
+  for (int i = 1; i < 10; ++i) t->update(a.frame(i));
+  t->init(b.frame(0), b.box(0));
+  double mean_iou = 0;
+  for (int i = 1; i < 10; ++i) mean_iou += iou(t->update(b.frame(i)).box, b.box(i)) / 9;
+  EXPECT_GT(mean_iou, 0.6);
+}
+
+TEST(OpenCvTrackers, DeterministicAcrossInstances) {
+  SyntheticScene scene;
+  scene.frames = 12;
+  std::vector<Box> runs[2];
+  for (auto& run : runs) {
+    auto t = create_tracker("csrt", TrackerOptions{123});
+    t->init(scene.frame(0), scene.box(0));
+    for (int i = 1; i < scene.frames; ++i) run.push_back(t->update(scene.frame(i)).box);
+  }
+  EXPECT_EQ(runs[0], runs[1]);
+}
