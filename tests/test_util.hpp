@@ -100,7 +100,7 @@ struct SyntheticScene {
   }
 
   void write_video(const fs::path& file) const {
-    cv::VideoWriter writer(file.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10, {width, height});
+    cv::VideoWriter writer(file.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10, {width, height});
     for (int i = 0; i < frames; ++i) writer.write(frame(i));
   }
 };

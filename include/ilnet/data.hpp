@@ -97,7 +97,7 @@ class FrameSource {
 };
 
 std::unique_ptr<FrameSource> open_frames(const Sequence& sequence);
-// Opens a video file (FFmpeg backend first). The result is not opened when
+// Opens a video file with OpenCV's FFmpeg backend. The result is not opened when
 // the file is not a readable video; nothing is printed in that case.
 cv::VideoCapture open_video_file(const fs::path& file);
 

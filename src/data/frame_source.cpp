@@ -78,15 +78,15 @@ class CaptureSource : public FrameSource {
 }  // namespace
 
 cv::VideoCapture open_video_file(const fs::path& file) {
-  // FFmpeg first (GStreamer, OpenCV's other file backend here, is slower to
-  // give up on a non-video); the probe's complaints about a file that is not a
-  // video would bury our one-line error, so stderr is muted while it opens.
+  // FFmpeg only: it reads every common container, and OpenCV's other file
+  // backend here (GStreamer) is slow to give up on a non-video and leaks.
+  // FFmpeg's complaints about a file that is not a video would bury our
+  // one-line error, so stderr is muted while it opens.
   std::fflush(stderr);
   const int saved = ::dup(STDERR_FILENO);
   const int null_fd = ::open("/dev/null", O_WRONLY);
   if (saved >= 0 && null_fd >= 0) ::dup2(null_fd, STDERR_FILENO);
   cv::VideoCapture capture(file.string(), cv::CAP_FFMPEG);
-  if (!capture.isOpened()) capture.open(file.string(), cv::CAP_ANY);
   std::fflush(stderr);
   if (saved >= 0 && null_fd >= 0) ::dup2(saved, STDERR_FILENO);
   if (saved >= 0) ::close(saved);

@@ -57,7 +57,7 @@ cv::VideoWriter open_writer(const fs::path& file, cv::Size size, double fps) {
   ensure_parent(file);
   std::string ext = file.extension().string();
   const int fourcc = (ext == ".avi") ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G') : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
-  cv::VideoWriter writer(file.string(), fourcc, fps > 0 ? fps : 25.0, size);
+  cv::VideoWriter writer(file.string(), cv::CAP_FFMPEG, fourcc, fps > 0 ? fps : 25.0, size);
   if (!writer.isOpened()) fail(file, "cannot be written as a video (use .avi or .mp4)");
   return writer;
 }

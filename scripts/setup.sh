@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Installs every system package ilnet needs (Debian bookworm, apt-get) and
+# builds it in build/ (Release). Idempotent and non-interactive: packages
+# already installed are not touched, and the build is incremental.
+#
+#   ILNET_BUILD_DIR=dir   build somewhere else (default: build)
+#   ILNET_SANITIZE=1      AddressSanitizer + UBSan build (default dir: build-asan)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(
+  build-essential cmake ninja-build pkg-config git
+  libopencv-dev libopencv-contrib-dev   # images, video, drawing, CSRT/KCF
+  libdnnl-dev                           # oneDNN: the CNN engine
+  libmatio-dev                          # MatConvNet .mat model import
+  nlohmann-json3-dev libcli11-dev       # JSON, command line
+  libgtest-dev libgmock-dev libbenchmark-dev
+  gnuplot-nox fonts-dejavu-core         # OTB-style plots
+  opencv-doc                            # vtest.avi, the demo video
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "setup: installing ${missing[*]}"
+  sudo_cmd=()
+  if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
+  "${sudo_cmd[@]}" apt-get update -q
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+
+sanitize=OFF
+default_dir=build
+if [ "${ILNET_SANITIZE:-0}" = 1 ]; then sanitize=ON; default_dir=build-asan; fi
+build_dir="${ILNET_BUILD_DIR:-$default_dir}"
+build_type=Release
+[ "$sanitize" = ON ] && build_type=RelWithDebInfo
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE="$build_type" -DILNET_SANITIZE="$sanitize" >/dev/null
+cmake --build "$build_dir" -j"$(nproc)"
+echo "setup: built $build_dir/ilnet"
