@@ -24,6 +24,7 @@ namespace {
 struct Series {
   std::string label;
   const std::vector<double>* y;
+  std::size_t style;  // the tracker's index: one colour per tracker in every figure
 };
 
 std::string gnuplot_quote(const std::string& s) {
@@ -88,7 +89,8 @@ void plot(const fs::path& dir, const std::string& stem, const std::string& title
     out << "plot ";
     for (std::size_t i = 0; i < series.size(); ++i) {
       out << (i ? ", \\\n     " : "") << gnuplot_quote(dat.string()) << " using 1:" << i + 2
-          << " with lines lw 2.5 dt " << (i / 10) % 5 + 1 << " lc rgb '" << kColors[i % 10] << "' title "
+          << " with lines lw 2.5 dt " << (series[i].style / 10) % 5 + 1 << " lc rgb '" << kColors[series[i].style % 10]
+          << "' title "
           << gnuplot_quote(series[i].label);
     }
     out << "\n";
@@ -117,6 +119,7 @@ void write_plots(const fs::path& dir, const std::vector<TrackerSummary>& tracker
   if (ec) fail(dir, "cannot create folder: " + ec.message());
   const std::string n = " (" + std::to_string(annotations.size()) + " sequences)";
 
+  auto style_of = [&](const TrackerSummary* t) { return std::size_t(t - trackers.data()); };
   auto sorted = [&](auto key) {
     std::vector<const TrackerSummary*> order;
     for (const auto& t : trackers) order.push_back(&t);
@@ -126,7 +129,7 @@ void write_plots(const fs::path& dir, const std::vector<TrackerSummary>& tracker
 
   std::vector<Series> success;
   for (const auto* t : sorted([](const TrackerSummary& t) { return t.auc; }))
-    success.push_back({legend(t->name, t->auc), &t->curves.success});
+    success.push_back({legend(t->name, t->auc), &t->curves.success, style_of(t)});
   plot(dir, "success", "Success plots of OPE" + n, "Overlap threshold", "Success rate", success_axis(), success,
        "left bottom");
 
@@ -134,7 +137,7 @@ void write_plots(const fs::path& dir, const std::vector<TrackerSummary>& tracker
   for (int i = 0; i < kPrecisionThresholds; ++i) px.push_back(i);
   std::vector<Series> precision;
   for (const auto* t : sorted([](const TrackerSummary& t) { return t.precision20; }))
-    precision.push_back({legend(t->name, t->precision20), &t->curves.precision});
+    precision.push_back({legend(t->name, t->precision20), &t->curves.precision, style_of(t)});
   plot(dir, "precision", "Precision plots of OPE" + n, "Location error threshold", "Precision", px, precision,
        "right bottom");
 
@@ -146,7 +149,7 @@ void write_plots(const fs::path& dir, const std::vector<TrackerSummary>& tracker
     });
     std::vector<Series> series;
     for (const auto* t : sorted([&](const TrackerSummary& t) { return t.attributes.at(code).auc(); }))
-      series.push_back({legend(t->name, t->attributes.at(code).auc()), &t->attributes.at(code).success});
+      series.push_back({legend(t->name, t->attributes.at(code).auc()), &t->attributes.at(code).success, style_of(t)});
     plot(dir, "success_" + code, "Success plots of OPE - " + attribute_name(code) + " (" + std::to_string(count) + ")",
          "Overlap threshold", "Success rate", success_axis(), series, "left bottom");
   }
