@@ -35,6 +35,7 @@ add_library(ilnet
   src/eval/otb_eval.cpp
   src/eval/report.cpp
   src/eval/plots.cpp
+  src/eval/evaluate.cpp
 )
 target_include_directories(ilnet PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(ilnet PUBLIC ${OpenCV_LIBS} PRIVATE nlohmann_json::nlohmann_json Threads::Threads)

@@ -2,6 +2,7 @@
 // The single-object tracker interface and the factory that builds trackers by
 // name (in the manner of OpenCV's tracking module).
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -54,6 +55,12 @@ class Tracker {
 struct TrackerOptions {
   std::uint64_t seed = 0;  // fixes every random choice of a randomised tracker
 };
+
+using TrackerMaker = std::function<std::unique_ptr<Tracker>(const TrackerOptions&)>;
+
+// Adds a tracker to the factory under `name` (replacing one of that name), so
+// that applications can plug their own trackers into track / eval.
+void register_tracker(const std::string& name, TrackerMaker make);
 
 // Names create_tracker() accepts, in display order.
 std::vector<std::string> tracker_names();

@@ -1,5 +1,6 @@
 // The tracker factory: names -> constructors.
 #include <functional>
+#include <mutex>
 
 #include "ilnet/error.hpp"
 #include "ilnet/tracker.hpp"
@@ -10,12 +11,17 @@ namespace ilnet {
 namespace {
 
 struct Entry {
-  const char* name;
-  std::function<std::unique_ptr<Tracker>(const TrackerOptions&)> make;
+  std::string name;
+  TrackerMaker make;
 };
 
-const std::vector<Entry>& registry() {
-  static const std::vector<Entry> entries = {
+std::mutex& registry_mutex() {
+  static std::mutex m;
+  return m;
+}
+
+std::vector<Entry>& registry() {
+  static std::vector<Entry> entries = {
       {"csrt", [](const TrackerOptions&) { return make_opencv_tracker({OpenCvTrackerKind::kCsrt, {}, {}}); }},
       {"kcf", [](const TrackerOptions&) { return make_opencv_tracker({OpenCvTrackerKind::kKcf, {}, {}}); }},
   };
@@ -24,7 +30,18 @@ const std::vector<Entry>& registry() {
 
 }  // namespace
 
+void register_tracker(const std::string& name, TrackerMaker make) {
+  std::lock_guard<std::mutex> lock(registry_mutex());
+  for (auto& e : registry())
+    if (e.name == name) {
+      e.make = std::move(make);
+      return;
+    }
+  registry().push_back({name, std::move(make)});
+}
+
 std::vector<std::string> tracker_names() {
+  std::lock_guard<std::mutex> lock(registry_mutex());
   std::vector<std::string> names;
   for (const auto& e : registry()) names.push_back(e.name);
   return names;
@@ -34,11 +51,16 @@ std::vector<std::string> tracker_names() {
 std::string default_tracker_name() { return "csrt"; }
 
 std::unique_ptr<Tracker> create_tracker(const std::string& name, const TrackerOptions& options) {
+  TrackerMaker make;
   std::string available;
-  for (const auto& e : registry()) {
-    if (name == e.name) return e.make(options);
-    available += (available.empty() ? "" : ", ") + std::string(e.name);
+  {
+    std::lock_guard<std::mutex> lock(registry_mutex());
+    for (const auto& e : registry()) {
+      if (name == e.name) make = e.make;
+      available += (available.empty() ? "" : ", ") + e.name;
+    }
   }
+  if (make) return make(options);
   throw Error("unknown tracker '" + name + "' (available: " + available + ")");
 }
 

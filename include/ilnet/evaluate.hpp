@@ -1,0 +1,42 @@
+#pragma once
+// Running trackers over a dataset and scoring them: what `ilnet eval` does.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "ilnet/report.hpp"
+
+namespace ilnet {
+
+struct EvalOptions {
+  std::filesystem::path dataset;       // folder of OTB sequences
+  std::vector<std::string> trackers;   // factory names
+  std::vector<std::string> sequences;  // empty: all
+  std::filesystem::path out;           // output folder
+  int jobs = 1;                        // sequences tracked at once
+  int seeds = 1;                       // runs of each randomised tracker
+  std::uint64_t first_seed = 0;        // seeds first_seed .. first_seed + seeds - 1
+  std::vector<std::pair<std::string, std::filesystem::path>> external;  // published results to compare
+  bool strict = false;                 // external results shorter than the ground truth are errors
+  std::function<void(const std::string&)> log;  // one line per finished run (may be empty)
+};
+
+struct EvalReport {
+  std::vector<TrackerSummary> trackers;  // in the order run, then the external ones
+  std::vector<Annotation> annotations;
+};
+
+// Result folder of one tracker and seed: <out>/<tracker> for the first seed,
+// <out>/<tracker>/seed<k> for the k-th (k >= 2).
+std::filesystem::path result_dir(const std::filesystem::path& out, const std::string& tracker, int seed_index);
+
+// Requires: at least one tracker, jobs >= 1, seeds >= 1. Checks every tracker
+// name and external spec before any work. Writes <Seq>.txt and
+// <Seq>.stats.json per run, then summary.json, summary.md and plots/ under
+// `out`. Throws ilnet::Error on bad input; results written before it are kept.
+EvalReport run_evaluation(const EvalOptions& options);
+
+}  // namespace ilnet
