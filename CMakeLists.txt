@@ -29,6 +29,7 @@ add_library(ilnet
   src/data/box_file.cpp
   src/data/sequence.cpp
   src/data/frame_source.cpp
+  src/data/output_files.cpp
   src/track/opencv_trackers.cpp
   src/track/factory.cpp
   src/track/run.cpp

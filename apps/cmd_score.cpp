@@ -42,17 +42,6 @@ void print_overall(const std::vector<TrackerSummary>& trackers, std::size_t sequ
   }
 }
 
-void write_text_file(const fs::path& file, const std::string& text) {
-  if (file.has_parent_path()) {
-    std::error_code ec;
-    fs::create_directories(file.parent_path(), ec);
-  }
-  std::ofstream out(file);
-  if (!out) fail(file, "cannot be written");
-  out << text;
-  if (!out) fail(file, "write failed");
-}
-
 Command add_score_command(CLI::App& app) {
   auto a = std::make_shared<ScoreArgs>();
   app.add_option("--dataset,-d", a->dataset,

@@ -82,6 +82,15 @@ std::vector<Sequence> load_dataset(const fs::path& dir, const std::vector<std::s
 // a `*meta*.json` beside it (startFrame, endFrame, gt_skip, attributes).
 std::vector<Annotation> load_annotations(const fs::path& dir, const std::vector<std::string>& only = {});
 
+// ---- output files ---------------------------------------------------------
+
+// Creates the file's folder if needed. Throws ilnet::Error naming it.
+void ensure_parent_folder(const fs::path& file);
+
+// Writes `text` to `file` through a temporary file and a rename, so a reader
+// never sees half a file. Throws ilnet::Error naming the file.
+void write_text_file(const fs::path& file, const std::string& text);
+
 // ---- frames ---------------------------------------------------------------
 
 class FrameSource {

@@ -105,7 +105,7 @@ std::unique_ptr<FrameSource> open_frames(const Sequence& sequence) {
 }
 
 std::unique_ptr<FrameSource> open_camera(int index) {
-  cv::VideoCapture capture(index);
+  cv::VideoCapture capture(index, cv::CAP_V4L2);  // Linux cameras; avoids probing other backends
   const fs::path origin = "camera " + std::to_string(index);
   if (!capture.isOpened()) fail(origin, "cannot be opened");
   return std::make_unique<CaptureSource>(std::move(capture), origin, false);

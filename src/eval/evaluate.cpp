@@ -26,15 +26,6 @@ struct Job {
   RunTiming timing;
 };
 
-void write_text(const fs::path& file, const std::string& text) {
-  std::error_code ec;
-  fs::create_directories(file.parent_path(), ec);
-  std::ofstream out(file);
-  if (!out) fail(file, "cannot be written");
-  out << text;
-  if (!out) fail(file, "write failed");
-}
-
 }  // namespace
 
 fs::path result_dir(const fs::path& out, const std::string& tracker, int seed_index) {
@@ -123,8 +114,8 @@ EvalReport run_evaluation(const EvalOptions& o) {
       if (o.log) o.log("warning: " + w);
     report.trackers.push_back(summarize(results, report.annotations));
   }
-  write_text(o.out / "summary.json", summary_json(report.trackers, report.annotations));
-  write_text(o.out / "summary.md", summary_markdown(report.trackers, report.annotations));
+  write_text_file(o.out / "summary.json", summary_json(report.trackers, report.annotations));
+  write_text_file(o.out / "summary.md", summary_markdown(report.trackers, report.annotations));
   write_plots(o.out / "plots", report.trackers, report.annotations);
   return report;
 }

@@ -30,14 +30,6 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-void ensure_parent(const fs::path& file) {
-  if (file.has_parent_path()) {
-    std::error_code ec;
-    fs::create_directories(file.parent_path(), ec);
-    if (ec) fail(file.parent_path(), "cannot create folder: " + ec.message());
-  }
-}
-
 cv::Rect2d to_rect(const Box& b) { return {b.x, b.y, b.w, b.h}; }
 
 void annotate(cv::Mat& frame, std::size_t index, const FrameStat& stat, const Box& box, const Box* gt,
@@ -54,7 +46,7 @@ void annotate(cv::Mat& frame, std::size_t index, const FrameStat& stat, const Bo
 }
 
 cv::VideoWriter open_writer(const fs::path& file, cv::Size size, double fps) {
-  ensure_parent(file);
+  ensure_parent_folder(file);
   std::string ext = file.extension().string();
   const int fourcc = (ext == ".avi") ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G') : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
   cv::VideoWriter writer(file.string(), cv::CAP_FFMPEG, fourcc, fps > 0 ? fps : 25.0, size);
@@ -97,20 +89,6 @@ std::string format_stats(nlohmann::json j) {
   return text;
 }
 
-void write_stats(const fs::path& file, const nlohmann::json& j) {
-  ensure_parent(file);
-  const fs::path tmp = file.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) fail(file, "cannot be written");
-    out << format_stats(j);
-    if (!out) fail(file, "write failed");
-  }
-  std::error_code ec;
-  fs::rename(tmp, file, ec);
-  if (ec) fail(file, "cannot be written: " + ec.message());
-}
-
 void finish_summary(RunSummary& s) {
   const std::size_t n = s.frames.size();
   s.fps = (n > 1 && s.tracking_s > 0) ? double(n - 1) / s.tracking_s : 0;
@@ -124,7 +102,7 @@ RunSummary run_tracker(Tracker& tracker, FrameSource& frames, const Box& initial
   summary.tracker = tracker.name();
   std::ofstream boxes_out;
   if (!options.boxes_out.empty()) {
-    ensure_parent(options.boxes_out);
+    ensure_parent_folder(options.boxes_out);
     boxes_out.open(options.boxes_out);
     if (!boxes_out) fail(options.boxes_out, "cannot be written");
   }
@@ -138,7 +116,7 @@ RunSummary run_tracker(Tracker& tracker, FrameSource& frames, const Box& initial
     summary.stage_times = tracker.stage_times();
     auto j = stats_json(summary, tracker, options);
     if (!error.empty()) j["error"] = error;
-    write_stats(options.stats_out, j);
+    write_text_file(options.stats_out, format_stats(j));
   };
 
   try {
