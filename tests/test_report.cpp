@@ -14,15 +14,6 @@ std::vector<Annotation> two_sequences() {
           {"B", std::vector<Box>(2, Box{5, 5, 20, 20}), "B/groundtruth_rect.txt", {"SV"}}};
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
-
 }  // namespace
 
 TEST(Report, ScoresResultFolderAndReportsLengthMismatch) {

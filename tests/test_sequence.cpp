@@ -5,19 +5,6 @@
 using namespace ilnet;
 using namespace ilnet::test;
 
-namespace {
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
-
-}  // namespace
-
 TEST(OtbSequence, LoadsFramesGroundTruthAndAnyDigitCount) {
   for (int digits : {1, 4, 6}) {
     TempDir dir;

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <string>
 
@@ -17,6 +18,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "ilnet/box.hpp"
+#include "ilnet/error.hpp"
 
 namespace ilnet::test {
 
@@ -136,6 +138,16 @@ inline CommandResult run_ilnet(const std::string& args) {
   fs::remove(base.string() + ".out");
   fs::remove(base.string() + ".err");
   return r;
+}
+
+// The message of the ilnet::Error that f() throws, or "" when it throws none.
+inline std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
 }
 
 inline std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
