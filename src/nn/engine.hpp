@@ -1,0 +1,37 @@
+#pragma once
+// Runs a Graph with oneDNN primitives (CPU, NHWC float32). Primitives are
+// built once per input shape and set of taps and then cached; intermediate
+// buffers are reused as soon as no later layer reads them.
+#include <map>
+#include <memory>
+#include <vector>
+
+#include "graph.hpp"
+
+namespace ilnet::nn {
+
+class Engine {
+ public:
+  // Requires: `graph` outlives the engine and is not changed afterwards.
+  explicit Engine(const Graph& graph);
+  ~Engine();
+  Engine(const Engine&) = delete;
+  Engine& operator=(const Engine&) = delete;
+
+  // Runs the graph on `input` (NHWC, its shape picks the cached plan) and
+  // returns the outputs of `taps`, NHWC. Throws ilnet::Error on a bad shape.
+  std::vector<Tensor> forward(const Tensor& input, const std::vector<int>& taps);
+
+  // Number of cached plans (one per input shape and taps).
+  std::size_t plans() const { return plans_.size(); }
+
+ private:
+  struct Plan;
+  Plan& plan_for(const Shape& input, const std::vector<int>& taps);
+  const Graph& graph_;
+  struct Context;
+  std::unique_ptr<Context> context_;
+  std::map<std::pair<std::vector<int>, std::vector<int>>, std::unique_ptr<Plan>> plans_;
+};
+
+}  // namespace ilnet::nn
