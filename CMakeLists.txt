@@ -22,6 +22,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio trackin
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(dnnl 2 REQUIRED)
 
 add_library(ilnet
   src/util/error.cpp
@@ -37,9 +38,12 @@ add_library(ilnet
   src/eval/report.cpp
   src/eval/plots.cpp
   src/eval/evaluate.cpp
+  src/nn/graph.cpp
+  src/nn/reference.cpp
+  src/nn/engine.cpp
 )
 target_include_directories(ilnet PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(ilnet PUBLIC ${OpenCV_LIBS} PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(ilnet PUBLIC ${OpenCV_LIBS} PRIVATE nlohmann_json::nlohmann_json Threads::Threads DNNL::dnnl)
 
 add_executable(ilnet_cli apps/main.cpp apps/cmd_track.cpp apps/cmd_score.cpp apps/cmd_eval.cpp)
 set_target_properties(ilnet_cli PROPERTIES OUTPUT_NAME ilnet RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -1,0 +1,177 @@
+// Every layer of the oneDNN engine against the naive reference, on seeded
+// random data over a table of shapes (ncnn-style: one test per layer).
+#include <random>
+
+#include "nn/engine.hpp"
+#include "nn/reference.hpp"
+#include "test_util.hpp"
+
+using namespace ilnet;
+using namespace ilnet::nn;
+
+namespace {
+
+Tensor random_tensor(Shape s, unsigned seed, float lo = -1.f, float hi = 1.f) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> d(lo, hi);
+  Tensor t(s);
+  for (float& v : t.data) v = d(rng);
+  return t;
+}
+
+ConvParams random_conv(int cin, int cout, int groups, Window w, bool bias, Activation a, unsigned seed) {
+  ConvParams p;
+  p.window = w, p.cin = cin, p.cout = cout, p.groups = groups, p.activation = a;
+  const Tensor weights = random_tensor({1, 1, 1, cout * (cin / groups) * w.kh * w.kw}, seed, -0.5f, 0.5f);
+  p.weights = weights.data;
+  if (bias) p.bias = random_tensor({1, 1, 1, cout}, seed + 1).data;
+  return p;
+}
+
+// Max relative error, relative to the largest reference magnitude.
+double max_relative_error(const Tensor& a, const Tensor& ref) {
+  EXPECT_EQ(a.shape, ref.shape);
+  if (a.shape != ref.shape) return 1e9;
+  double scale = 1e-6, err = 0;
+  for (float v : ref.data) scale = std::max(scale, double(std::abs(v)));
+  for (std::size_t i = 0; i < a.data.size(); ++i) err = std::max(err, double(std::abs(a.data[i] - ref.data[i])));
+  return err / scale;
+}
+
+void expect_engine_matches_reference(const Graph& g, const Tensor& x, double tol = 1e-5) {
+  Engine engine(g);
+  const int last = int(g.nodes().size()) - 1;
+  const Tensor got = engine.forward(x, {last})[0];
+  const Tensor want = reference::forward(g, x, last);
+  EXPECT_LT(max_relative_error(got, want), tol);
+}
+
+Window window(int k, int s, int pad, bool same = false) {
+  Window w;
+  w.kh = w.kw = k, w.sh = w.sw = s, w.pad_top = w.pad_left = w.pad_bottom = w.pad_right = pad, w.same = same;
+  return w;
+}
+
+}  // namespace
+
+struct ConvCase {
+  int n, h, w, cin, cout, groups, k, stride, pad;
+  bool same, bias;
+  Activation act;
+};
+
+class ConvLayer : public ::testing::TestWithParam<ConvCase> {};
+
+TEST_P(ConvLayer, MatchesReference) {
+  const ConvCase c = GetParam();
+  Graph g;
+  const int in = g.add_input("in", c.cin);
+  g.add_conv("conv", in, random_conv(c.cin, c.cout, c.groups, window(c.k, c.stride, c.pad, c.same), c.bias, c.act, 3));
+  expect_engine_matches_reference(g, random_tensor({c.n, c.h, c.w, c.cin}, 11));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Shapes, ConvLayer,
+    ::testing::Values(ConvCase{1, 9, 9, 3, 8, 1, 3, 1, 0, false, true, Activation::kNone},    // valid 3x3
+                      ConvCase{1, 23, 23, 3, 16, 1, 7, 2, 0, false, true, Activation::kRelu},  // VGG-M conv1 shape
+                      ConvCase{2, 11, 13, 16, 24, 1, 5, 2, 1, false, false, Activation::kRelu},
+                      ConvCase{1, 10, 10, 8, 8, 8, 3, 1, 0, true, true, Activation::kRelu6},   // depthwise same
+                      ConvCase{1, 11, 12, 8, 8, 8, 3, 2, 0, true, true, Activation::kHardSwish},  // odd/even same s2
+                      ConvCase{3, 8, 8, 12, 6, 3, 3, 1, 1, false, true, Activation::kNone},     // grouped
+                      ConvCase{1, 7, 7, 16, 32, 1, 1, 1, 0, false, true, Activation::kHardSigmoid},  // 1x1
+                      ConvCase{1, 15, 15, 6, 10, 2, 5, 3, 2, false, true, Activation::kRelu}));
+
+TEST(LrnLayer, MatchesMatConvNetFormula) {
+  for (int channels : {5, 12, 96}) {
+    Graph g;
+    g.add_lrn("lrn", g.add_input("in", channels), LrnParams{5, 2.f, 1e-4f, 0.75f});
+    expect_engine_matches_reference(g, random_tensor({2, 6, 7, channels}, channels, -20.f, 20.f));
+  }
+  // The reference itself against the formula at one point.
+  Tensor x({1, 1, 1, 3});
+  x.data = {1.f, 2.f, 3.f};
+  const Tensor y = reference::lrn(x, LrnParams{5, 2.f, 1e-4f, 0.75f});
+  EXPECT_NEAR(y.data[1], 2.f / std::pow(2.f + 1e-4f * 14.f, 0.75f), 1e-7);
+}
+
+TEST(PoolLayers, MaxAndAverageMatchReference) {
+  struct Case {
+    int h, w, k, s, pad;
+    bool same;
+  };
+  for (const Case c : {Case{51, 51, 3, 2, 0, false}, Case{11, 11, 3, 2, 0, false}, Case{10, 9, 3, 2, 0, true},
+                       Case{8, 8, 2, 2, 0, false}, Case{7, 7, 3, 1, 1, false}}) {
+    for (bool is_max : {true, false}) {
+      Graph g;
+      const int in = g.add_input("in", 6);
+      if (is_max) g.add_max_pool("pool", in, window(c.k, c.s, c.pad, c.same));
+      else g.add_avg_pool("pool", in, window(c.k, c.s, c.pad, c.same));
+      expect_engine_matches_reference(g, random_tensor({2, c.h, c.w, 6}, c.h * 7 + c.k));
+    }
+  }
+}
+
+TEST(ElementwiseLayers, ActivationsAffineAddMulMatchReference) {
+  for (Activation a : {Activation::kRelu, Activation::kRelu6, Activation::kHardSwish, Activation::kHardSigmoid}) {
+    Graph g;
+    g.add_activation("act", g.add_input("in", 5), a);
+    expect_engine_matches_reference(g, random_tensor({2, 4, 3, 5}, 5, -8.f, 8.f));
+  }
+  {
+    Graph g;
+    g.add_affine("affine", g.add_input("in", 4), 2.f, -1.f);
+    expect_engine_matches_reference(g, random_tensor({1, 5, 5, 4}, 6));
+  }
+  {
+    Graph g;
+    const int in = g.add_input("in", 8);
+    const int a = g.add_conv("a", in, random_conv(8, 8, 1, window(3, 1, 1), true, Activation::kNone, 1));
+    g.add_add("add", a, in);
+    expect_engine_matches_reference(g, random_tensor({2, 6, 6, 8}, 7));
+  }
+  {
+    Graph g;
+    const int in = g.add_input("in", 8);
+    const int s = g.add_global_avg_pool("mean", in);
+    g.add_mul("mul", in, s);
+    expect_engine_matches_reference(g, random_tensor({2, 5, 4, 8}, 8));
+  }
+  {
+    Graph g;
+    g.add_softmax("softmax", g.add_global_avg_pool("mean", g.add_input("in", 5)));
+    expect_engine_matches_reference(g, random_tensor({3, 2, 2, 5}, 9, -5.f, 5.f));
+  }
+}
+
+TEST(SqueezeExciteLayer, MatchesReference) {
+  for (int c : {8, 24}) {
+    Graph g;
+    g.add_squeeze_excite("se", g.add_input("in", c), random_conv(c, c / 4, 1, window(1, 1, 0), true, Activation::kRelu, 2),
+                         random_conv(c / 4, c, 1, window(1, 1, 0), true, Activation::kHardSigmoid, 3));
+    expect_engine_matches_reference(g, random_tensor({2, 7, 6, c}, c));
+  }
+}
+
+TEST(Engine, CachesOnePlanPerShapeAndReusesBuffers) {
+  Graph g;
+  int x = g.add_input("in", 3);
+  x = g.add_conv("c1", x, random_conv(3, 8, 1, window(3, 1, 1), true, Activation::kRelu, 1));
+  const int tap1 = g.add_conv("c2", x, random_conv(8, 8, 1, window(3, 2, 1), true, Activation::kRelu, 2));
+  x = g.add_conv("c3", tap1, random_conv(8, 8, 1, window(3, 1, 1), true, Activation::kRelu, 3));
+  const int tap2 = g.add_conv("c4", x, random_conv(8, 4, 1, window(3, 2, 1), true, Activation::kNone, 4));
+  Engine engine(g);
+  const Tensor a = random_tensor({1, 16, 16, 3}, 1), b = random_tensor({2, 20, 12, 3}, 2);
+  for (int rep = 0; rep < 2; ++rep) {
+    const auto outs = engine.forward(a, {tap1, tap2});
+    ASSERT_EQ(outs.size(), 2u);
+    EXPECT_LT(max_relative_error(outs[0], reference::forward(g, a, tap1)), 1e-5);
+    EXPECT_LT(max_relative_error(outs[1], reference::forward(g, a, tap2)), 1e-5);
+    EXPECT_LT(max_relative_error(engine.forward(b, {tap2})[0], reference::forward(g, b, tap2)), 1e-5);
+  }
+  EXPECT_EQ(engine.plans(), 2u);
+  EXPECT_THROW(engine.forward(random_tensor({1, 16, 16, 4}, 3), {tap2}), Error);  // wrong channel count
+  Graph valid;
+  valid.add_conv("c", valid.add_input("in", 3), random_conv(3, 4, 1, window(3, 1, 0), true, Activation::kNone, 5));
+  Engine small(valid);
+  EXPECT_THROW(small.forward(random_tensor({1, 2, 2, 3}, 3), {1}), Error);  // input smaller than the window
+}
