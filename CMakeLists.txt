@@ -23,6 +23,8 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(dnnl 2 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 
 add_library(ilnet
   src/util/error.cpp
@@ -41,9 +43,15 @@ add_library(ilnet
   src/nn/graph.cpp
   src/nn/reference.cpp
   src/nn/engine.cpp
+  src/nn/graph_backbone.cpp
+  src/nn/vggm.cpp
+  src/nn/import_matconvnet.cpp
+  src/nn/import_tfjs.cpp
+  src/nn/backbones.cpp
 )
 target_include_directories(ilnet PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(ilnet PUBLIC ${OpenCV_LIBS} PRIVATE nlohmann_json::nlohmann_json Threads::Threads DNNL::dnnl)
+target_compile_definitions(ilnet PRIVATE ILNET_DEFAULT_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
+target_link_libraries(ilnet PUBLIC ${OpenCV_LIBS} PRIVATE nlohmann_json::nlohmann_json Threads::Threads DNNL::dnnl PkgConfig::MATIO)
 
 add_executable(ilnet_cli apps/main.cpp apps/cmd_track.cpp apps/cmd_score.cpp apps/cmd_eval.cpp)
 set_target_properties(ilnet_cli PROPERTIES OUTPUT_NAME ilnet RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -10,6 +10,7 @@ add_executable(ilnet_tests
   test_cli.cpp
   test_evaluate.cpp
   test_layers.cpp
+  test_models.cpp
 )
 target_link_libraries(ilnet_tests PRIVATE ilnet GTest::gtest_main nlohmann_json::nlohmann_json)
 target_include_directories(ilnet_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})

@@ -33,8 +33,9 @@ namespace {
 
 memory::desc nhwc_desc(const Shape& s) { return memory::desc({s.n, s.c, s.h, s.w}, dt::f32, tag::nhwc); }
 
-// Post-ops for an activation fused into a convolution.
-dnnl::post_ops activation_post_ops(Activation a) {
+// Post-ops for an activation fused into a convolution; also the chain of
+// eltwise steps for a standalone activation.
+dnnl::post_ops activation_post_ops(Activation a, float k) {
   dnnl::post_ops po;
   switch (a) {
     case Activation::kRelu:
@@ -43,12 +44,13 @@ dnnl::post_ops activation_post_ops(Activation a) {
     case Activation::kRelu6:
       po.append_eltwise(1.f, dnnl::algorithm::eltwise_clip, 0.f, 6.f);
       break;
-    case Activation::kHardSwish:
+    case Activation::kHardSwish:  // x * relu6(x + 3) / 6, then * 6k
       po.append_eltwise(1.f, dnnl::algorithm::eltwise_hardswish, 0.f, 0.f);
+      if (k != 1.f / 6.f) po.append_eltwise(1.f, dnnl::algorithm::eltwise_linear, 6.f * k, 0.f);
       break;
-    case Activation::kHardSigmoid:  // relu6(x + 3) / 6 = clip(x / 6 + 1/2, 0, 1)
-      po.append_eltwise(1.f, dnnl::algorithm::eltwise_linear, 1.f / 6.f, 0.5f);
-      po.append_eltwise(1.f, dnnl::algorithm::eltwise_clip, 0.f, 1.f);
+    case Activation::kHardSigmoid:  // relu6(x + 3) * k = clip(k x + 3k, 0, 6k)
+      po.append_eltwise(1.f, dnnl::algorithm::eltwise_linear, k, 3.f * k);
+      po.append_eltwise(1.f, dnnl::algorithm::eltwise_clip, 0.f, 6.f * k);
       break;
     case Activation::kNone:
       break;
@@ -121,7 +123,7 @@ Engine::Plan& Engine::plan_for(const Shape& input, const std::vector<int>& taps)
     const memory::desc any_w(wdims, dt::f32, tag::any);
     const memory::desc bias_md({c.cout}, dt::f32, tag::a);
     dnnl::primitive_attr attr;
-    attr.set_post_ops(activation_post_ops(c.activation));
+    attr.set_post_ops(activation_post_ops(c.activation, c.hard_scale));
     const dnnl::convolution_forward::desc d(
         dnnl::prop_kind::forward_inference, dnnl::algorithm::convolution_direct, src.get_desc(), any_w,
         c.bias.empty() ? memory::desc() : bias_md, dst.get_desc(), {c.window.sh, c.window.sw},
@@ -169,26 +171,18 @@ Engine::Plan& Engine::plan_for(const Shape& input, const std::vector<int>& taps)
       case OpKind::kConv:
         add_conv(n.conv, src, dst, in_shape, n.name);
         break;
-      case OpKind::kActivation:
-        switch (n.activation) {
-          case Activation::kRelu:
-            add_eltwise(dnnl::algorithm::eltwise_relu, 0.f, 0.f, src, dst);
-            break;
-          case Activation::kRelu6:
-            add_eltwise(dnnl::algorithm::eltwise_clip, 0.f, 6.f, src, dst);
-            break;
-          case Activation::kHardSwish:
-            add_eltwise(dnnl::algorithm::eltwise_hardswish, 0.f, 0.f, src, dst);
-            break;
-          case Activation::kHardSigmoid:
-            add_eltwise(dnnl::algorithm::eltwise_linear, 1.f / 6.f, 0.5f, src, dst);
-            add_eltwise(dnnl::algorithm::eltwise_clip, 0.f, 1.f, dst, dst);
-            break;
-          case Activation::kNone:
-            add_eltwise(dnnl::algorithm::eltwise_linear, 1.f, 0.f, src, dst);
-            break;
+      case OpKind::kActivation: {
+        // The same chain as a fused activation, as standalone eltwise steps.
+        const dnnl::post_ops po = activation_post_ops(n.activation, n.hard_scale);
+        if (po.len() == 0) add_eltwise(dnnl::algorithm::eltwise_linear, 1.f, 0.f, src, dst);
+        for (int i = 0; i < po.len(); ++i) {
+          float scale, alpha, beta;
+          dnnl::algorithm alg;
+          po.get_params_eltwise(i, scale, alg, alpha, beta);
+          add_eltwise(alg, alpha, beta, i == 0 ? src : dst, dst);
         }
         break;
+      }
       case OpKind::kAffine:
         add_eltwise(dnnl::algorithm::eltwise_linear, n.scale, n.shift, src, dst);
         break;

@@ -56,9 +56,9 @@ int Graph::add_conv(const std::string& name, int input, ConvParams params) {
   return add(std::move(n));
 }
 
-int Graph::add_activation(const std::string& name, int input, Activation a) {
+int Graph::add_activation(const std::string& name, int input, Activation a, float hard_scale) {
   Node n;
-  n.name = name, n.kind = OpKind::kActivation, n.inputs = {input}, n.activation = a;
+  n.name = name, n.kind = OpKind::kActivation, n.inputs = {input}, n.activation = a, n.hard_scale = hard_scale;
   return add(std::move(n));
 }
 
@@ -198,6 +198,48 @@ std::vector<int> Graph::needed(int last) const {
   for (int id = 0; id <= last; ++id)
     if (need[id]) order.push_back(id);
   return order;
+}
+
+namespace {
+
+// The spatial windows on the main path from the input to `tap`, from the tap
+// back, resolved for `input`.
+struct SpatialStep {
+  Window window;
+  ResolvedWindow resolved;
+};
+std::vector<SpatialStep> main_path(const Graph& g, int tap, Shape input) {
+  const auto shapes = g.infer_shapes(input, tap);
+  std::vector<SpatialStep> steps;
+  for (int id = tap; g.node(id).kind != OpKind::kInput; id = g.node(id).inputs.at(0)) {
+    const Node& n = g.node(id);
+    const Window* w = n.kind == OpKind::kConv ? &n.conv.window
+                      : (n.kind == OpKind::kMaxPool || n.kind == OpKind::kAvgPool) ? &n.window
+                                                                                    : nullptr;
+    if (w) {
+      const Shape& in = shapes[n.inputs[0]];
+      steps.push_back({*w, resolve(*w, in.h, in.w, n.name)});
+    }
+  }
+  return steps;
+}
+
+}  // namespace
+
+double input_position(const Graph& g, int tap, Shape input, double pos, bool vertical) {
+  for (const auto& s : main_path(g, tap, input)) {
+    const int stride = vertical ? s.window.sh : s.window.sw, k = vertical ? s.window.kh : s.window.kw;
+    const int pad = vertical ? s.resolved.pad_top : s.resolved.pad_left;
+    pos = pos * stride - pad + (k - 1) / 2.0;
+  }
+  return pos;
+}
+
+int receptive_field(const Graph& g, int tap, Shape input, bool vertical) {
+  int rf = 1;
+  for (const auto& s : main_path(g, tap, input))
+    rf = (rf - 1) * (vertical ? s.window.sh : s.window.sw) + (vertical ? s.window.kh : s.window.kw);
+  return rf;
 }
 
 }  // namespace ilnet::nn

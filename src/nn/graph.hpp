@@ -51,6 +51,9 @@ struct ConvParams {
   std::vector<float> weights;  // [cout][cin/groups][kh][kw]
   std::vector<float> bias;     // [cout] or empty
   Activation activation = Activation::kNone;
+  // The 1/6 of hard-swish x * relu6(x + 3) * k and hard-sigmoid relu6(x + 3) * k,
+  // as the model stores it (float16 models give 0.16663, not 1/6).
+  float hard_scale = 1.f / 6.f;
 };
 
 // Across channels, MatConvNet's form: y = x / (k + alpha * sum_{n window} x^2)^beta.
@@ -83,6 +86,7 @@ struct Node {
   Window window;         // pooling
   LrnParams lrn;
   Activation activation = Activation::kNone;  // kActivation
+  float hard_scale = 1.f / 6.f;               // kActivation: see ConvParams
   float scale = 1, shift = 0;                 // kAffine
   int channels = 0;      // kInput
 };
@@ -91,7 +95,7 @@ class Graph {
  public:
   int add_input(const std::string& name, int channels);
   int add_conv(const std::string& name, int input, ConvParams params);
-  int add_activation(const std::string& name, int input, Activation a);
+  int add_activation(const std::string& name, int input, Activation a, float hard_scale = 1.f / 6.f);
   int add_affine(const std::string& name, int input, float scale, float shift);
   int add_lrn(const std::string& name, int input, LrnParams p);
   int add_max_pool(const std::string& name, int input, Window w);
@@ -121,6 +125,14 @@ class Graph {
   int add(Node n);
   std::vector<Node> nodes_;
 };
+
+// Where output position `pos` (0-based, along rows when `vertical`) of node
+// `tap` sits in the input, for an input of `input` shape: each convolution
+// or pooling on the main path maps p -> p * stride - pad_before + (k - 1) / 2.
+double input_position(const Graph& g, int tap, Shape input, double pos, bool vertical);
+
+// Receptive field of one cell of `tap`, in input pixels (ignoring clipping).
+int receptive_field(const Graph& g, int tap, Shape input, bool vertical);
 
 // Output shape of a node from its input shapes.
 Shape output_shape(const Node& node, const std::vector<Shape>& inputs);

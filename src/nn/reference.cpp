@@ -8,16 +8,16 @@
 
 namespace ilnet::nn::reference {
 
-float activate(Activation a, float x) {
+float activate(Activation a, float x, float hard_scale) {
   switch (a) {
     case Activation::kRelu:
       return std::max(x, 0.f);
     case Activation::kRelu6:
       return std::min(std::max(x, 0.f), 6.f);
     case Activation::kHardSwish:
-      return x * std::min(std::max(x + 3.f, 0.f), 6.f) / 6.f;
+      return x * std::min(std::max(x + 3.f, 0.f), 6.f) * hard_scale;
     case Activation::kHardSigmoid:
-      return std::min(std::max(x + 3.f, 0.f), 6.f) / 6.f;
+      return std::min(std::max(x + 3.f, 0.f), 6.f) * hard_scale;
     case Activation::kNone:
       break;
   }
@@ -42,7 +42,7 @@ Tensor conv(const Tensor& x, const ConvParams& p, const std::string& name) {
                 sum += double(p.weights[((std::size_t(oc) * cin_g + ic) * p.window.kh + ky) * p.window.kw + kx]) *
                        x.at(n, iy, ix, g * cin_g + ic);
             }
-          y.at(n, oy, ox, oc) = activate(p.activation, float(sum));
+          y.at(n, oy, ox, oc) = activate(p.activation, float(sum), p.hard_scale);
         }
   return y;
 }
@@ -130,7 +130,7 @@ Tensor forward(const Graph& g, const Tensor& input, int last) {
         break;
       case OpKind::kActivation:
         y = in(0);
-        for (float& v : y.data) v = activate(n.activation, v);
+        for (float& v : y.data) v = activate(n.activation, v, n.hard_scale);
         break;
       case OpKind::kAffine:
         y = in(0);

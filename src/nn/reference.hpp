@@ -5,7 +5,7 @@
 
 namespace ilnet::nn::reference {
 
-float activate(Activation a, float x);
+float activate(Activation a, float x, float hard_scale = 1.f / 6.f);
 Tensor conv(const Tensor& x, const ConvParams& p, const std::string& name = "conv");
 Tensor lrn(const Tensor& x, const LrnParams& p);
 Tensor max_pool(const Tensor& x, const Window& w);

@@ -1,0 +1,65 @@
+#pragma once
+// Frozen CNN trunks: images in, channels-last feature maps out, with the exact
+// geometry that maps feature cells back to input pixels.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace ilnet {
+
+// One image's feature map, channels-last: the C-vector of cell (row, col)
+// starts at data[(row * width + col) * channels].
+struct FeatureMap {
+  int height = 0, width = 0, channels = 0;
+  std::vector<float> data;
+  const float* cell(int row, int col) const { return data.data() + (std::size_t(row) * width + col) * channels; }
+};
+
+struct BackboneInfo {
+  std::string name;          // factory name, e.g. "vggm"
+  std::string description;   // what it is
+  std::string source;        // the file it was read from
+  int stride = 16;           // input pixels per feature cell at the main tap
+  int channels = 0;          // channels at the main (stride-16) tap
+  int stride8_channels = 0;  // channels at the stride-8 tap (0: none)
+  bool valid_padding = false;  // true: no padding anywhere (VGG-M), cells are exact
+  int receptive_field = 0;   // of one main-tap cell, input pixels (before clipping)
+};
+
+class Backbone {
+ public:
+  virtual ~Backbone() = default;
+  virtual const BackboneInfo& info() const = 0;
+
+  // Requires: images non-empty, all 8-bit BGR of one size, at least the
+  // smallest size the network takes. Guarantees: one feature map per image
+  // from the stride-16 tap (or the stride-8 tap when `stride8`; info() says
+  // whether there is one). Throws ilnet::Error otherwise.
+  virtual std::vector<FeatureMap> forward(const std::vector<cv::Mat>& images, bool stride8 = false) = 0;
+
+  // Feature-map size for an input of `input` pixels.
+  virtual cv::Size output_size(cv::Size input, bool stride8 = false) const = 0;
+
+  // Input-pixel position (x, y) of the centre of cell (row, col)'s receptive
+  // field, in 0-based pixel coordinates (the centre of pixel k is k). Exact:
+  // it follows every stride and (input-size dependent) pad on the way.
+  virtual cv::Point2d cell_center(int row, int col, cv::Size input, bool stride8 = false) const = 0;
+};
+
+struct BackboneListing {
+  std::string name, description, source;
+  bool available = false;  // its model file is present
+  std::string problem;     // why it is not available
+};
+
+// The backbones the factory knows, whether each one's model file is present.
+std::vector<BackboneListing> list_backbones();
+
+// Builds a backbone by name from its model file. `model_path` overrides the
+// default location (needed for "vggm": MatConvNet's imagenet-vgg-m.mat).
+// Throws ilnet::Error naming the file when it is missing or corrupt.
+std::unique_ptr<Backbone> load_backbone(const std::string& name, const std::string& model_path = "");
+
+}  // namespace ilnet

@@ -1,0 +1,88 @@
+// The backbone factory: names -> model files -> GraphBackbone.
+#include <cstdlib>
+#include <functional>
+
+#include "ilnet/error.hpp"
+#include "models.hpp"
+
+#ifndef ILNET_DEFAULT_MODELS_DIR
+#define ILNET_DEFAULT_MODELS_DIR "models"
+#endif
+
+namespace ilnet {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path models_dir() {
+  const char* env = std::getenv("ILNET_MODELS");
+  return env && *env ? fs::path(env) : fs::path(ILNET_DEFAULT_MODELS_DIR);
+}
+
+struct Spec {
+  const char* name;
+  const char* description;
+  std::function<fs::path()> default_path;
+  std::function<std::unique_ptr<Backbone>(const fs::path&)> load;
+};
+
+std::unique_ptr<Backbone> tfjs_backbone(const fs::path& file, const char* name, const char* description,
+                                        const std::string& tap16, const std::string& tap8, nn::InputFormat format) {
+  nn::ImportedGraph g = nn::import_tfjs(file, {tap16, tap8});
+  BackboneInfo info;
+  info.name = name;
+  info.description = description;
+  info.source = file.string();
+  info.stride = 16;
+  return std::make_unique<nn::GraphBackbone>(info, std::move(g.graph), g.outputs[0], g.outputs[1], format);
+}
+
+const std::vector<Spec>& specs() {
+  static const std::vector<Spec> all = {
+      {"mobilenetv3", "MobileNetV3-Large x0.75, COCO CenterNet trunk (@vladmandic/human 3.3.6), input RGB 0..255",
+       [] { return models_dir() / "mobilenet_v3_centernet" / "model.json"; },
+       [](const fs::path& f) {
+         return tfjs_backbone(f, "mobilenetv3",
+                              "MobileNetV3-Large x0.75, COCO CenterNet trunk (@vladmandic/human 3.3.6)",
+                              "tower_0/MobilenetV3/expanded_conv_11/add", "tower_0/MobilenetV3/expanded_conv_5/add",
+                              {true, 0.f, 1.f});
+       }},
+      {"mobilenetv2", "MobileNetV2-1.4, ImageNet then fine-tuned (nsfwjs 4.4.0 mobilenet_v2_mid), input RGB/255",
+       [] { return models_dir() / "mobilenet_v2_nsfwjs" / "model.json"; },
+       [](const fs::path& f) {
+         return tfjs_backbone(f, "mobilenetv2", "MobileNetV2-1.4 (nsfwjs 4.4.0 mobilenet_v2_mid)",
+                              "MobilenetV2/expanded_conv_12/add", "MobilenetV2/expanded_conv_5/add",
+                              {true, 0.f, 1.f / 255.f});
+       }},
+      {"vggm", "VGG-M conv1-3 from MatConvNet's imagenet-vgg-m.mat (MDNet's network), input RGB - 128",
+       [] { return models_dir() / "imagenet-vgg-m.mat"; },
+       [](const fs::path& f) { return nn::make_vggm(nn::read_matconvnet_vggm(f), f.string()); }},
+  };
+  return all;
+}
+
+}  // namespace
+
+std::vector<BackboneListing> list_backbones() {
+  std::vector<BackboneListing> out;
+  for (const auto& s : specs()) {
+    BackboneListing l{s.name, s.description, s.default_path().string(), false, ""};
+    std::error_code ec;
+    l.available = fs::exists(s.default_path(), ec);
+    if (!l.available) l.problem = "model file not found";
+    out.push_back(l);
+  }
+  return out;
+}
+
+std::unique_ptr<Backbone> load_backbone(const std::string& name, const std::string& model_path) {
+  std::string available;
+  for (const auto& s : specs()) {
+    if (name == s.name) return s.load(model_path.empty() ? s.default_path() : fs::path(model_path));
+    available += (available.empty() ? "" : ", ") + std::string(s.name);
+  }
+  throw Error("unknown backbone '" + name + "' (available: " + available + ")");
+}
+
+}  // namespace ilnet

@@ -1,0 +1,59 @@
+// VGG-M conv1-3 as MDNet uses it (paper IV.A).
+#include <random>
+
+#include "models.hpp"
+
+namespace ilnet::nn {
+
+namespace {
+
+Window square(int k, int s) {
+  Window w;
+  w.kh = w.kw = k, w.sh = w.sw = s;
+  return w;
+}
+
+void set_geometry(ConvParams& p, int k, int stride, int cin, int cout) {
+  p.window = square(k, stride), p.cin = cin, p.cout = cout, p.groups = 1, p.activation = Activation::kRelu;
+}
+
+}  // namespace
+
+VggmWeights random_vggm_weights(unsigned seed) {
+  std::mt19937 rng(seed);
+  VggmWeights w;
+  auto fill = [&](ConvParams& p, int k, int cin, int cout) {
+    std::normal_distribution<float> d(0.f, std::sqrt(2.f / (k * k * cin)));
+    p.weights.resize(std::size_t(cout) * cin * k * k);
+    for (float& v : p.weights) v = d(rng);
+    p.bias.assign(cout, 0.1f);
+  };
+  fill(w.conv1, 7, 3, 96);
+  fill(w.conv2, 5, 96, 256);
+  fill(w.conv3, 3, 256, 512);
+  return w;
+}
+
+std::unique_ptr<GraphBackbone> make_vggm(VggmWeights w, const std::string& source) {
+  set_geometry(w.conv1, 7, 2, 3, 96);
+  set_geometry(w.conv2, 5, 2, 96, 256);
+  set_geometry(w.conv3, 3, 1, 256, 512);
+  Graph g;
+  int x = g.add_input("data", 3);
+  x = g.add_conv("conv1", x, std::move(w.conv1));
+  x = g.add_lrn("norm1", x, LrnParams{5, 2.f, 1e-4f, 0.75f});
+  x = g.add_max_pool("pool1", x, square(3, 2));
+  x = g.add_conv("conv2", x, std::move(w.conv2));
+  const int stride8 = g.add_lrn("norm2", x, LrnParams{5, 2.f, 1e-4f, 0.75f});
+  x = g.add_max_pool("pool2", stride8, square(3, 2));
+  const int conv3 = g.add_conv("conv3", x, std::move(w.conv3));
+  BackboneInfo info;
+  info.name = "vggm";
+  info.description = "VGG-M conv1-3 (MatConvNet imagenet-vgg-m), MDNet geometry, input RGB - 128";
+  info.source = source;
+  info.stride = 16;
+  info.valid_padding = true;
+  return std::make_unique<GraphBackbone>(info, std::move(g), conv3, stride8, InputFormat{true, 128.f, 1.f});
+}
+
+}  // namespace ilnet::nn
