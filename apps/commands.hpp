@@ -14,6 +14,7 @@ Command add_demo_command(CLI::App& app);
 Command add_score_command(CLI::App& app);
 Command add_eval_command(CLI::App& app);
 Command add_trackers_command(CLI::App& app);
+Command add_models_command(CLI::App& app);
 
 // Splits "a,b,c" into its non-empty parts.
 std::vector<std::string> split_list(const std::string& text);

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   add(add_score_command, "score", "Score result files against ground truth as the OTB toolkit does");
   add(add_eval_command, "eval", "Run trackers over a dataset, score them and plot the results");
   add(add_trackers_command, "trackers", "List the trackers the factory can build");
+  add(add_models_command, "models", "List the CNN backbones and where each one's weights come from");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -19,6 +19,10 @@ packages=(
   opencv-doc                            # vtest.avi, the demo video
 )
 
+# node + npm fetch the default models (npm pack) and run the tfjs reference.
+# Debian's nodejs/npm, unless a node with npm is already installed.
+if ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
+
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -29,6 +33,14 @@ if ((${#missing[@]})); then
   if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
   "${sudo_cmd[@]}" apt-get update -q
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+
+bash scripts/fetch_models.sh
+
+# The independent reference for the imported models: TensorFlow.js (pure JS).
+if [ ! -d tests/reference/node_modules/@tensorflow/tfjs ]; then
+  echo "setup: installing the tfjs reference (tests/reference)"
+  (cd tests/reference && npm ci --no-audit --no-fund --loglevel=error)
 fi
 
 sanitize=OFF

@@ -11,8 +11,9 @@ add_executable(ilnet_tests
   test_evaluate.cpp
   test_layers.cpp
   test_models.cpp
+  test_vggm.cpp
 )
-target_link_libraries(ilnet_tests PRIVATE ilnet GTest::gtest_main nlohmann_json::nlohmann_json)
+target_link_libraries(ilnet_tests PRIVATE ilnet GTest::gtest_main nlohmann_json::nlohmann_json PkgConfig::MATIO)
 target_include_directories(ilnet_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(ilnet_tests PRIVATE
   ILNET_CLI="$<TARGET_FILE:ilnet_cli>"

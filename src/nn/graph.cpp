@@ -202,44 +202,52 @@ std::vector<int> Graph::needed(int last) const {
 
 namespace {
 
-// The spatial windows on the main path from the input to `tap`, from the tap
-// back, resolved for `input`.
-struct SpatialStep {
-  Window window;
-  ResolvedWindow resolved;
+// Geometry of a node's cells in input pixels, along one axis: cell k is
+// centred at first + k * jump and sees `field` pixels.
+struct AxisGeometry {
+  double first = 0;
+  int jump = 1, field = 1;
 };
-std::vector<SpatialStep> main_path(const Graph& g, int tap, Shape input) {
+
+// Forward over the graph: a convolution or pooling with kernel k, stride s
+// and leading pad p maps (first, jump, field) to (first + ((k-1)/2 - p) jump,
+// jump s, field + (k-1) jump). Where paths join (residual add, channel
+// scaling) the one with the larger field is kept; their centres agree.
+AxisGeometry geometry(const Graph& g, int tap, Shape input, bool vertical) {
   const auto shapes = g.infer_shapes(input, tap);
-  std::vector<SpatialStep> steps;
-  for (int id = tap; g.node(id).kind != OpKind::kInput; id = g.node(id).inputs.at(0)) {
+  std::vector<AxisGeometry> geo(g.nodes().size());
+  for (int id : g.needed(tap)) {
     const Node& n = g.node(id);
+    if (n.kind == OpKind::kInput) continue;
+    AxisGeometry in = geo[n.inputs[0]];
+    for (int other : n.inputs)
+      if (geo[other].field > in.field) in = geo[other];
     const Window* w = n.kind == OpKind::kConv ? &n.conv.window
                       : (n.kind == OpKind::kMaxPool || n.kind == OpKind::kAvgPool) ? &n.window
                                                                                     : nullptr;
     if (w) {
-      const Shape& in = shapes[n.inputs[0]];
-      steps.push_back({*w, resolve(*w, in.h, in.w, n.name)});
+      const Shape& s = shapes[n.inputs[0]];
+      const ResolvedWindow r = resolve(*w, s.h, s.w, n.name);
+      const int k = vertical ? w->kh : w->kw, stride = vertical ? w->sh : w->sw;
+      const int pad = vertical ? r.pad_top : r.pad_left;
+      in.first += ((k - 1) / 2.0 - pad) * in.jump;
+      in.field += (k - 1) * in.jump;
+      in.jump *= stride;
     }
+    geo[id] = in;
   }
-  return steps;
+  return geo[tap];
 }
 
 }  // namespace
 
 double input_position(const Graph& g, int tap, Shape input, double pos, bool vertical) {
-  for (const auto& s : main_path(g, tap, input)) {
-    const int stride = vertical ? s.window.sh : s.window.sw, k = vertical ? s.window.kh : s.window.kw;
-    const int pad = vertical ? s.resolved.pad_top : s.resolved.pad_left;
-    pos = pos * stride - pad + (k - 1) / 2.0;
-  }
-  return pos;
+  const AxisGeometry a = geometry(g, tap, input, vertical);
+  return a.first + pos * a.jump;
 }
 
 int receptive_field(const Graph& g, int tap, Shape input, bool vertical) {
-  int rf = 1;
-  for (const auto& s : main_path(g, tap, input))
-    rf = (rf - 1) * (vertical ? s.window.sh : s.window.sw) + (vertical ? s.window.kh : s.window.kw);
-  return rf;
+  return geometry(g, tap, input, vertical).field;
 }
 
 }  // namespace ilnet::nn

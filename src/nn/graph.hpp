@@ -128,7 +128,8 @@ class Graph {
 
 // Where output position `pos` (0-based, along rows when `vertical`) of node
 // `tap` sits in the input, for an input of `input` shape: each convolution
-// or pooling on the main path maps p -> p * stride - pad_before + (k - 1) / 2.
+// or pooling maps p -> p * stride - pad_before + (k - 1) / 2 (pads resolved
+// for the actual input size).
 double input_position(const Graph& g, int tap, Shape input, double pos, bool vertical);
 
 // Receptive field of one cell of `tap`, in input pixels (ignoring clipping).
