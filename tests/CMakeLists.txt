@@ -1,4 +1,5 @@
 find_package(GTest REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS dnn)
 include(GoogleTest)
 
 add_executable(ilnet_tests
@@ -13,7 +14,7 @@ add_executable(ilnet_tests
   test_models.cpp
   test_vggm.cpp
 )
-target_link_libraries(ilnet_tests PRIVATE ilnet GTest::gtest_main nlohmann_json::nlohmann_json PkgConfig::MATIO)
+target_link_libraries(ilnet_tests PRIVATE ilnet GTest::gtest_main nlohmann_json::nlohmann_json PkgConfig::MATIO ${OpenCV_LIBS})
 target_include_directories(ilnet_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(ilnet_tests PRIVATE
   ILNET_CLI="$<TARGET_FILE:ilnet_cli>"

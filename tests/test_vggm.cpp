@@ -8,6 +8,7 @@
 #include "model_util.hpp"
 #include "nn/models.hpp"
 #include "nn/reference.hpp"
+#include "opencv_vggm.hpp"
 
 using namespace ilnet;
 using namespace ilnet::test;
@@ -126,4 +127,33 @@ TEST(Vggm, EngineMatchesReferenceAndLoadsFromMat) {
   // Input is RGB - 128: a grey-128 image gives the same map as a zero input tensor.
   const nn::Tensor grey = random->to_input({cv::Mat(107, 107, CV_8UC3, cv::Scalar::all(128))});
   for (float v : grey.data) ASSERT_EQ(v, 0.f);
+}
+
+// OpenCV's DNN module, an independent implementation of the same layers,
+// gives the same conv3 map (MatConvNet LRN: alpha not divided by the size).
+TEST(Vggm, MatchesOpenCvDnn) {
+  const nn::VggmWeights w = nn::random_vggm_weights(9);
+  auto ours = nn::make_vggm(w, "random");
+  cv::dnn::Net theirs = opencv_vggm(w);
+  cv::Mat img(139, 139, CV_8UC3);
+  cv::randu(img, 0, 255);
+  const nn::Tensor x = ours->to_input({img});
+  const int shape[] = {1, 3, 139, 139};
+  cv::Mat blob(4, shape, CV_32F);
+  for (int c = 0; c < 3; ++c)
+    for (int y = 0; y < 139; ++y)
+      for (int xx = 0; xx < 139; ++xx) blob.ptr<float>(0, c, y)[xx] = x.at(0, y, xx, c);
+  theirs.setInput(blob);
+  const cv::Mat out = theirs.forward();  // 1 x 512 x 5 x 5
+  const FeatureMap map = ours->forward({img})[0];
+  ASSERT_EQ(out.size[1], map.channels);
+  ASSERT_EQ(out.size[2], map.height);
+  nn::Tensor a({1, 5, 5, 512}), b({1, 5, 5, 512});
+  for (int c = 0; c < 512; ++c)
+    for (int y = 0; y < 5; ++y)
+      for (int xx = 0; xx < 5; ++xx) {
+        a.at(0, y, xx, c) = map.cell(y, xx)[c];
+        b.at(0, y, xx, c) = out.ptr<float>(0, c, y)[xx];
+      }
+  EXPECT_LT(relative_error(a, b), 1e-4);
 }

@@ -246,6 +246,23 @@ double input_position(const Graph& g, int tap, Shape input, double pos, bool ver
   return a.first + pos * a.jump;
 }
 
+double conv_flops(const Graph& g, int tap, Shape input) {
+  const auto shapes = g.infer_shapes(input, tap);
+  double flops = 0;
+  auto conv = [&](const ConvParams& c, const Shape& out) {
+    flops += 2.0 * out.n * out.h * out.w * c.cout * (c.cin / c.groups) * c.window.kh * c.window.kw;
+  };
+  for (int id : g.needed(tap)) {
+    const Node& n = g.node(id);
+    if (n.kind == OpKind::kConv) conv(n.conv, shapes[id]);
+    if (n.kind == OpKind::kSqueezeExcite) {
+      conv(n.conv, {shapes[id].n, 1, 1, n.conv.cout});
+      conv(n.conv2, {shapes[id].n, 1, 1, n.conv2.cout});
+    }
+  }
+  return flops;
+}
+
 int receptive_field(const Graph& g, int tap, Shape input, bool vertical) {
   return geometry(g, tap, input, vertical).field;
 }

@@ -135,6 +135,9 @@ double input_position(const Graph& g, int tap, Shape input, double pos, bool ver
 // Receptive field of one cell of `tap`, in input pixels (ignoring clipping).
 int receptive_field(const Graph& g, int tap, Shape input, bool vertical);
 
+// Multiply-adds x 2 of the convolutions needed for `tap`, for one input.
+double conv_flops(const Graph& g, int tap, Shape input);
+
 // Output shape of a node from its input shapes.
 Shape output_shape(const Node& node, const std::vector<Shape>& inputs);
 

@@ -27,11 +27,12 @@ class GraphBackbone : public Backbone {
   cv::Point2d cell_center(int row, int col, cv::Size input, bool stride8 = false) const override;
 
   const Graph& graph() const { return graph_; }
+  // The graph node of the stride-16 (or stride-8) tap.
+  int tap(bool stride8) const;
   // The network input tensor for a batch of images (what forward() feeds).
   Tensor to_input(const std::vector<cv::Mat>& images) const;
 
  private:
-  int tap(bool stride8) const;
   BackboneInfo info_;
   Graph graph_;
   int tap16_, tap8_;
