@@ -47,10 +47,12 @@ add_library(ilnet
   src/nn/vggm.cpp
   src/nn/import_matconvnet.cpp
   src/nn/import_tfjs.cpp
+  src/nn/import_tflite.cpp
   src/nn/backbones.cpp
 )
 target_include_directories(ilnet PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_compile_definitions(ilnet PRIVATE ILNET_DEFAULT_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
+target_compile_definitions(ilnet PRIVATE ILNET_DEFAULT_MODELS_DIR="${CMAKE_SOURCE_DIR}/models"
+  ILNET_DEFAULT_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
 target_link_libraries(ilnet PUBLIC ${OpenCV_LIBS} PRIVATE nlohmann_json::nlohmann_json Threads::Threads DNNL::dnnl PkgConfig::MATIO)
 
 add_executable(ilnet_cli apps/main.cpp apps/cmd_track.cpp apps/cmd_score.cpp apps/cmd_eval.cpp apps/cmd_models.cpp)

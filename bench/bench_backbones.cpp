@@ -60,6 +60,7 @@ void BM_Backbone(benchmark::State& state, std::string name, int size, int batch)
 BACKBONE_BENCHMARKS(vggm)
 BACKBONE_BENCHMARKS(mobilenetv3)
 BACKBONE_BENCHMARKS(mobilenetv2)
+BACKBONE_BENCHMARKS(mobilenetv1)
 
 void BM_OpenCvDnnVggm(benchmark::State& state) {
   const int size = int(state.range(0)), batch = int(state.range(1));

@@ -8,12 +8,20 @@
 #ifndef ILNET_DEFAULT_MODELS_DIR
 #define ILNET_DEFAULT_MODELS_DIR "models"
 #endif
+#ifndef ILNET_DEFAULT_SHARED_DIR
+#define ILNET_DEFAULT_SHARED_DIR "../shared"
+#endif
 
 namespace ilnet {
 
 namespace {
 
 namespace fs = std::filesystem;
+
+fs::path shared_models_dir() {
+  const char* env = std::getenv("ILNET_SHARED");
+  return (env && *env ? fs::path(env) : fs::path(ILNET_DEFAULT_SHARED_DIR)) / "models";
+}
 
 fs::path models_dir() {
   const char* env = std::getenv("ILNET_MODELS");
@@ -54,6 +62,17 @@ const std::vector<Spec>& specs() {
          return tfjs_backbone(f, "mobilenetv2", "MobileNetV2-1.4 (nsfwjs 4.4.0 mobilenet_v2_mid)",
                               "MobilenetV2/expanded_conv_12/add", "MobilenetV2/expanded_conv_5/add",
                               {true, 0.f, 1.f / 255.f});
+       }},
+      {"mobilenetv1", "MobileNetV1-1.0 ImageNet, uint8 TFLite (Coral test data, ../shared), input RGB (p-128)/128",
+       [] { return shared_models_dir() / "coral-mobilenet-v1" / "mobilenet_v1_1.0_224_quant_embedding_extractor.tflite"; },
+       [](const fs::path& f) {
+         nn::ImportedGraph g = nn::import_tflite(f, {"Conv2d_11_pointwise", "Conv2d_5_pointwise"});
+         BackboneInfo info;
+         info.name = "mobilenetv1";
+         info.description = "MobileNetV1-1.0 ImageNet (Coral uint8 TFLite, dequantised)";
+         info.source = f.string();
+         return std::make_unique<nn::GraphBackbone>(info, std::move(g.graph), g.outputs[0], g.outputs[1],
+                                                    nn::InputFormat{true, 128.f, 1.f / 128.f});
        }},
       {"vggm", "VGG-M conv1-3 from MatConvNet's imagenet-vgg-m.mat (MDNet's network), input RGB - 128",
        [] { return models_dir() / "imagenet-vgg-m.mat"; },

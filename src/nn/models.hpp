@@ -39,3 +39,13 @@ struct ImportedGraph {
 ImportedGraph import_tfjs(const std::filesystem::path& model_json, const std::vector<std::string>& outputs);
 
 }  // namespace ilnet::nn
+
+namespace ilnet::nn {
+
+// A TFLite model (uint8 / int8 affine-quantised or float32 weights) as a float
+// graph; `outputs` are matched as substrings of tensor names. Throws
+// ilnet::Error naming the file on a missing or corrupt file or an
+// unsupported operator.
+ImportedGraph import_tflite(const std::filesystem::path& file, const std::vector<std::string>& outputs);
+
+}  // namespace ilnet::nn

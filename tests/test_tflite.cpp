@@ -1,0 +1,74 @@
+// The TFLite import (ImageNet MobileNetV1 in ../shared): our float graph on the
+// oneDNN engine against an integer re-implementation of TFLite's quantised
+// kernels on real photographs: the same top-5 ImageNet classes.
+#include <algorithm>
+#include <numeric>
+
+#include <opencv2/imgproc.hpp>
+
+#include "ilnet/backbone.hpp"
+#include "ilnet/error.hpp"
+#include "model_util.hpp"
+#include "nn/engine.hpp"
+#include "nn/models.hpp"
+#include "tflite_reference.hpp"
+
+using namespace ilnet;
+using namespace ilnet::test;
+
+namespace {
+
+fs::path coral_dir() { return shared_dir() / "models" / "coral-mobilenet-v1"; }
+
+std::vector<int> top5(const std::vector<float>& logits) {
+  std::vector<int> idx(logits.size());
+  std::iota(idx.begin(), idx.end(), 0);
+  std::partial_sort(idx.begin(), idx.begin() + 5, idx.end(), [&](int a, int b) { return logits[a] > logits[b]; });
+  idx.resize(5);
+  return idx;
+}
+
+}  // namespace
+
+TEST(TfliteImport, MobileNetV1Top5MatchesQuantisedReference) {
+  ILNET_REQUIRE_SHARED();
+  const fs::path trunk_file = coral_dir() / "mobilenet_v1_1.0_224_quant_embedding_extractor.tflite";
+  const fs::path head_file = coral_dir() / "mobilenet_quant_v1_224_head_layers.tflite";
+  const auto trunk = nn::import_tflite(trunk_file, {"AvgPool_1a"});
+  const auto head = nn::import_tflite(head_file, {"Conv2d_1c_1x1"});
+  nn::Engine trunk_engine(trunk.graph), head_engine(head.graph);
+  QuantizedTflite trunk_ref(trunk_file.string()), head_ref(head_file.string());
+
+  auto images = sample_images();
+  for (const char* f : {"data/otb/Couple/img/0001.jpg", "data/otb/DragonBaby/img/0001.jpg"}) {
+    cv::Mat m = cv::imread((shared_dir() / f).string());
+    if (!m.empty()) images.push_back(m);
+  }
+  ASSERT_GE(images.size(), 3u);
+  for (const auto& img : images) {
+    cv::Mat rgb;
+    cv::resize(img, rgb, {224, 224}, 0, 0, cv::INTER_AREA);
+    cv::cvtColor(rgb, rgb, cv::COLOR_BGR2RGB);
+    std::vector<int> q(rgb.data, rgb.data + 224 * 224 * 3);
+    nn::Tensor x({1, 224, 224, 3});
+    for (std::size_t i = 0; i < q.size(); ++i) x.data[i] = (q[i] - 128) / 128.f;
+
+    const nn::Tensor embedding = trunk_engine.forward(x, trunk.outputs)[0];
+    const nn::Tensor logits = head_engine.forward(embedding, head.outputs)[0];
+    ASSERT_EQ(logits.data.size(), 1001u);
+    const std::vector<float> ours(logits.data.begin(), logits.data.end());
+
+    // The reference head reads the reference trunk's uint8 output as is (the
+    // two files share that tensor's quantisation).
+    int last = -1;
+    const std::vector<float> ref = head_ref.run(trunk_ref.run_quantised(q, last));
+
+    const auto a = top5(ours), b = top5(ref);
+    if (std::getenv("ILNET_PRINT_TOP5")) std::printf("ours %d %d %d %d %d / ref %d %d %d %d %d\n", a[0], a[1], a[2], a[3], a[4], b[0], b[1], b[2], b[3], b[4]);
+    // Quantised logits tie; a class is "in the reference top 5" when its logit
+    // reaches the reference's 5th-best value.
+    const float fifth = ref[b[4]];
+    for (int c : a) EXPECT_GE(ref[c], fifth) << "class " << c << " of our top 5 is not in the reference top 5";
+    EXPECT_EQ(ref[a[0]], ref[b[0]]) << "top-1 differs";
+  }
+}
