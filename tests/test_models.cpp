@@ -182,3 +182,29 @@ TEST(Geometry, SamePaddingCentreIsTheReceptiveFieldMiddle) {
   EXPECT_DOUBLE_EQ(nn::input_position(g, x, in, col, false), (first + last) / 2.0);
   EXPECT_EQ(nn::receptive_field(g, x, in, false), last - first + 1);
 }
+
+// Same-padding trunks: moving the input by one stride moves interior cells by
+// one cell (up to border effects), and cell_center steps by the stride.
+TEST(Geometry, MobileNetShiftMovesTheMapByOneCell) {
+  ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
+  auto net = load_backbone("mobilenetv3");
+  const cv::Mat photo = sample_images().at(0);
+  cv::Mat big;
+  cv::resize(photo, big, {331, 331});
+  const cv::Mat a = big(cv::Rect(0, 0, 299, 299)).clone(), b = big(cv::Rect(16, 16, 299, 299)).clone();
+  const auto fa = net->forward({a})[0], fb = net->forward({b})[0];
+  const cv::Point2d c0 = net->cell_center(0, 0, {299, 299}), c1 = net->cell_center(1, 1, {299, 299});
+  EXPECT_DOUBLE_EQ(c1.x - c0.x, 16.0);
+  EXPECT_NEAR(net->cell_center(9, 9, {299, 299}).x, 149.0, 8.0);  // the middle cell looks at the middle
+  auto distance = [&](int dr, int dc) {  // mean |fb(r, c) - fa(r + dr, c + dc)| over interior cells
+    double sum = 0;
+    int n = 0;
+    for (int r = 4; r < 14; ++r)
+      for (int c = 4; c < 14; ++c, ++n)
+        for (int k = 0; k < fa.channels; ++k) sum += std::abs(fb.cell(r, c)[k] - fa.cell(r + dr, c + dc)[k]);
+    return sum / n;
+  };
+  const double aligned = distance(1, 1), unaligned = distance(0, 0), wrong_way = distance(-1, -1);
+  EXPECT_LT(aligned, 0.5 * unaligned);
+  EXPECT_LT(aligned, 0.5 * wrong_way);
+}

@@ -72,3 +72,17 @@ TEST(TfliteImport, MobileNetV1Top5MatchesQuantisedReference) {
     EXPECT_EQ(ref[a[0]], ref[b[0]]) << "top-1 differs";
   }
 }
+
+TEST(TfliteImport, TruncatedOrForeignFilesAreErrors) {
+  ILNET_REQUIRE_SHARED();
+  TempDir dir;
+  const std::string bytes = read_file(coral_dir() / "mobilenet_v1_1.0_224_quant_embedding_extractor.tflite");
+  for (std::size_t keep : {std::size_t(16), std::size_t(1000), bytes.size() / 2}) {
+    write_file(dir / "cut.tflite", bytes.substr(0, keep));
+    const std::string msg = error_of([&] { nn::import_tflite(dir / "cut.tflite", {"Conv2d_11_pointwise"}); });
+    EXPECT_NE(msg.find("cut.tflite"), std::string::npos) << keep << ": " << msg;
+  }
+  write_file(dir / "foreign.tflite", "not a flatbuffer at all, just text");
+  EXPECT_NE(error_of([&] { nn::import_tflite(dir / "foreign.tflite", {"x"}); }).find("not a TFLite model"),
+            std::string::npos);
+}
