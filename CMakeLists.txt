@@ -36,6 +36,10 @@ add_library(ilnet
   src/track/opencv_trackers.cpp
   src/track/factory.cpp
   src/track/run.cpp
+  src/track/heads.cpp
+  src/track/samples.cpp
+  src/track/feature_region.cpp
+  src/track/cnn_trackers.cpp
   src/eval/otb_eval.cpp
   src/eval/report.cpp
   src/eval/plots.cpp

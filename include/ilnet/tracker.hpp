@@ -53,7 +53,9 @@ class Tracker {
 
 // Options every tracker of the factory understands.
 struct TrackerOptions {
-  std::uint64_t seed = 0;  // fixes every random choice of a randomised tracker
+  std::uint64_t seed = 0;      // fixes every random choice of a randomised tracker
+  std::string backbone;        // CNN trackers: backbone name (empty: their default)
+  std::string backbone_model;  // CNN trackers: model file (empty: the backbone's default)
 };
 
 using TrackerMaker = std::function<std::unique_ptr<Tracker>(const TrackerOptions&)>;

@@ -48,11 +48,12 @@ float half_to_float(std::uint16_t h) {
 std::string base64_decode(const std::string& in) {
   static const std::string chars = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::string out;
-  int val = 0, bits = -8;
+  unsigned val = 0;
+  int bits = -8;
   for (unsigned char c : in) {
     const auto pos = chars.find(char(c));
     if (pos == std::string::npos) break;
-    val = (val << 6) + int(pos);
+    val = ((val << 6) | unsigned(pos)) & 0xffffffu;
     bits += 6;
     if (bits >= 0) {
       out.push_back(char((val >> bits) & 0xff));

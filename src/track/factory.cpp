@@ -4,6 +4,7 @@
 
 #include "ilnet/error.hpp"
 #include "ilnet/tracker.hpp"
+#include "cnn_trackers.hpp"
 #include "opencv_trackers.hpp"
 
 namespace ilnet {
@@ -15,6 +16,14 @@ struct Entry {
   TrackerMaker make;
 };
 
+template <typename P>
+P with_backbone(const TrackerOptions& o) {
+  P p;
+  if (!o.backbone.empty()) p.backbone = o.backbone;
+  p.backbone_model = o.backbone_model;
+  return p;
+}
+
 std::mutex& registry_mutex() {
   static std::mutex m;
   return m;
@@ -22,6 +31,8 @@ std::mutex& registry_mutex() {
 
 std::vector<Entry>& registry() {
   static std::vector<Entry> entries = {
+      {"ilnet", [](const TrackerOptions& o) { return track::make_ilnet(with_backbone<track::IlnetParams>(o), o.seed); }},
+      {"mdnet", [](const TrackerOptions& o) { return track::make_mdnet(with_backbone<track::MdnetParams>(o), o.seed); }},
       {"csrt", [](const TrackerOptions&) { return make_opencv_tracker({OpenCvTrackerKind::kCsrt, {}, {}}); }},
       {"kcf", [](const TrackerOptions&) { return make_opencv_tracker({OpenCvTrackerKind::kKcf, {}, {}}); }},
   };

@@ -1,0 +1,528 @@
+// ILNET and MDNet_N (paper Sections III-IV).
+#include "cnn_trackers.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <numeric>
+
+#include "feature_region.hpp"
+#include "ilnet/backbone.hpp"
+#include "ilnet/error.hpp"
+
+namespace ilnet::track {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Adds the wall time of its scope to one stage.
+class StageTimer {
+ public:
+  StageTimer(StageTimes& times, const char* stage) : times_(times), stage_(stage), start_(Clock::now()) {}
+  ~StageTimer() { times_[stage_] += std::chrono::duration<double>(Clock::now() - start_).count(); }
+
+ private:
+  StageTimes& times_;
+  const char* stage_;
+  Clock::time_point start_;
+};
+
+// The paper's Table I rows.
+constexpr const char* kCandidates = "candidate_processing";
+constexpr const char* kTrainingData = "training_data_processing";
+constexpr const char* kUpdate = "network_update";
+constexpr const char* kFirstFrame = "first_frame_training";
+constexpr const char* kFrames = "frame_processing";
+
+// Rows of equal-length feature vectors.
+struct Samples {
+  int dim = 0;
+  std::vector<float> rows;
+  std::vector<int> labels;  // localisation class per row (localisation samples)
+  std::size_t count() const { return dim ? rows.size() / dim : 0; }
+  const float* row(std::size_t i) const { return rows.data() + i * dim; }
+  void append(const Samples& o, std::size_t limit = SIZE_MAX) {
+    dim = o.dim;
+    const std::size_t n = std::min(o.count(), limit);
+    rows.insert(rows.end(), o.rows.begin(), o.rows.begin() + n * o.dim);
+    labels.insert(labels.end(), o.labels.begin(), o.labels.begin() + std::min(n, o.labels.size()));
+  }
+};
+
+struct FrameMemory {
+  std::size_t frame = 0;
+  Samples positives, negatives, localisation;
+};
+
+Box box_at(double cx, double cy, double w, double h) { return {cx - w / 2, cy - h / 2, w, h}; }
+
+// MDNet keeps boxes at least 10 px and their centres inside the image.
+Box clamp_box(Box b, cv::Size image) {
+  b.w = std::clamp(b.w, 10.0, double(image.width));
+  b.h = std::clamp(b.h, 10.0, double(image.height));
+  const double cx = std::clamp(b.center_x(), 0.0, image.width - 1.0);
+  const double cy = std::clamp(b.center_y(), 0.0, image.height - 1.0);
+  return box_at(cx, cy, b.w, b.h);
+}
+
+Box mean_box(const std::vector<Box>& boxes) {
+  Box m{0, 0, 0, 0};
+  for (const auto& b : boxes) m.x += b.x, m.y += b.y, m.w += b.w, m.h += b.h;
+  const double n = double(boxes.size());
+  return {m.x / n, m.y / n, m.w / n, m.h / n};
+}
+
+class OnlineTracker : public Tracker {
+ public:
+  OnlineTracker(const OnlineParams& p, std::uint64_t seed, bool localisation)
+      : online_(p), seed_(seed), with_localisation_(localisation) {}
+
+  bool provides_score() const override { return true; }
+  bool randomised() const override { return true; }
+  StageTimes stage_times() const override { return times_; }
+
+ protected:
+  void begin(const cv::Mat& frame, const Box& box) {
+    check_init_box(box, frame.cols, frame.rows, "initial box");
+    if (!net_) net_ = load_backbone(online_.backbone, online_.backbone_model);
+    rng_.seed(seed_);
+    memory_.clear();
+    frame_index_ = 0;
+    times_.clear();
+    image_ = frame.size();
+    box_ = clamp_box(box, image_);
+    const int dim = 9 * net_->info().channels;
+    object_ = std::make_unique<Mlp>(dim, 2, seed_ * 2 + 1);
+    if (with_localisation_) localisation_ = std::make_unique<Mlp>(dim, 5, seed_ * 2 + 2);
+  }
+
+  // Features of patches forwarded one by one as 107x107 crops (MDNet's way):
+  // the 3x3 grid at the crop's centre.
+  Samples forward_patches(const cv::Mat& frame, const std::vector<Box>& boxes, int batch) {
+    Samples s;
+    s.dim = 9 * net_->info().channels;
+    s.rows.resize(boxes.size() * s.dim);
+    const cv::Size input(kPatchInput, kPatchInput);
+    const cv::Point2d first = net_->cell_center(0, 0, input);
+    const double jump = net_->cell_center(0, 1, input).x - first.x;
+    for (std::size_t start = 0; start < boxes.size(); start += batch) {
+      const std::size_t end = std::min(boxes.size(), start + batch);
+      std::vector<cv::Mat> crops;
+      std::vector<Region> regions(end - start);
+      for (std::size_t i = start; i < end; ++i) {
+        Region& r = regions[i - start];
+        r.center = {boxes[i].center_x(), boxes[i].center_y()};
+        r.sx = kTargetPixels / boxes[i].w, r.sy = kTargetPixels / boxes[i].h;
+        r.input = input, r.first = first, r.jump = jump;
+        crops.push_back(crop(frame, r.center, r.sx, r.sy, input));
+      }
+      auto maps = net_->forward(crops);
+      for (std::size_t i = start; i < end; ++i) {
+        Region& r = regions[i - start];
+        r.map = std::move(maps[i - start]);
+        r.patch_feature(r.center.x, r.center.y, s.rows.data() + i * s.dim);
+      }
+    }
+    scale_features(s);
+    return s;
+  }
+
+  Samples interpolate(const ScaleSpace& space, const std::vector<Box>& boxes) {
+    Samples s;
+    s.dim = space.feature_size();
+    s.rows.resize(boxes.size() * s.dim);
+    for (std::size_t i = 0; i < boxes.size(); ++i) space.feature(boxes[i], s.rows.data() + i * s.dim);
+    scale_features(s);
+    return s;
+  }
+
+  // Features are divided by the RMS of the first frame's, so one set of
+  // learning rates serves backbones of very different activation ranges.
+  void scale_features(Samples& s) {
+    if (feature_scale_ <= 0) {
+      double sum = 0;
+      for (float v : s.rows) sum += double(v) * v;
+      feature_scale_ = s.rows.empty() ? 1.0 : 1.0 / std::sqrt(sum / s.rows.size() + 1e-12);
+    }
+    for (float& v : s.rows) v = float(v * feature_scale_);
+  }
+
+  std::vector<float> object_probability(const Samples& s) const {
+    return s.count() ? object_->probability(s.rows.data(), int(s.count()), 1) : std::vector<float>();
+  }
+
+  // MDNet's training loop with hard negative mining: each iteration 32
+  // positives and the 96 highest-scoring of 1024 negatives.
+  void train_object(const Samples& pos, const Samples& neg, int iterations, const SgdParams& sgd) {
+    if (!pos.count() || !neg.count()) return;
+    const int dim = pos.dim;
+    std::vector<std::size_t> pos_order(pos.count()), neg_order(neg.count());
+    std::iota(pos_order.begin(), pos_order.end(), 0);
+    std::iota(neg_order.begin(), neg_order.end(), 0);
+    std::shuffle(pos_order.begin(), pos_order.end(), rng_);
+    std::shuffle(neg_order.begin(), neg_order.end(), rng_);
+    std::size_t pos_at = 0, neg_at = 0;
+    const std::size_t n_cand = std::min<std::size_t>(online_.negative_candidates, neg.count());
+    const std::size_t n_neg = std::min<std::size_t>(online_.batch_negatives, n_cand);
+    std::vector<float> cand(n_cand * dim), batch;
+    std::vector<int> labels;
+    for (int it = 0; it < iterations; ++it) {
+      batch.clear();
+      labels.clear();
+      for (int k = 0; k < online_.batch_positives; ++k, ++pos_at) {
+        const float* r = pos.row(pos_order[pos_at % pos_order.size()]);
+        batch.insert(batch.end(), r, r + dim);
+        labels.push_back(1);
+      }
+      std::vector<std::size_t> cand_index(n_cand);
+      for (std::size_t k = 0; k < n_cand; ++k, ++neg_at) {
+        cand_index[k] = neg_order[neg_at % neg_order.size()];
+        std::copy(neg.row(cand_index[k]), neg.row(cand_index[k]) + dim, cand.data() + k * dim);
+      }
+      const auto score = object_->probability(cand.data(), int(n_cand), 1);
+      std::vector<std::size_t> order(n_cand);
+      std::iota(order.begin(), order.end(), 0);
+      std::partial_sort(order.begin(), order.begin() + n_neg, order.end(),
+                        [&](std::size_t a, std::size_t b) { return score[a] > score[b]; });
+      for (std::size_t k = 0; k < n_neg; ++k) {
+        const float* r = cand.data() + order[k] * dim;
+        batch.insert(batch.end(), r, r + dim);
+        labels.push_back(0);
+      }
+      object_->train_step(batch.data(), labels.data(), int(labels.size()), sgd);
+    }
+  }
+
+  void train_localisation(const Samples& loc, int iterations, const SgdParams& sgd) {
+    if (!localisation_ || loc.count() < 5) return;
+    std::uniform_int_distribution<std::size_t> pick(0, loc.count() - 1);
+    std::vector<float> batch;
+    std::vector<int> labels;
+    for (int it = 0; it < iterations; ++it) {
+      batch.clear();
+      labels.clear();
+      for (int k = 0; k < online_.batch_localisation; ++k) {
+        const std::size_t i = pick(rng_);
+        batch.insert(batch.end(), loc.row(i), loc.row(i) + loc.dim);
+        labels.push_back(loc.labels[i]);
+      }
+      localisation_->train_step(batch.data(), labels.data(), int(labels.size()), sgd);
+    }
+  }
+
+  void remember(FrameMemory m) {
+    m.frame = frame_index_;
+    memory_.push_back(std::move(m));
+    while (memory_.size() > std::size_t(online_.long_term_frames)) memory_.pop_front();
+  }
+
+  // Paper IV.D / MDNet: short-term update when the score drops below the
+  // threshold (positives of the last 20 frames), long-term every 10 frames
+  // (positives of the last 100); negatives always of the last 20.
+  void schedule_update(double score) {
+    const bool short_term = score < online_.success_threshold;
+    if (!short_term && frame_index_ % online_.long_term_interval != 0) return;
+    StageTimer t(times_, kUpdate);
+    Samples pos, neg, loc;
+    const std::size_t newest = memory_.empty() ? 0 : memory_.back().frame;
+    for (const auto& m : memory_) {
+      const std::size_t age = newest - m.frame;
+      if (!short_term || age < std::size_t(online_.short_term_frames)) pos.append(m.positives), loc.append(m.localisation);
+      if (age < std::size_t(online_.short_term_frames)) neg.append(m.negatives);
+    }
+    train_object(pos, neg, online_.update_iterations, online_.update_sgd);
+    train_localisation(loc, online_.update_iterations, online_.update_sgd);
+  }
+
+  OnlineParams online_;
+  std::uint64_t seed_;
+  bool with_localisation_;
+  std::unique_ptr<Backbone> net_;
+  std::unique_ptr<Mlp> object_, localisation_;
+  std::deque<FrameMemory> memory_;
+  std::mt19937_64 rng_;
+  std::size_t frame_index_ = 0;
+  StageTimes times_;
+  cv::Size image_;
+  Box box_;
+  double feature_scale_ = 0;
+};
+
+// ---------------------------------------------------------------- ILNET ----
+
+// Localisation classes: where the target sits in the patch.
+enum LocClass { kUp = 0, kDown, kLeft, kRight, kMiddle };
+
+class IlnetTracker : public OnlineTracker {
+ public:
+  IlnetTracker(const IlnetParams& p, std::uint64_t seed) : OnlineTracker(p, seed, true), p_(p) {}
+  std::string name() const override { return "ilnet"; }
+
+  void init(const cv::Mat& frame, const Box& box) override {
+    begin(frame, box);
+    feature_scale_ = 0;
+    StageTimer total(times_, kFirstFrame);
+    search_input_ = p_.search_input;
+    const cv::Point2d c(box_.center_x(), box_.center_y());
+    // IV.B: 139x139 maps at three fixed scales, and the search-region map.
+    ScaleSpace near(box_.w, box_.h), wide(box_.w, box_.h);
+    for (auto& r : forward_regions(*net_, frame, c, box_.w, box_.h, p_.init_scales, {139, 139})) near.add(std::move(r));
+    wide.add(forward_regions(*net_, frame, c, box_.w, box_.h, {1.0}, {search_input_, search_input_})[0]);
+    auto in_near = [&](const Box& b) { return near.covers(b); };
+    auto in_wide = [&](const Box& b) { return wide.covers(b); };
+
+    const auto pos_boxes = draw_samples(box_, p_.init_positives, {SampleKind::kGaussian, 0.1, 1.3}, image_, 0.7, 1.0,
+                                        rng_, in_near);
+    Samples pos = interpolate(near, pos_boxes);  // sets the feature scale
+    Samples loc = localisation_samples(near, box_, p_.init_localisation_per_class);
+    auto close = draw_samples(box_, p_.init_close_negatives, {SampleKind::kUniform, 1.3, 0.0}, image_, 0.0, 0.5, rng_,
+                              in_wide);
+    const auto close_scaled = draw_samples(box_, p_.init_close_negatives / 6, {SampleKind::kUniform, 0.4, 3.7}, image_,
+                                           0.0, 0.5, rng_, in_near);
+    Samples neg = interpolate(wide, close);
+    neg.append(interpolate(near, close_scaled));
+    // Far negatives lie outside every map: forwarded as patches.
+    const auto far = draw_samples(box_, p_.init_far_negatives, {SampleKind::kWhole, 0.0, 1.2}, image_, 0.0, 0.5, rng_,
+                                  [&](const Box& b) { return !in_wide(b); });
+    neg.append(forward_patches(frame, far, 32));
+
+    train_object(pos, neg, p_.init_iterations, online_.init_sgd);
+    train_localisation(loc, p_.init_iterations, online_.init_sgd);
+    FrameMemory m;
+    m.positives.append(pos, 50);
+    m.localisation.append(loc, 50);
+    Samples shuffled_neg;
+    shuffled_neg.append(neg);
+    m.negatives.append(shuffled_neg, 200);
+    remember(std::move(m));
+  }
+
+  TrackResult update(const cv::Mat& frame) override {
+    if (!object_) throw Error("ilnet: update() called before init()");
+    StageTimer total(times_, kFrames);
+    ++frame_index_;
+    const cv::Point2d prev(box_.center_x(), box_.center_y());
+    ScaleSpace space(box_.w, box_.h);
+    std::vector<Box> moved;
+    std::vector<float> moved_score;
+    {
+      StageTimer t(times_, kCandidates);
+      // IV.C: the whole search region forwarded once; 13 x 13 fixed-spacing candidates.
+      Region region = forward_regions(*net_, frame, prev, box_.w, box_.h, {1.0}, {search_input_, search_input_})[0];
+      const cv::Point2d c0 = region.cell_of(prev.x, prev.y);
+      const int radius = p_.grid_radius + (search_input_ - p_.search_input) / 32;
+      std::vector<Box> grid;
+      for (int dy = -radius; dy <= radius; ++dy)
+        for (int dx = -radius; dx <= radius; ++dx) {
+          const cv::Point2d at = region.image_of(c0.x + dx, c0.y + dy);
+          if (region.covers(at.x, at.y)) grid.push_back(box_at(at.x, at.y, box_.w, box_.h));
+        }
+      space.add(std::move(region));
+      const Samples feats = interpolate(space, grid);
+      const auto obj = object_probability(feats);
+      std::vector<float> loc_logits(feats.count() * 5);
+      localisation_->logits(feats.rows.data(), int(feats.count()), loc_logits.data());
+      for (std::size_t i = 0; i < grid.size(); ++i) {
+        if (obj[i] <= online_.success_threshold) continue;
+        const float* z = &loc_logits[i * 5];
+        moved.push_back(move_by_class(grid[i], int(std::max_element(z, z + 5) - z)));
+        moved_score.push_back(obj[i]);
+      }
+    }
+    TrackResult result;
+    if (moved.empty()) {  // lost: keep the box, widen the search, short-term update
+      search_input_ = std::min(p_.max_search_input, search_input_ + 64);
+      result.box = box_;
+      result.score = 0.0;
+      result.located = false;
+      schedule_update(0.0);
+      return result;
+    }
+    search_input_ = p_.search_input;
+    // The moved object patch that overlaps the others most: the coarse location.
+    std::size_t best = 0;
+    double best_overlap = -1;
+    for (std::size_t i = 0; i < moved.size(); ++i) {
+      double o = 0;
+      for (std::size_t j = 0; j < moved.size(); ++j) o += iou(moved[i], moved[j]);
+      if (o > best_overlap) best_overlap = o, best = i;
+    }
+    const Box coarse = moved[best];
+    double score;
+    {
+      StageTimer t(times_, kCandidates);
+      // Fine step: 5x5 maps at 1.05 and 1/1.05 around the coarse location.
+      for (auto& r : forward_regions(*net_, frame, {coarse.center_x(), coarse.center_y()}, box_.w, box_.h,
+                                     {1.0 / p_.fine_scale, p_.fine_scale}, {139, 139}))
+        space.add(std::move(r));
+      const Region& reference = space.regions()[1];  // any region: cell spacing in image pixels
+      const double step_x = reference.jump / reference.sx * box_.w / box_.w;
+      const double step_y = reference.jump / reference.sy;
+      std::normal_distribution<double> normal(0.0, 0.5);
+      std::vector<Box> fine;
+      for (int i = 0; i < p_.fine_grid; ++i)
+        for (int j = 0; j < p_.fine_grid; ++j) {
+          const double fx = -p_.fine_extent + 2 * p_.fine_extent * (j + 0.5) / p_.fine_grid;
+          const double fy = -p_.fine_extent + 2 * p_.fine_extent * (i + 0.5) / p_.fine_grid;
+          const double s = std::pow(p_.fine_scale, std::clamp(normal(rng_), -1.0, 1.0));
+          const Box b = box_at(coarse.center_x() + fx * step_x, coarse.center_y() + fy * step_y, box_.w * s, box_.h * s);
+          if (space.covers(b)) fine.push_back(b);
+        }
+      if (fine.empty()) fine.push_back(coarse);
+      const Samples feats = interpolate(space, fine);
+      const auto obj = object_probability(feats);
+      std::vector<std::size_t> order(fine.size());
+      std::iota(order.begin(), order.end(), 0);
+      const std::size_t top = std::min<std::size_t>(p_.fine_top, order.size());
+      std::partial_sort(order.begin(), order.begin() + top, order.end(),
+                        [&](std::size_t a, std::size_t b) { return obj[a] > obj[b]; });
+      std::vector<Box> best_boxes;
+      score = 0;
+      for (std::size_t k = 0; k < top; ++k) best_boxes.push_back(fine[order[k]]), score += obj[order[k]] / top;
+      box_ = clamp_box(mean_box(best_boxes), image_);
+    }
+    result.box = box_;
+    result.score = score;
+    result.located = true;
+    if (score > online_.success_threshold) collect(space);
+    schedule_update(score);
+    return result;
+  }
+
+ private:
+  Box move_by_class(const Box& b, int cls) const {
+    const double dx = p_.localisation_shift * b.w, dy = p_.localisation_shift * b.h;
+    switch (cls) {
+      case kUp:  // the target is in the upper part: move the patch up
+        return {b.x, b.y - dy, b.w, b.h};
+      case kDown:
+        return {b.x, b.y + dy, b.w, b.h};
+      case kLeft:
+        return {b.x - dx, b.y, b.w, b.h};
+      case kRight:
+        return {b.x + dx, b.y, b.w, b.h};
+      default:
+        return b;
+    }
+  }
+
+  // Patches whose target sits up / down / left / right / in the middle:
+  // five Gaussians around shifted centres, IoU >= 0.7 with the target.
+  Samples localisation_samples(const ScaleSpace& space, const Box& target, int per_class) {
+    Samples all;
+    for (int cls = 0; cls < 5; ++cls) {
+      // A patch holding the target in its upper part lies lower than the target.
+      const Box centre = move_by_class(target, cls == kUp ? kDown : cls == kDown ? kUp : cls == kLeft ? kRight
+                                                                  : cls == kRight ? kLeft : kMiddle);
+      const auto boxes = draw_samples(centre, per_class, {SampleKind::kGaussian, 2 * p_.localisation_sigma, 0.5},
+                                      image_, 0.0, 1.0, rng_, [&](const Box& b) {
+                                        return iou(b, target) >= 0.7 && space.covers(b);
+                                      });
+      Samples s = interpolate(space, boxes);
+      s.labels.assign(s.count(), cls);
+      all.append(s);
+    }
+    return all;
+  }
+
+  // IV.D: training samples of this frame, all by interpolation.
+  void collect(const ScaleSpace& space) {
+    StageTimer t(times_, kTrainingData);
+    auto covered = [&](const Box& b) { return space.covers(b); };
+    FrameMemory m;
+    m.positives = interpolate(space, draw_samples(box_, p_.update_positives, {SampleKind::kGaussian, 0.1, 1.3},
+                                                  image_, 0.7, 1.0, rng_, covered));
+    m.localisation = localisation_samples(space, box_, std::max(1, p_.update_localisation / 5));
+    m.negatives = interpolate(space, draw_samples(box_, p_.update_negatives, {SampleKind::kUniform, 1.3, 0.0},
+                                                  image_, 0.0, 0.3, rng_, covered));
+    remember(std::move(m));
+  }
+
+  IlnetParams p_;
+  int search_input_ = 299;
+};
+
+// --------------------------------------------------------------- MDNet_N ---
+
+class MdnetTracker : public OnlineTracker {
+ public:
+  MdnetTracker(const MdnetParams& p, std::uint64_t seed) : OnlineTracker(p, seed, false), p_(p) {}
+  std::string name() const override { return "mdnet"; }
+
+  void init(const cv::Mat& frame, const Box& box) override {
+    begin(frame, box);
+    feature_scale_ = 0;
+    StageTimer total(times_, kFirstFrame);
+    trans_ = p_.candidate_trans;
+    Samples pos = forward_patches(frame, draw_samples(box_, p_.init_positives, {SampleKind::kGaussian, 0.1, 1.3},
+                                                      image_, 0.7, 1.0, rng_), p_.batch_forward);
+    auto neg_boxes = draw_samples(box_, p_.init_negatives / 2, {SampleKind::kUniform, 1.0, 1.6}, image_, 0.0, 0.5, rng_);
+    const auto whole = draw_samples(box_, p_.init_negatives / 2, {SampleKind::kWhole, 0.0, 1.2}, image_, 0.0, 0.5, rng_);
+    neg_boxes.insert(neg_boxes.end(), whole.begin(), whole.end());
+    Samples neg = forward_patches(frame, neg_boxes, p_.batch_forward);
+    train_object(pos, neg, p_.init_iterations, online_.init_sgd);
+    FrameMemory m;
+    m.positives.append(pos, 50);
+    m.negatives.append(neg, 200);
+    remember(std::move(m));
+  }
+
+  TrackResult update(const cv::Mat& frame) override {
+    if (!object_) throw Error("mdnet: update() called before init()");
+    StageTimer total(times_, kFrames);
+    ++frame_index_;
+    std::vector<Box> candidates;
+    std::vector<float> obj;
+    {
+      StageTimer t(times_, kCandidates);
+      candidates = draw_samples(box_, p_.candidates, {SampleKind::kGaussian, trans_, 1.05}, image_, 0.0, 1.0, rng_);
+      if (candidates.empty()) candidates.push_back(box_);
+      obj = object_probability(forward_patches(frame, candidates, p_.batch_forward));
+    }
+    std::vector<std::size_t> order(candidates.size());
+    std::iota(order.begin(), order.end(), 0);
+    const std::size_t top = std::min<std::size_t>(p_.top, order.size());
+    std::partial_sort(order.begin(), order.begin() + top, order.end(),
+                      [&](std::size_t a, std::size_t b) { return obj[a] > obj[b]; });
+    std::vector<Box> best;
+    double score = 0;
+    for (std::size_t k = 0; k < top; ++k) best.push_back(candidates[order[k]]), score += obj[order[k]] / top;
+    TrackResult result;
+    result.score = score;
+    result.located = score > online_.success_threshold;
+    if (result.located) {
+      box_ = clamp_box(mean_box(best), image_);
+      trans_ = p_.candidate_trans;
+      StageTimer t(times_, kTrainingData);
+      FrameMemory m;
+      m.positives = forward_patches(frame, draw_samples(box_, p_.update_positives, {SampleKind::kGaussian, 0.1, 1.3},
+                                                        image_, 0.7, 1.0, rng_), p_.batch_forward);
+      m.negatives = forward_patches(frame, draw_samples(box_, p_.update_negatives, {SampleKind::kUniform, 1.5, 1.2},
+                                                        image_, 0.0, 0.3, rng_), p_.batch_forward);
+      remember(std::move(m));
+    } else {
+      trans_ = std::min(trans_ * 1.1, p_.candidate_trans_limit);  // widen the search, as MDNet does
+    }
+    result.box = box_;
+    schedule_update(score);
+    return result;
+  }
+
+ private:
+  MdnetParams p_;
+  double trans_ = 0.6;
+};
+
+}  // namespace
+
+std::unique_ptr<Tracker> make_ilnet(const IlnetParams& params, std::uint64_t seed) {
+  return std::make_unique<IlnetTracker>(params, seed);
+}
+
+std::unique_ptr<Tracker> make_mdnet(const MdnetParams& params, std::uint64_t seed) {
+  return std::make_unique<MdnetTracker>(params, seed);
+}
+
+}  // namespace ilnet::track
