@@ -1,5 +1,5 @@
 find_package(benchmark REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS dnn)
-add_executable(ilnet_bench bench_otb_eval.cpp bench_backbones.cpp)
+add_executable(ilnet_bench bench_otb_eval.cpp bench_backbones.cpp bench_heads.cpp)
 target_include_directories(ilnet_bench PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(ilnet_bench PRIVATE ilnet benchmark::benchmark DNNL::dnnl ${OpenCV_LIBS})

@@ -76,8 +76,13 @@ Box mean_box(const std::vector<Box>& boxes) {
 
 class OnlineTracker : public Tracker {
  public:
-  OnlineTracker(const OnlineParams& p, std::uint64_t seed, bool localisation)
-      : online_(p), seed_(seed), with_localisation_(localisation) {}
+  // Loads the backbone and builds its plans for the input sizes the tracker
+  // uses, so that the first frame pays for tracking, not for model loading.
+  OnlineTracker(const OnlineParams& p, std::uint64_t seed, bool localisation, std::vector<std::pair<int, int>> warm)
+      : online_(p), seed_(seed), with_localisation_(localisation) {
+    net_ = load_backbone(online_.backbone, online_.backbone_model);
+    for (auto [size, batch] : warm) net_->forward(std::vector<cv::Mat>(batch, cv::Mat(size, size, CV_8UC3, cv::Scalar::all(0))));
+  }
 
   bool provides_score() const override { return true; }
   bool randomised() const override { return true; }
@@ -86,7 +91,6 @@ class OnlineTracker : public Tracker {
  protected:
   void begin(const cv::Mat& frame, const Box& box) {
     check_init_box(box, frame.cols, frame.rows, "initial box");
-    if (!net_) net_ = load_backbone(online_.backbone, online_.backbone_model);
     rng_.seed(seed_);
     memory_.clear();
     frame_index_ = 0;
@@ -257,7 +261,9 @@ enum LocClass { kUp = 0, kDown, kLeft, kRight, kMiddle };
 
 class IlnetTracker : public OnlineTracker {
  public:
-  IlnetTracker(const IlnetParams& p, std::uint64_t seed) : OnlineTracker(p, seed, true), p_(p) {}
+  IlnetTracker(const IlnetParams& p, std::uint64_t seed)
+      : OnlineTracker(p, seed, true, {{p.search_input, 1}, {139, int(p.init_scales.size())}, {139, 2}, {kPatchInput, 32}}),
+        p_(p) {}
   std::string name() const override { return "ilnet"; }
 
   void init(const cv::Mat& frame, const Box& box) override {
@@ -448,7 +454,8 @@ class IlnetTracker : public OnlineTracker {
 
 class MdnetTracker : public OnlineTracker {
  public:
-  MdnetTracker(const MdnetParams& p, std::uint64_t seed) : OnlineTracker(p, seed, false), p_(p) {}
+  MdnetTracker(const MdnetParams& p, std::uint64_t seed)
+      : OnlineTracker(p, seed, false, {{kPatchInput, p.batch_forward}}), p_(p) {}
   std::string name() const override { return "mdnet"; }
 
   void init(const cv::Mat& frame, const Box& box) override {

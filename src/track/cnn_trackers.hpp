@@ -35,7 +35,7 @@ struct IlnetParams : OnlineParams {
   int init_positives = 500;
   int init_localisation_per_class = 100;
   int init_close_negatives = 3000;       // interpolated from the first frame's search-region map
-  int init_far_negatives = 200;          // forwarded 107x107 patches
+  int init_far_negatives = 96;           // forwarded 107x107 patches
   double localisation_shift = 0.1;       // fraction of (w, h) a patch is moved for each class
   double localisation_sigma = 0.03;      // spread of each class's Gaussian, fraction of the size
   double search_factor = 299.0 / 75.0;   // search region (w, h) multiples: 299 px when the target spans 75

@@ -18,6 +18,7 @@ struct SgdParams {
   float gradient_clip = 10.f;  // on the gradient's global L2 norm, as py-MDNet
 };
 
+// Not thread-safe: one instance per tracker.
 class Mlp {
  public:
   // He-initialised hidden layers, N(0, 0.01) last layer, zero biases.
@@ -50,6 +51,11 @@ class Mlp {
                          std::vector<std::vector<float>>* grads);
   Layer layers_[3];
   std::mt19937_64 rng_;
+  // Scratch buffers kept between steps: fresh megabyte allocations cost page
+  // faults that dwarf the arithmetic.
+  std::vector<float> h1_, h2_, z_, dz_, dh1_, dh2_, m1_, m2_;
+  mutable std::vector<float> eval_h1_, eval_h2_, eval_z_;
+  std::vector<std::vector<float>> grads_;
 };
 
 }  // namespace ilnet::track
