@@ -153,9 +153,11 @@ class OnlineTracker : public Tracker {
     for (float& v : s.rows) v = float(v * feature_scale_);
   }
 
-  std::vector<float> object_probability(const Samples& s) const {
-    return s.count() ? object_->probability(s.rows.data(), int(s.count()), 1) : std::vector<float>();
+  // Object-vs-background logit margin: > 0 means probability > 0.5.
+  std::vector<float> object_margin(const Samples& s) const {
+    return s.count() ? object_->margin(s.rows.data(), int(s.count()), 1) : std::vector<float>();
   }
+  static double probability_of(double margin) { return 1.0 / (1.0 + std::exp(-margin)); }
 
   // MDNet's training loop with hard negative mining: each iteration 32
   // positives and the 96 highest-scoring of 1024 negatives.
@@ -185,7 +187,7 @@ class OnlineTracker : public Tracker {
         cand_index[k] = neg_order[neg_at % neg_order.size()];
         std::copy(neg.row(cand_index[k]), neg.row(cand_index[k]) + dim, cand.data() + k * dim);
       }
-      const auto score = object_->probability(cand.data(), int(n_cand), 1);
+      const auto score = object_->margin(cand.data(), int(n_cand), 1);
       std::vector<std::size_t> order(n_cand);
       std::iota(order.begin(), order.end(), 0);
       std::partial_sort(order.begin(), order.begin() + n_neg, order.end(),
@@ -312,7 +314,6 @@ class IlnetTracker : public OnlineTracker {
     const cv::Point2d prev(box_.center_x(), box_.center_y());
     ScaleSpace space(box_.w, box_.h);
     std::vector<Box> moved;
-    std::vector<float> moved_score;
     {
       StageTimer t(times_, kCandidates);
       // IV.C: the whole search region forwarded once; 13 x 13 fixed-spacing candidates.
@@ -327,14 +328,13 @@ class IlnetTracker : public OnlineTracker {
         }
       space.add(std::move(region));
       const Samples feats = interpolate(space, grid);
-      const auto obj = object_probability(feats);
+      const auto obj = object_margin(feats);
       std::vector<float> loc_logits(feats.count() * 5);
       localisation_->logits(feats.rows.data(), int(feats.count()), loc_logits.data());
       for (std::size_t i = 0; i < grid.size(); ++i) {
-        if (obj[i] <= online_.success_threshold) continue;
+        if (probability_of(obj[i]) <= online_.success_threshold) continue;
         const float* z = &loc_logits[i * 5];
         moved.push_back(move_by_class(grid[i], int(std::max_element(z, z + 5) - z)));
-        moved_score.push_back(obj[i]);
       }
     }
     TrackResult result;
@@ -378,7 +378,7 @@ class IlnetTracker : public OnlineTracker {
         }
       if (fine.empty()) fine.push_back(coarse);
       const Samples feats = interpolate(space, fine);
-      const auto obj = object_probability(feats);
+      const auto obj = object_margin(feats);
       std::vector<std::size_t> order(fine.size());
       std::iota(order.begin(), order.end(), 0);
       const std::size_t top = std::min<std::size_t>(p_.fine_top, order.size());
@@ -387,6 +387,7 @@ class IlnetTracker : public OnlineTracker {
       std::vector<Box> best_boxes;
       score = 0;
       for (std::size_t k = 0; k < top; ++k) best_boxes.push_back(fine[order[k]]), score += obj[order[k]] / top;
+      score = probability_of(score);  // of the mean margin of the best three
       box_ = clamp_box(mean_box(best_boxes), image_);
     }
     result.box = box_;
@@ -486,7 +487,7 @@ class MdnetTracker : public OnlineTracker {
       StageTimer t(times_, kCandidates);
       candidates = draw_samples(box_, p_.candidates, {SampleKind::kGaussian, trans_, 1.05}, image_, 0.0, 1.0, rng_);
       if (candidates.empty()) candidates.push_back(box_);
-      obj = object_probability(forward_patches(frame, candidates, p_.batch_forward));
+      obj = object_margin(forward_patches(frame, candidates, p_.batch_forward));
     }
     std::vector<std::size_t> order(candidates.size());
     std::iota(order.begin(), order.end(), 0);
@@ -496,6 +497,7 @@ class MdnetTracker : public OnlineTracker {
     std::vector<Box> best;
     double score = 0;
     for (std::size_t k = 0; k < top; ++k) best.push_back(candidates[order[k]]), score += obj[order[k]] / top;
+    score = probability_of(score);
     TrackResult result;
     result.score = score;
     result.located = score > online_.success_threshold;

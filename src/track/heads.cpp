@@ -61,6 +61,21 @@ std::vector<float> Mlp::probability(const float* x, int n, int k) const {
   return p;
 }
 
+std::vector<float> Mlp::margin(const float* x, int n, int k) const {
+  const int K = classes();
+  std::vector<float>& z = eval_z_;
+  z.resize(std::size_t(n) * K);
+  logits(x, n, z.data());
+  std::vector<float> m(n);
+  for (int i = 0; i < n; ++i) {
+    float other = -1e30f;
+    for (int c = 0; c < K; ++c)
+      if (c != k) other = std::max(other, z[std::size_t(i) * K + c]);
+    m[i] = z[std::size_t(i) * K + k] - other;
+  }
+  return m;
+}
+
 std::vector<std::vector<float>*> Mlp::parameters() {
   std::vector<std::vector<float>*> out;
   for (auto& L : layers_) out.push_back(&L.w), out.push_back(&L.b);

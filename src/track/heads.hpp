@@ -31,6 +31,9 @@ class Mlp {
   void logits(const float* x, int n, float* out) const;
   // Softmax probability of class `k` for each of n samples.
   std::vector<float> probability(const float* x, int n, int k) const;
+  // Logit of class `k` minus the largest other logit: ranks samples where
+  // probabilities have saturated to 1 in float (MDNet ranks by raw score).
+  std::vector<float> margin(const float* x, int n, int k) const;
 
   // One SGD step on a mini-batch; returns the summed cross-entropy loss
   // before the step. Dropout masks come from the instance's seeded generator.
