@@ -25,6 +25,8 @@ Command add_eval_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   app.add_option("--seed", o->first_seed, "First seed")->capture_default_str();
+  app.add_option("--backbone", o->backbone, "CNN trackers: backbone (see `ilnet models`)");
+  app.add_option("--backbone-model", o->backbone_model, "CNN trackers: the backbone's model file");
   app.add_option("--external", *external, "NAME=DIR of published <Seq>.txt results to compare; repeatable");
   app.add_flag("--strict", o->strict, "An external result shorter than its ground truth is an error");
   return [o, trackers, sequences, external, out] {

@@ -28,6 +28,7 @@ struct TrackArgs {
   std::string input;
   int camera = -1;
   std::string tracker = default_tracker_name();
+  std::string backbone, backbone_model;
   std::string init;
   std::string groundtruth;
   std::string out, stats, video_out;
@@ -39,6 +40,8 @@ struct TrackArgs {
 void add_common_options(CLI::App& app, TrackArgs& a) {
   app.add_option("--tracker,-t", a.tracker, "Tracker name (see `ilnet trackers`)")->capture_default_str();
   app.add_option("--init", a.init, "Initial box x,y,w,h in box-file coordinates (OTB: 1-based pixels)");
+  app.add_option("--backbone", a.backbone, "CNN trackers: backbone (see `ilnet models`; default mobilenetv3)");
+  app.add_option("--backbone-model", a.backbone_model, "CNN trackers: the backbone's model file (vggm: imagenet-vgg-m.mat)");
   app.add_option("--stats", a.stats, "Per-frame stats and summary as JSON");
   app.add_option("--video-out", a.video_out, "Annotated video (.avi MJPG or .mp4)");
   app.add_option("--seed", a.seed, "Seed of every random choice")->capture_default_str();
@@ -72,7 +75,7 @@ int run_track(const TrackArgs& a, const std::string& default_out) {
   const std::string what = a.init.empty() ? seq.groundtruth_file.string() + ":1" : std::string("--init");
   if (!init.valid()) check_init_box(init, 1, 1, what);  // throws with the box and where it came from
 
-  auto tracker = create_tracker(a.tracker, TrackerOptions{a.seed});
+  auto tracker = create_tracker(a.tracker, TrackerOptions{a.seed, a.backbone, a.backbone_model});
   RunOptions options;
   options.boxes_out = !a.out.empty() ? a.out : !default_out.empty() ? default_out : std::string("/dev/stdout");
   options.init_source = what;
@@ -140,10 +143,15 @@ Command add_demo_command(CLI::App& app) {
 Command add_trackers_command(CLI::App&) {
   return [] {
     for (const auto& name : tracker_names()) {
-      auto t = create_tracker(name);
-      std::printf("%-8s %s%s%s\n", name.c_str(), t->randomised() ? "randomised" : "deterministic",
-                  t->provides_score() ? ", gives a confidence score" : ", no confidence score",
-                  name == default_tracker_name() ? " (default)" : "");
+      std::string what;
+      try {
+        auto t = create_tracker(name);
+        what = std::string(t->randomised() ? "randomised" : "deterministic") +
+               (t->provides_score() ? ", gives a confidence score" : ", no confidence score");
+      } catch (const Error& e) {
+        what = std::string("cannot be built here: ") + e.what();
+      }
+      std::printf("%-8s %s%s\n", name.c_str(), what.c_str(), name == default_tracker_name() ? " (default)" : "");
     }
     return 0;
   };

@@ -19,6 +19,7 @@ struct EvalOptions {
   int jobs = 1;                        // sequences tracked at once
   int seeds = 1;                       // runs of each randomised tracker
   std::uint64_t first_seed = 0;        // seeds first_seed .. first_seed + seeds - 1
+  std::string backbone, backbone_model;  // CNN trackers' backbone (empty: their default)
   std::vector<std::pair<std::string, std::filesystem::path>> external;  // published results to compare
   bool strict = false;                 // external results shorter than the ground truth are errors
   std::function<void(const std::string&)> log;  // one line per finished run (may be empty)

@@ -17,6 +17,7 @@ struct RunTiming {
   std::size_t frames = 0;
   double tracking_s = 0;     // frames 2..N
   double first_frame_s = 0;
+  std::map<std::string, double> stage_s;  // the tracker's per-stage seconds (StageTimes)
 };
 
 // One seed's results of one tracker: per sequence, its score and (for our own
@@ -47,6 +48,9 @@ struct TrackerSummary {
   std::size_t seeds = 1;
   std::map<std::string, SequenceSummary> sequences;
   std::map<std::string, Curves> attributes;  // attribute code -> curves over its sequences
+  // Per-stage seconds per frame (frames 2..N), except "first_frame_training":
+  // seconds per sequence. Empty for trackers without stage timers.
+  std::map<std::string, double> stage_s;
 };
 
 // Reads `<dir>/<Seq>.txt` for each annotation (or `dir` itself when it is a

@@ -74,6 +74,10 @@ std::string default_tracker_name();
 // the available ones.
 std::unique_ptr<Tracker> create_tracker(const std::string& name, const TrackerOptions& options = {});
 
+// Whether the named tracker is randomised, without building it (building a
+// CNN tracker loads its backbone). Throws ilnet::Error for an unknown name.
+bool is_randomised(const std::string& name);
+
 // Throws ilnet::Error unless box is valid and overlaps a width x height frame.
 // `what` names the box in the message (a file:line or "--init").
 void check_init_box(const Box& box, int width, int height, const std::string& what);

@@ -36,7 +36,7 @@ EvalReport run_evaluation(const EvalOptions& o) {
   if (o.trackers.empty()) throw Error("--trackers: no tracker named");
   if (o.jobs < 1 || o.seeds < 1) throw Error("jobs and seeds must be at least 1");
   std::map<std::string, int> seeds_of;
-  for (const auto& name : o.trackers) seeds_of[name] = create_tracker(name)->randomised() ? o.seeds : 1;
+  for (const auto& name : o.trackers) seeds_of[name] = is_randomised(name) ? o.seeds : 1;
   for (const auto& [name, dir] : o.external) {
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) fail(dir, "no such results folder (--external " + name + ")");
@@ -62,7 +62,7 @@ EvalReport run_evaluation(const EvalOptions& o) {
       }
       Job& job = jobs[i];
       try {
-        auto tracker = create_tracker(job.tracker, TrackerOptions{job.seed});
+        auto tracker = create_tracker(job.tracker, TrackerOptions{job.seed, o.backbone, o.backbone_model});
         auto frames = open_frames(*job.sequence);
         const fs::path dir = result_dir(o.out, job.tracker, job.seed_index);
         RunOptions run;
@@ -72,7 +72,7 @@ EvalReport run_evaluation(const EvalOptions& o) {
         run.input = job.sequence->root.string();
         run.init_source = job.sequence->groundtruth_file.string() + ":1";
         const RunSummary s = run_tracker(*tracker, *frames, job.sequence->groundtruth.front(), run);
-        job.timing = {s.frames.size(), s.tracking_s, s.first_frame_s};
+        job.timing = {s.frames.size(), s.tracking_s, s.first_frame_s, s.stage_times};
         std::lock_guard<std::mutex> lock(mutex);
         char line[256];
         std::snprintf(line, sizeof line, "[%zu/%zu] %s %s%s: %zu frames, %.1f fps", ++done, jobs.size(),

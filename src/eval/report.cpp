@@ -56,6 +56,49 @@ std::vector<std::string> attribute_codes(const std::vector<Annotation>& annotati
   return {codes.begin(), codes.end()};
 }
 
+// The paper's Table I: per-stage time of each tracker with stage timers, and
+// ILNET's speed-up over MDNet_N when both ran.
+std::string timing_table(const std::vector<TrackerSummary>& trackers) {
+  std::vector<const TrackerSummary*> timed;
+  for (const auto& t : trackers)
+    if (!t.stage_s.empty()) timed.push_back(&t);
+  if (timed.empty()) return "";
+  std::stable_sort(timed.begin(), timed.end(), [](auto a, auto b) { return a->name == "mdnet" && b->name != "mdnet"; });
+  const TrackerSummary* mdnet = timed.front()->name == "mdnet" ? timed.front() : nullptr;
+  const TrackerSummary* ilnet = nullptr;
+  for (auto* t : timed)
+    if (t->name == "ilnet") ilnet = t;
+  static const std::pair<const char*, const char*> rows[] = {
+      {"candidate_processing", "Candidate processing (s / frame)"},
+      {"training_data_processing", "Training data processing (s / frame)"},
+      {"network_update", "Network update (s / frame)"},
+      {"first_frame_training", "First frame training (s / sequence)"},
+      {"frame_processing", "Frame processing without first frame (s / frame)"}};
+  std::ostringstream md;
+  md << "\n## Timing (paper Table I)\n\n| stage |";
+  for (auto* t : timed) md << " " << t->name << " |";
+  if (mdnet && ilnet) md << " speed-up |";
+  md << "\n|---|";
+  for (std::size_t i = 0; i < timed.size() + (mdnet && ilnet); ++i) md << "---|";
+  md << "\n";
+  for (const auto& [key, label] : rows) {
+    md << "| " << label << " |";
+    for (auto* t : timed) {
+      const auto it = t->stage_s.find(key);
+      md << " " << (it == t->stage_s.end() ? std::string("-") : fixed(it->second, 4)) << " |";
+    }
+    if (mdnet && ilnet) {
+      const auto a = mdnet->stage_s.find(key), b = ilnet->stage_s.find(key);
+      md << " "
+         << (a != mdnet->stage_s.end() && b != ilnet->stage_s.end() && b->second > 0 ? fixed(a->second / b->second, 1) + "x"
+                                                                                      : std::string("-"))
+         << " |";
+    }
+    md << "\n";
+  }
+  return md.str();
+}
+
 }  // namespace
 
 std::string attribute_name(const std::string& code) {
@@ -142,6 +185,15 @@ TrackerSummary summarize(const TrackerResults& results, const std::vector<Annota
     s.auc_std = std::sqrt(var);
   }
   if (time_total > 0) s.fps = frames_total / time_total;
+  std::size_t runs = 0;
+  for (const auto& seed : results.seeds)
+    for (const auto& [name, t] : seed.timing) {
+      (void)name;
+      ++runs;
+      for (const auto& [stage, secs] : t.stage_s) s.stage_s[stage] += secs;
+    }
+  for (auto& [stage, secs] : s.stage_s)
+    secs /= stage == "first_frame_training" ? double(std::max<std::size_t>(runs, 1)) : std::max(frames_total, 1.0);
   for (const auto& code : attribute_codes(annotations)) {
     std::vector<Curves> with;
     for (const auto& a : annotations)
@@ -180,6 +232,7 @@ std::string summary_json(const std::vector<TrackerSummary>& trackers, const std:
     for (const auto& [code, c] : t.attributes)
       ja[code] = {{"name", attribute_name(code)}, {"auc", round_to(c.auc(), 6)}, {"precision20", round_to(c.precision20(), 6)}};
     e["attributes"] = ja;
+    if (!t.stage_s.empty()) e["stage_s"] = t.stage_s;
     jt[t.name] = e;
   }
   j["trackers"] = jt;
@@ -209,6 +262,7 @@ std::string summary_markdown(const std::vector<TrackerSummary>& trackers, const 
     }
     md << "\n";
   }
+  md << timing_table(trackers);
   const auto codes = attribute_codes(annotations);
   if (!codes.empty()) {
     md << "\n## Per attribute (AUC)\n\n| attribute | sequences |";

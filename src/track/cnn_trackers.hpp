@@ -57,7 +57,7 @@ struct MdnetParams : OnlineParams {
   double candidate_trans = 0.6, candidate_trans_limit = 1.5;
   int top = 5;
   int update_positives = 50, update_negatives = 200;
-  int batch_forward = 32;                // patches per forward pass (bounds memory)
+  int batch_forward = 8;                 // patches per forward pass (bounds memory)
 };
 
 std::unique_ptr<Tracker> make_ilnet(const IlnetParams& params, std::uint64_t seed);

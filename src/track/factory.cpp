@@ -14,6 +14,7 @@ namespace {
 struct Entry {
   std::string name;
   TrackerMaker make;
+  int randomised = -1;  // 1 / 0 when known without building one; -1: ask an instance
 };
 
 template <typename P>
@@ -31,10 +32,10 @@ std::mutex& registry_mutex() {
 
 std::vector<Entry>& registry() {
   static std::vector<Entry> entries = {
-      {"ilnet", [](const TrackerOptions& o) { return track::make_ilnet(with_backbone<track::IlnetParams>(o), o.seed); }},
-      {"mdnet", [](const TrackerOptions& o) { return track::make_mdnet(with_backbone<track::MdnetParams>(o), o.seed); }},
-      {"csrt", [](const TrackerOptions&) { return make_opencv_tracker({OpenCvTrackerKind::kCsrt, {}, {}}); }},
-      {"kcf", [](const TrackerOptions&) { return make_opencv_tracker({OpenCvTrackerKind::kKcf, {}, {}}); }},
+      {"ilnet", [](const TrackerOptions& o) { return track::make_ilnet(with_backbone<track::IlnetParams>(o), o.seed); }, 1},
+      {"mdnet", [](const TrackerOptions& o) { return track::make_mdnet(with_backbone<track::MdnetParams>(o), o.seed); }, 1},
+      {"csrt", [](const TrackerOptions&) { return make_opencv_tracker({OpenCvTrackerKind::kCsrt, {}, {}}); }, 0},
+      {"kcf", [](const TrackerOptions&) { return make_opencv_tracker({OpenCvTrackerKind::kKcf, {}, {}}); }, 0},
   };
   return entries;
 }
@@ -46,9 +47,10 @@ void register_tracker(const std::string& name, TrackerMaker make) {
   for (auto& e : registry())
     if (e.name == name) {
       e.make = std::move(make);
+      e.randomised = -1;
       return;
     }
-  registry().push_back({name, std::move(make)});
+  registry().push_back({name, std::move(make), -1});
 }
 
 std::vector<std::string> tracker_names() {
@@ -61,13 +63,22 @@ std::vector<std::string> tracker_names() {
 // CSRT until the ILNET tracker lands (issue 4).
 std::string default_tracker_name() { return "csrt"; }
 
+bool is_randomised(const std::string& name) {
+  {
+    std::lock_guard<std::mutex> lock(registry_mutex());
+    for (const auto& e : registry())
+      if (e.name == name && e.randomised >= 0) return e.randomised == 1;
+  }
+  return create_tracker(name)->randomised();
+}
+
 std::unique_ptr<Tracker> create_tracker(const std::string& name, const TrackerOptions& options) {
   TrackerMaker make;
   std::string available;
   {
     std::lock_guard<std::mutex> lock(registry_mutex());
     for (const auto& e : registry()) {
-      if (name == e.name) make = e.make;
+      if (name == e.name && !make) make = e.make;
       available += (available.empty() ? "" : ", ") + e.name;
     }
   }
