@@ -222,6 +222,10 @@ class OnlineTracker : public Tracker {
     m.frame = frame_index_;
     memory_.push_back(std::move(m));
     while (memory_.size() > std::size_t(online_.long_term_frames)) memory_.pop_front();
+    // Negatives are only ever drawn from the short-term window: free older ones.
+    const std::size_t newest = memory_.back().frame;
+    for (auto& f : memory_)
+      if (newest - f.frame >= std::size_t(online_.short_term_frames)) f.negatives = Samples{};
   }
 
   // Paper IV.D / MDNet: short-term update when the score drops below the
@@ -264,7 +268,7 @@ enum LocClass { kUp = 0, kDown, kLeft, kRight, kMiddle };
 class IlnetTracker : public OnlineTracker {
  public:
   IlnetTracker(const IlnetParams& p, std::uint64_t seed)
-      : OnlineTracker(p, seed, true, {{p.search_input, 1}, {139, int(p.init_scales.size())}, {139, 2}, {kPatchInput, 32}}),
+      : OnlineTracker(p, seed, true, {{p.search_input, 1}, {139, int(p.init_scales.size())}, {139, 2}, {kPatchInput, 8}}),
         p_(p) {}
   std::string name() const override { return "ilnet"; }
 
@@ -294,7 +298,7 @@ class IlnetTracker : public OnlineTracker {
     // Far negatives lie outside every map: forwarded as patches.
     const auto far = draw_samples(box_, p_.init_far_negatives, {SampleKind::kWhole, 0.0, 1.2}, image_, 0.0, 0.5, rng_,
                                   [&](const Box& b) { return !in_wide(b); });
-    neg.append(forward_patches(frame, far, 32));
+    neg.append(forward_patches(frame, far, 8));
 
     train_object(pos, neg, p_.init_iterations, online_.init_sgd);
     train_localisation(loc, p_.init_iterations, online_.init_sgd);

@@ -60,8 +60,7 @@ std::vector<std::string> tracker_names() {
   return names;
 }
 
-// CSRT until the ILNET tracker lands (issue 4).
-std::string default_tracker_name() { return "csrt"; }
+std::string default_tracker_name() { return "ilnet"; }
 
 bool is_randomised(const std::string& name) {
   {

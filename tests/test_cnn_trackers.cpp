@@ -1,0 +1,129 @@
+// ILNET and MDNet_N end to end: seeds, re-initialisation, the lost flag, and
+// a regression run on a real OTB sequence.
+#include <nlohmann/json.hpp>
+
+#include "ilnet/data.hpp"
+#include "ilnet/error.hpp"
+#include "ilnet/otb_eval.hpp"
+#include "ilnet/tracker.hpp"
+#include "model_util.hpp"
+#include "track/cnn_trackers.hpp"
+
+using namespace ilnet;
+using namespace ilnet::test;
+
+namespace {
+
+std::vector<TrackResult> run(Tracker& t, const SyntheticScene& scene, int frames) {
+  std::vector<TrackResult> out;
+  t.init(scene.frame(0), scene.box(0));
+  for (int i = 1; i < frames; ++i) out.push_back(t.update(scene.frame(i)));
+  return out;
+}
+
+SyntheticScene scene_for_cnn() {
+  SyntheticScene s;
+  s.width = 240, s.height = 180, s.start = {80, 60, 40, 48}, s.dx = 3, s.dy = 1.5, s.frames = 12;
+  return s;
+}
+
+}  // namespace
+
+TEST(CnnTrackers, SameSeedSameBoxesAndScoresInRange) {
+  ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
+  const SyntheticScene scene = scene_for_cnn();
+  // MDNet_N with fewer first-frame samples: the same code, a faster test.
+  track::MdnetParams light;
+  light.init_positives = 100, light.init_negatives = 400, light.candidates = 64;
+  light.update_positives = 20, light.update_negatives = 50;
+  auto make = [&](const std::string& name, std::uint64_t seed) {
+    return name == "mdnet" ? track::make_mdnet(light, seed) : create_tracker(name, TrackerOptions{seed});
+  };
+  for (const std::string name : {"ilnet", "mdnet"}) {
+    auto a = make(name, 5);
+    auto b = make(name, 5);
+    const int frames = name == "mdnet" ? 5 : scene.frames;
+    const auto ra = run(*a, scene, frames), rb = run(*b, scene, frames);
+    ASSERT_EQ(ra.size(), rb.size());
+    for (std::size_t i = 0; i < ra.size(); ++i) {
+      EXPECT_EQ(ra[i].box, rb[i].box) << name << " frame " << i + 2;
+      ASSERT_TRUE(ra[i].score.has_value());
+      EXPECT_GE(*ra[i].score, 0.0);
+      EXPECT_LE(*ra[i].score, 1.0);
+      EXPECT_TRUE(ra[i].box.valid());
+    }
+    auto c = make(name, 6);
+    const auto rc = run(*c, scene, frames);
+    bool differs = false;
+    for (std::size_t i = 0; i < rc.size(); ++i) differs |= !(rc[i].box == ra[i].box);
+    EXPECT_TRUE(differs) << name << ": another seed, the same boxes";
+  }
+}
+
+TEST(CnnTrackers, IlnetFollowsASyntheticTargetAndReinitialises) {
+  ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
+  const SyntheticScene scene = scene_for_cnn();
+  auto t = create_tracker("ilnet", TrackerOptions{1});
+  auto mean_iou = [&](const std::vector<TrackResult>& r) {
+    double s = 0;
+    for (std::size_t i = 0; i < r.size(); ++i) s += iou(r[i].box, scene.box(int(i) + 1)) / r.size();
+    return s;
+  };
+  const auto first = run(*t, scene, scene.frames);
+  EXPECT_GT(mean_iou(first), 0.6);
+  for (const auto& r : first) EXPECT_TRUE(r.located);
+  // The same instance again: the same run as a fresh tracker of that seed.
+  const auto again = run(*t, scene, scene.frames);
+  for (std::size_t i = 0; i < first.size(); ++i) EXPECT_EQ(first[i].box, again[i].box);
+}
+
+TEST(CnnTrackers, LostTargetKeepsTheBoxAndSaysSo) {
+  ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
+  const SyntheticScene scene = scene_for_cnn();
+  auto t = create_tracker("ilnet", TrackerOptions{2});
+  t->init(scene.frame(0), scene.box(0));
+  t->update(scene.frame(1));
+  // The target vanishes: a frame of plain grey.
+  const cv::Mat blank(scene.height, scene.width, CV_8UC3, cv::Scalar::all(110));
+  Box last;
+  bool lost = false;
+  for (int i = 0; i < 4 && !lost; ++i) {
+    const TrackResult r = t->update(blank);
+    if (!r.located) {
+      lost = true;
+      EXPECT_LT(*r.score, 0.5);
+      EXPECT_EQ(r.box, last.valid() ? last : r.box);
+    }
+    last = r.box;
+  }
+  EXPECT_TRUE(lost) << "no loss reported on frames without the target";
+  const auto times = t->stage_times();
+  for (const char* stage : {"candidate_processing", "network_update", "first_frame_training", "frame_processing"})
+    EXPECT_TRUE(times.count(stage)) << stage;
+}
+
+TEST(CnnTrackers, BadBackboneIsAnError) {
+  EXPECT_NE(error_of([] { create_tracker("ilnet", TrackerOptions{0, "nosuch", ""}); }).find("unknown backbone"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { create_tracker("mdnet", TrackerOptions{0, "vggm", "/nonexistent/vgg.mat"}); })
+                .find("no such model file"),
+            std::string::npos);
+}
+
+// Regression on a real OTB sequence (skipped without ../shared): ILNET's
+// success AUC on Crossing (0.73 measured at seed 0; CSRT: 0.70).
+TEST(CnnTrackers, IlnetRegressionOnCrossing) {
+  ILNET_REQUIRE_SHARED();
+  ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
+  const Sequence seq = load_otb_sequence(shared_dir() / "data" / "otb" / "Crossing");
+  auto t = create_tracker("ilnet", TrackerOptions{0});
+  auto frames = open_frames(seq);
+  cv::Mat frame;
+  std::vector<Box> boxes;
+  frames->next(frame);
+  t->init(frame, from_otb(seq.groundtruth[0]));
+  boxes.push_back(seq.groundtruth[0]);
+  while (frames->next(frame)) boxes.push_back(to_otb(t->update(frame).box));
+  const double auc = score_sequence(seq.groundtruth, boxes).curves.auc();
+  EXPECT_GT(auc, 0.6);
+}
