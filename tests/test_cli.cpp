@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ilnet/data.hpp"
+#include "ilnet/tracker.hpp"
 #include "test_util.hpp"
 
 using namespace ilnet;
@@ -239,8 +240,11 @@ TEST(Cli, DemoOnVtest) {
   const auto r = run_ilnet("demo --max-frames 30 --out-dir " + q(dir / "demo"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("fps"), std::string::npos);
-  EXPECT_EQ(count_lines(dir / "demo" / "vtest_csrt.txt"), 30u);
-  cv::VideoCapture video((dir / "demo" / "vtest_csrt.mp4").string());
+  const std::string stem = "vtest_" + default_tracker_name();
+  EXPECT_EQ(count_lines(dir / "demo" / (stem + ".txt")), 30u);
+  const auto stats = nlohmann::json::parse(read_file(dir / "demo" / (stem + ".stats.json")));
+  EXPECT_EQ(stats.at("summary").at("frames"), 30);
+  cv::VideoCapture video((dir / "demo" / (stem + ".mp4")).string());
   ASSERT_TRUE(video.isOpened());
   cv::Mat frame;
   ASSERT_TRUE(video.read(frame));

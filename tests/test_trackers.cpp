@@ -15,7 +15,7 @@ TEST(Factory, KnowsItsTrackersAndNamesTheUnknown) {
     create_tracker("nosuch");
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("unknown tracker 'nosuch' (available: csrt, kcf"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("unknown tracker 'nosuch' (available: ilnet, mdnet, csrt, kcf"), std::string::npos)
         << e.what();
   }
 }
