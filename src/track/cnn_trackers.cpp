@@ -67,11 +67,24 @@ Box clamp_box(Box b, cv::Size image) {
   return box_at(cx, cy, b.w, b.h);
 }
 
-Box mean_box(const std::vector<Box>& boxes) {
+double probability_of(double margin) { return 1.0 / (1.0 + std::exp(-margin)); }
+
+// The mean of the k highest-scoring boxes, and the probability of their mean
+// logit margin (MDNet / ILNET's final box and confidence).
+std::pair<Box, double> mean_of_best(const std::vector<Box>& boxes, const std::vector<float>& margin, std::size_t k) {
+  std::vector<std::size_t> order(boxes.size());
+  std::iota(order.begin(), order.end(), 0);
+  k = std::min(k, order.size());
+  std::partial_sort(order.begin(), order.begin() + k, order.end(),
+                    [&](std::size_t a, std::size_t b) { return margin[a] > margin[b]; });
   Box m{0, 0, 0, 0};
-  for (const auto& b : boxes) m.x += b.x, m.y += b.y, m.w += b.w, m.h += b.h;
-  const double n = double(boxes.size());
-  return {m.x / n, m.y / n, m.w / n, m.h / n};
+  double score = 0;
+  for (std::size_t i = 0; i < k; ++i) {
+    const Box& b = boxes[order[i]];
+    m.x += b.x / k, m.y += b.y / k, m.w += b.w / k, m.h += b.h / k;
+    score += margin[order[i]] / double(k);
+  }
+  return {m, probability_of(score)};
 }
 
 class OnlineTracker : public Tracker {
@@ -157,7 +170,6 @@ class OnlineTracker : public Tracker {
   std::vector<float> object_margin(const Samples& s) const {
     return s.count() ? object_->margin(s.rows.data(), int(s.count()), 1) : std::vector<float>();
   }
-  static double probability_of(double margin) { return 1.0 / (1.0 + std::exp(-margin)); }
 
   // MDNet's training loop with hard negative mining: each iteration 32
   // positives and the 96 highest-scoring of 1024 negatives.
@@ -305,9 +317,7 @@ class IlnetTracker : public OnlineTracker {
     FrameMemory m;
     m.positives.append(pos, 50);
     m.localisation.append(loc, 50);
-    Samples shuffled_neg;
-    shuffled_neg.append(neg);
-    m.negatives.append(shuffled_neg, 200);
+    m.negatives.append(neg, 200);  // close negatives come first, in random order
     remember(std::move(m));
   }
 
@@ -381,18 +391,9 @@ class IlnetTracker : public OnlineTracker {
           if (space.covers(b)) fine.push_back(b);
         }
       if (fine.empty()) fine.push_back(coarse);
-      const Samples feats = interpolate(space, fine);
-      const auto obj = object_margin(feats);
-      std::vector<std::size_t> order(fine.size());
-      std::iota(order.begin(), order.end(), 0);
-      const std::size_t top = std::min<std::size_t>(p_.fine_top, order.size());
-      std::partial_sort(order.begin(), order.begin() + top, order.end(),
-                        [&](std::size_t a, std::size_t b) { return obj[a] > obj[b]; });
-      std::vector<Box> best_boxes;
-      score = 0;
-      for (std::size_t k = 0; k < top; ++k) best_boxes.push_back(fine[order[k]]), score += obj[order[k]] / top;
-      score = probability_of(score);  // of the mean margin of the best three
-      box_ = clamp_box(mean_box(best_boxes), image_);
+      const auto [mean, confidence] = mean_of_best(fine, object_margin(interpolate(space, fine)), p_.fine_top);
+      box_ = clamp_box(mean, image_);
+      score = confidence;
     }
     result.box = box_;
     result.score = score;
@@ -493,20 +494,12 @@ class MdnetTracker : public OnlineTracker {
       if (candidates.empty()) candidates.push_back(box_);
       obj = object_margin(forward_patches(frame, candidates, p_.batch_forward));
     }
-    std::vector<std::size_t> order(candidates.size());
-    std::iota(order.begin(), order.end(), 0);
-    const std::size_t top = std::min<std::size_t>(p_.top, order.size());
-    std::partial_sort(order.begin(), order.begin() + top, order.end(),
-                      [&](std::size_t a, std::size_t b) { return obj[a] > obj[b]; });
-    std::vector<Box> best;
-    double score = 0;
-    for (std::size_t k = 0; k < top; ++k) best.push_back(candidates[order[k]]), score += obj[order[k]] / top;
-    score = probability_of(score);
+    const auto [mean, score] = mean_of_best(candidates, obj, p_.top);
     TrackResult result;
     result.score = score;
     result.located = score > online_.success_threshold;
     if (result.located) {
-      box_ = clamp_box(mean_box(best), image_);
+      box_ = clamp_box(mean, image_);
       trans_ = p_.candidate_trans;
       StageTimer t(times_, kTrainingData);
       FrameMemory m;
