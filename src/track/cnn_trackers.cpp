@@ -345,8 +345,13 @@ class IlnetTracker : public OnlineTracker {
       const auto obj = object_margin(feats);
       std::vector<float> loc_logits(feats.count() * 5);
       localisation_->logits(feats.rows.data(), int(feats.count()), loc_logits.data());
-      for (std::size_t i = 0; i < grid.size(); ++i) {
-        if (probability_of(obj[i]) <= online_.success_threshold) continue;
+      // Object candidates (probability > 0.5), at most the coarse_top best.
+      std::vector<std::size_t> order;
+      for (std::size_t i = 0; i < grid.size(); ++i)
+        if (probability_of(obj[i]) > online_.success_threshold) order.push_back(i);
+      std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return obj[a] > obj[b]; });
+      if (p_.coarse_top > 0 && order.size() > std::size_t(p_.coarse_top)) order.resize(p_.coarse_top);
+      for (std::size_t i : order) {
         const float* z = &loc_logits[i * 5];
         moved.push_back(move_by_class(grid[i], int(std::max_element(z, z + 5) - z)));
       }

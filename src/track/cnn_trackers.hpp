@@ -41,6 +41,7 @@ struct IlnetParams : OnlineParams {
   double search_factor = 299.0 / 75.0;   // search region (w, h) multiples: 299 px when the target spans 75
   int search_input = 299;
   int grid_radius = 6;                   // 13 x 13 = 169 candidates, k = -6..6 cells
+  int coarse_top = 5;                    // vote among the 5 best object candidates (0: all of them, the paper)
   double fine_scale = 1.05;              // fine-step maps at 1.05 and 1/1.05 (scale 1: the search map)
   int fine_grid = 10;                    // 10 x 10 = 100 fine samples
   double fine_extent = 0.6;              // fine displacements span +-0.6 cell
