@@ -333,6 +333,7 @@ class IlnetTracker : public OnlineTracker {
       // IV.C: the whole search region forwarded once; 13 x 13 fixed-spacing candidates.
       Region region = forward_regions(*net_, frame, prev, box_.w, box_.h, {1.0}, {search_input_, search_input_})[0];
       const cv::Point2d c0 = region.cell_of(prev.x, prev.y);
+      cell_jump_ = region.jump;
       const int radius = p_.grid_radius + (search_input_ - p_.search_input) / 32;
       std::vector<Box> grid;
       for (int dy = -radius; dy <= radius; ++dy)
@@ -382,9 +383,8 @@ class IlnetTracker : public OnlineTracker {
       for (auto& r : forward_regions(*net_, frame, {coarse.center_x(), coarse.center_y()}, box_.w, box_.h,
                                      {1.0 / p_.fine_scale, p_.fine_scale}, {139, 139}))
         space.add(std::move(r));
-      const Region& reference = space.regions()[1];  // any region: cell spacing in image pixels
-      const double step_x = reference.jump / reference.sx * box_.w / box_.w;
-      const double step_y = reference.jump / reference.sy;
+      // One cell of the scale-1 maps in image pixels: (16/75) (w, h).
+      const double step_x = cell_jump_ * box_.w / kTargetPixels, step_y = cell_jump_ * box_.h / kTargetPixels;
       std::normal_distribution<double> normal(0.0, 0.5);
       std::vector<Box> fine;
       for (int i = 0; i < p_.fine_grid; ++i)
@@ -459,6 +459,7 @@ class IlnetTracker : public OnlineTracker {
 
   IlnetParams p_;
   int search_input_ = 299;
+  double cell_jump_ = 16;  // network pixels between cells of the backbone
 };
 
 // --------------------------------------------------------------- MDNet_N ---
