@@ -53,6 +53,8 @@ class Tracker {
 
 // Options every tracker of the factory understands.
 struct TrackerOptions {
+  TrackerOptions(std::uint64_t seed_ = 0, std::string backbone_ = {}, std::string backbone_model_ = {})
+      : seed(seed_), backbone(std::move(backbone_)), backbone_model(std::move(backbone_model_)) {}
   std::uint64_t seed = 0;      // fixes every random choice of a randomised tracker
   std::string backbone;        // CNN trackers: backbone name (empty: their default)
   std::string backbone_model;  // CNN trackers: model file (empty: the backbone's default)
