@@ -102,12 +102,14 @@ class OnlineTracker : public Tracker {
   StageTimes stage_times() const override { return times_; }
 
  protected:
+  // Resets everything but the backbone and the stage times (the caller
+  // clears those before timing the first frame).
   void begin(const cv::Mat& frame, const Box& box) {
     check_init_box(box, frame.cols, frame.rows, "initial box");
     rng_.seed(seed_);
     memory_.clear();
     frame_index_ = 0;
-    times_.clear();
+    feature_scale_ = 0;
     image_ = frame.size();
     box_ = clamp_box(box, image_);
     const int dim = 9 * net_->info().channels;
@@ -285,9 +287,9 @@ class IlnetTracker : public OnlineTracker {
   std::string name() const override { return "ilnet"; }
 
   void init(const cv::Mat& frame, const Box& box) override {
-    begin(frame, box);
-    feature_scale_ = 0;
+    times_.clear();
     StageTimer total(times_, kFirstFrame);
+    begin(frame, box);
     search_input_ = p_.search_input;
     const cv::Point2d c(box_.center_x(), box_.center_y());
     // IV.B: 139x139 maps at three fixed scales, and the search-region map.
@@ -471,9 +473,9 @@ class MdnetTracker : public OnlineTracker {
   std::string name() const override { return "mdnet"; }
 
   void init(const cv::Mat& frame, const Box& box) override {
-    begin(frame, box);
-    feature_scale_ = 0;
+    times_.clear();
     StageTimer total(times_, kFirstFrame);
+    begin(frame, box);
     trans_ = p_.candidate_trans;
     Samples pos = forward_patches(frame, draw_samples(box_, p_.init_positives, {SampleKind::kGaussian, 0.1, 1.3},
                                                       image_, 0.7, 1.0, rng_), p_.batch_forward);
