@@ -130,14 +130,6 @@ int Graph::find(const std::string& name) const {
   return -1;
 }
 
-int Graph::find_suffix(const std::string& suffix) const {
-  for (std::size_t i = 0; i < nodes_.size(); ++i) {
-    const auto& n = nodes_[i].name;
-    if (n.size() >= suffix.size() && n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0) return int(i);
-  }
-  return -1;
-}
-
 Shape output_shape(const Node& node, const std::vector<Shape>& in) {
   switch (node.kind) {
     case OpKind::kInput:

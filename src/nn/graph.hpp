@@ -111,8 +111,6 @@ class Graph {
   const Node& node(int id) const { return nodes_.at(id); }
   // Node id by name; -1 when absent.
   int find(const std::string& name) const;
-  // Node id whose name ends with `suffix` (tfjs names carry long prefixes); -1 when none.
-  int find_suffix(const std::string& suffix) const;
 
   // Output shape of every node up to `last` for an input of `input` shape.
   // Throws ilnet::Error naming the layer when the input is too small.

@@ -56,15 +56,13 @@ struct FrameMemory {
   Samples positives, negatives, localisation;
 };
 
-Box box_at(double cx, double cy, double w, double h) { return {cx - w / 2, cy - h / 2, w, h}; }
-
 // MDNet keeps boxes at least 10 px and their centres inside the image.
 Box clamp_box(Box b, cv::Size image) {
   b.w = std::clamp(b.w, 10.0, double(image.width));
   b.h = std::clamp(b.h, 10.0, double(image.height));
   const double cx = std::clamp(b.center_x(), 0.0, image.width - 1.0);
   const double cy = std::clamp(b.center_y(), 0.0, image.height - 1.0);
-  return box_at(cx, cy, b.w, b.h);
+  return box_at_centre(cx, cy, b.w, b.h);
 }
 
 double probability_of(double margin) { return 1.0 / (1.0 + std::exp(-margin)); }
@@ -341,7 +339,7 @@ class IlnetTracker : public OnlineTracker {
       for (int dy = -radius; dy <= radius; ++dy)
         for (int dx = -radius; dx <= radius; ++dx) {
           const cv::Point2d at = region.image_of(c0.x + dx, c0.y + dy);
-          if (region.covers(at.x, at.y)) grid.push_back(box_at(at.x, at.y, box_.w, box_.h));
+          if (region.covers(at.x, at.y)) grid.push_back(box_at_centre(at.x, at.y, box_.w, box_.h));
         }
       space.add(std::move(region));
       const Samples feats = interpolate(space, grid);
@@ -394,7 +392,7 @@ class IlnetTracker : public OnlineTracker {
           const double fx = -p_.fine_extent + 2 * p_.fine_extent * (j + 0.5) / p_.fine_grid;
           const double fy = -p_.fine_extent + 2 * p_.fine_extent * (i + 0.5) / p_.fine_grid;
           const double s = std::pow(p_.fine_scale, std::clamp(normal(rng_), -1.0, 1.0));
-          const Box b = box_at(coarse.center_x() + fx * step_x, coarse.center_y() + fy * step_y, box_.w * s, box_.h * s);
+          const Box b = box_at_centre(coarse.center_x() + fx * step_x, coarse.center_y() + fy * step_y, box_.w * s, box_.h * s);
           if (space.covers(b)) fine.push_back(b);
         }
       if (fine.empty()) fine.push_back(coarse);
