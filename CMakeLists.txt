@@ -27,6 +27,8 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(dnnl 2 REQUIRED)
+# Debian's oneDNN runs on OpenMP (libgomp); the heads' element-wise loops share its threads.
+find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 
@@ -61,7 +63,7 @@ add_library(ilnet
 target_include_directories(ilnet PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(ilnet PRIVATE ILNET_DEFAULT_MODELS_DIR="${CMAKE_SOURCE_DIR}/models"
   ILNET_DEFAULT_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
-target_link_libraries(ilnet PUBLIC ${OpenCV_LIBS} PRIVATE nlohmann_json::nlohmann_json Threads::Threads DNNL::dnnl PkgConfig::MATIO)
+target_link_libraries(ilnet PUBLIC ${OpenCV_LIBS} PRIVATE nlohmann_json::nlohmann_json Threads::Threads DNNL::dnnl OpenMP::OpenMP_CXX PkgConfig::MATIO)
 
 add_executable(ilnet_cli apps/main.cpp apps/cmd_track.cpp apps/cmd_score.cpp apps/cmd_eval.cpp apps/cmd_models.cpp)
 set_target_properties(ilnet_cli PROPERTIES OUTPUT_NAME ilnet RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -36,13 +36,27 @@ constexpr const char* kUpdate = "network_update";
 constexpr const char* kFirstFrame = "first_frame_training";
 constexpr const char* kFrames = "frame_processing";
 
-// Rows of equal-length feature vectors.
+// Rows of equal-length feature vectors. Buffers are cleared, not freed,
+// between uses: first touches of fresh memory cost up to 3 ms per MB on
+// virtual machines, as much as the arithmetic that fills it.
 struct Samples {
   int dim = 0;
   std::vector<float> rows;
   std::vector<int> labels;  // localisation class per row (localisation samples)
+  explicit Samples(int d = 0) : dim(d) {}
   std::size_t count() const { return dim ? rows.size() / dim : 0; }
   const float* row(std::size_t i) const { return rows.data() + i * dim; }
+  void clear() { rows.clear(), labels.clear(); }
+  // Room for n more rows, returned; the memory of `reserve_rows` rows touched once.
+  float* grow(std::size_t n) {
+    rows.resize(rows.size() + n * dim);
+    return rows.data() + rows.size() - n * dim;
+  }
+  void reserve_touched(std::size_t n) {
+    rows.resize(std::max(rows.size(), n * dim));
+    labels.reserve(n);
+    clear();
+  }
   void append(const Samples& o, std::size_t limit = SIZE_MAX) {
     dim = o.dim;
     const std::size_t n = std::min(o.count(), limit);
@@ -51,7 +65,20 @@ struct Samples {
   }
 };
 
+// A training set: rows of Samples kept elsewhere, by reference.
+struct RowSet {
+  std::vector<const float*> rows;
+  std::vector<int> labels;
+  std::size_t count() const { return rows.size(); }
+  void add(const Samples& s, std::size_t limit = SIZE_MAX) {
+    const std::size_t n = std::min(s.count(), limit);
+    for (std::size_t i = 0; i < n; ++i) rows.push_back(s.row(i));
+    labels.insert(labels.end(), s.labels.begin(), s.labels.begin() + std::min(n, s.labels.size()));
+  }
+};
+
 struct FrameMemory {
+  explicit FrameMemory(int dim) : positives(dim), negatives(dim), localisation(dim) {}
   std::size_t frame = 0;
   Samples positives, negatives, localisation;
 };
@@ -93,6 +120,18 @@ class OnlineTracker : public Tracker {
       : online_(p), seed_(seed), with_localisation_(localisation) {
     net_ = load_backbone(online_.backbone, online_.backbone_model);
     for (auto [size, batch] : warm) net_->forward(std::vector<cv::Mat>(batch, cv::Mat(size, size, CV_8UC3, cv::Scalar::all(0))));
+    dim_ = 9 * net_->info().channels;
+    scratch_.dim = dim_;
+    object_ = std::make_unique<Mlp>(dim_, 2, seed_ * 2 + 1);
+    if (with_localisation_) localisation_ = std::make_unique<Mlp>(dim_, 5, seed_ * 2 + 2);
+    // The heads' kernels for the training batch sizes, built once here.
+    const std::size_t pool = std::size_t(std::max(online_.negative_candidates, 1));
+    std::vector<float> zeros(pool * dim_, 0.f);
+    std::vector<int> labels(pool, 0);
+    std::vector<const float*> rows(pool, zeros.data());
+    object_->ranking_margin(rows.data(), int(pool), 1);
+    object_->train_step(zeros.data(), labels.data(), online_.batch_positives + online_.batch_negatives, online_.init_sgd);
+    if (localisation_) localisation_->train_step(zeros.data(), labels.data(), online_.batch_localisation, online_.init_sgd);
   }
 
   bool provides_score() const override { return true; }
@@ -110,17 +149,16 @@ class OnlineTracker : public Tracker {
     feature_scale_ = 0;
     image_ = frame.size();
     box_ = clamp_box(box, image_);
-    const int dim = 9 * net_->info().channels;
-    object_ = std::make_unique<Mlp>(dim, 2, seed_ * 2 + 1);
-    if (with_localisation_) localisation_ = std::make_unique<Mlp>(dim, 5, seed_ * 2 + 2);
+    object_->reset(seed_ * 2 + 1);
+    if (localisation_) localisation_->reset(seed_ * 2 + 2);
+    initialised_ = true;
   }
 
-  // Features of patches forwarded one by one as 107x107 crops (MDNet's way):
-  // the 3x3 grid at the crop's centre.
-  Samples forward_patches(const cv::Mat& frame, const std::vector<Box>& boxes, int batch) {
-    Samples s;
-    s.dim = 9 * net_->info().channels;
-    s.rows.resize(boxes.size() * s.dim);
+  // Appends to `s` the features of patches forwarded as 107x107 crops
+  // (MDNet's way), `batch` at a time: the 3x3 grid at the crop's centre.
+  void forward_patches(const cv::Mat& frame, const std::vector<Box>& boxes, int batch, Samples& s) {
+    const std::size_t first_row = s.count();
+    float* out = s.grow(boxes.size());
     const cv::Size input(kPatchInput, kPatchInput);
     const cv::Point2d first = net_->cell_center(0, 0, input);
     const double jump = net_->cell_center(0, 1, input).x - first.x;
@@ -139,31 +177,39 @@ class OnlineTracker : public Tracker {
       for (std::size_t i = start; i < end; ++i) {
         Region& r = regions[i - start];
         r.map = std::move(maps[i - start]);
-        r.patch_feature(r.center.x, r.center.y, s.rows.data() + i * s.dim);
+        r.patch_feature(r.center.x, r.center.y, out + i * s.dim);
       }
     }
-    scale_features(s);
-    return s;
+    scale_features(s, first_row);
   }
 
-  Samples interpolate(const ScaleSpace& space, const std::vector<Box>& boxes) {
-    Samples s;
-    s.dim = space.feature_size();
-    s.rows.resize(boxes.size() * s.dim);
-    for (std::size_t i = 0; i < boxes.size(); ++i) space.feature(boxes[i], s.rows.data() + i * s.dim);
-    scale_features(s);
-    return s;
+  // Appends to `s` the features of `boxes` interpolated from `space`.
+  void interpolate(const ScaleSpace& space, const std::vector<Box>& boxes, Samples& s) {
+    const std::size_t first_row = s.count();
+    float* out = s.grow(boxes.size());
+    for (std::size_t i = 0; i < boxes.size(); ++i) space.feature(boxes[i], out + i * s.dim);
+    scale_features(s, first_row);
+  }
+
+  // The features of `boxes` in the per-frame scratch buffer.
+  const Samples& interpolated(const ScaleSpace& space, const std::vector<Box>& boxes) {
+    scratch_.clear();
+    interpolate(space, boxes, scratch_);
+    return scratch_;
   }
 
   // Features are divided by the RMS of the first frame's, so one set of
   // learning rates serves backbones of very different activation ranges.
-  void scale_features(Samples& s) {
+  void scale_features(Samples& s, std::size_t first_row) {
+    float* begin = s.rows.data() + first_row * s.dim;
+    const std::size_t n = s.rows.size() - first_row * s.dim;
     if (feature_scale_ <= 0) {
       double sum = 0;
-      for (float v : s.rows) sum += double(v) * v;
-      feature_scale_ = s.rows.empty() ? 1.0 : 1.0 / std::sqrt(sum / s.rows.size() + 1e-12);
+      for (std::size_t i = 0; i < n; ++i) sum += double(begin[i]) * begin[i];
+      feature_scale_ = n == 0 ? 1.0 : 1.0 / std::sqrt(sum / n + 1e-12);
     }
-    for (float& v : s.rows) v = float(v * feature_scale_);
+    const float scale = float(feature_scale_);
+    for (std::size_t i = 0; i < n; ++i) begin[i] *= scale;
   }
 
   // Object-vs-background logit margin: > 0 means probability > 0.5.
@@ -173,61 +219,59 @@ class OnlineTracker : public Tracker {
 
   // MDNet's training loop with hard negative mining: each iteration 32
   // positives and the 96 highest-scoring of 1024 negatives.
-  void train_object(const Samples& pos, const Samples& neg, int iterations, const SgdParams& sgd) {
+  void train_object(const RowSet& pos, const RowSet& neg, int iterations, const SgdParams& sgd) {
     if (!pos.count() || !neg.count()) return;
-    const int dim = pos.dim;
-    std::vector<std::size_t> pos_order(pos.count()), neg_order(neg.count());
-    std::iota(pos_order.begin(), pos_order.end(), 0);
-    std::iota(neg_order.begin(), neg_order.end(), 0);
-    std::shuffle(pos_order.begin(), pos_order.end(), rng_);
-    std::shuffle(neg_order.begin(), neg_order.end(), rng_);
+    std::vector<const float*> pos_rows = pos.rows, neg_rows = neg.rows;
+    std::shuffle(pos_rows.begin(), pos_rows.end(), rng_);
+    std::shuffle(neg_rows.begin(), neg_rows.end(), rng_);
     std::size_t pos_at = 0, neg_at = 0;
     const std::size_t n_cand = std::min<std::size_t>(online_.negative_candidates, neg.count());
     const std::size_t n_neg = std::min<std::size_t>(online_.batch_negatives, n_cand);
-    std::vector<float> cand(n_cand * dim), batch;
+    std::vector<const float*> batch_rows, candidates(n_cand);
     std::vector<int> labels;
+    std::vector<std::size_t> order(n_cand);
     for (int it = 0; it < iterations; ++it) {
-      batch.clear();
+      batch_rows.clear();
       labels.clear();
       for (int k = 0; k < online_.batch_positives; ++k, ++pos_at) {
-        const float* r = pos.row(pos_order[pos_at % pos_order.size()]);
-        batch.insert(batch.end(), r, r + dim);
+        batch_rows.push_back(pos_rows[pos_at % pos_rows.size()]);
         labels.push_back(1);
       }
-      std::vector<std::size_t> cand_index(n_cand);
-      for (std::size_t k = 0; k < n_cand; ++k, ++neg_at) {
-        cand_index[k] = neg_order[neg_at % neg_order.size()];
-        std::copy(neg.row(cand_index[k]), neg.row(cand_index[k]) + dim, cand.data() + k * dim);
-      }
-      const auto score = object_->margin(cand.data(), int(n_cand), 1);
-      std::vector<std::size_t> order(n_cand);
+      for (std::size_t k = 0; k < n_cand; ++k, ++neg_at) candidates[k] = neg_rows[neg_at % neg_rows.size()];
+      const auto score = object_->ranking_margin(candidates.data(), int(n_cand), 1);
       std::iota(order.begin(), order.end(), 0);
       std::partial_sort(order.begin(), order.begin() + n_neg, order.end(),
                         [&](std::size_t a, std::size_t b) { return score[a] > score[b]; });
       for (std::size_t k = 0; k < n_neg; ++k) {
-        const float* r = cand.data() + order[k] * dim;
-        batch.insert(batch.end(), r, r + dim);
+        batch_rows.push_back(candidates[order[k]]);
         labels.push_back(0);
       }
-      object_->train_step(batch.data(), labels.data(), int(labels.size()), sgd);
+      object_->train_step(gather(batch_rows), labels.data(), int(labels.size()), sgd);
     }
   }
 
-  void train_localisation(const Samples& loc, int iterations, const SgdParams& sgd) {
+  void train_localisation(const RowSet& loc, int iterations, const SgdParams& sgd) {
     if (!localisation_ || loc.count() < 5) return;
     std::uniform_int_distribution<std::size_t> pick(0, loc.count() - 1);
-    std::vector<float> batch;
+    std::vector<const float*> batch_rows;
     std::vector<int> labels;
     for (int it = 0; it < iterations; ++it) {
-      batch.clear();
+      batch_rows.clear();
       labels.clear();
       for (int k = 0; k < online_.batch_localisation; ++k) {
         const std::size_t i = pick(rng_);
-        batch.insert(batch.end(), loc.row(i), loc.row(i) + loc.dim);
+        batch_rows.push_back(loc.rows[i]);
         labels.push_back(loc.labels[i]);
       }
-      localisation_->train_step(batch.data(), labels.data(), int(labels.size()), sgd);
+      localisation_->train_step(gather(batch_rows), labels.data(), int(labels.size()), sgd);
     }
+  }
+
+  // The rows copied into one contiguous mini-batch.
+  const float* gather(const std::vector<const float*>& rows) {
+    batch_.resize(rows.size() * dim_);
+    for (std::size_t i = 0; i < rows.size(); ++i) std::copy(rows[i], rows[i] + dim_, batch_.data() + i * dim_);
+    return batch_.data();
   }
 
   void remember(FrameMemory m) {
@@ -237,7 +281,7 @@ class OnlineTracker : public Tracker {
     // Negatives are only ever drawn from the short-term window: free older ones.
     const std::size_t newest = memory_.back().frame;
     for (auto& f : memory_)
-      if (newest - f.frame >= std::size_t(online_.short_term_frames)) f.negatives = Samples{};
+      if (newest - f.frame >= std::size_t(online_.short_term_frames)) f.negatives = Samples(dim_);
   }
 
   // Paper IV.D / MDNet: short-term update when the score drops below the
@@ -247,12 +291,12 @@ class OnlineTracker : public Tracker {
     const bool short_term = score < online_.success_threshold;
     if (!short_term && frame_index_ % online_.long_term_interval != 0) return;
     StageTimer t(times_, kUpdate);
-    Samples pos, neg, loc;
+    RowSet pos, neg, loc;
     const std::size_t newest = memory_.empty() ? 0 : memory_.back().frame;
     for (const auto& m : memory_) {
       const std::size_t age = newest - m.frame;
-      if (!short_term || age < std::size_t(online_.short_term_frames)) pos.append(m.positives), loc.append(m.localisation);
-      if (age < std::size_t(online_.short_term_frames)) neg.append(m.negatives);
+      if (!short_term || age < std::size_t(online_.short_term_frames)) pos.add(m.positives), loc.add(m.localisation);
+      if (age < std::size_t(online_.short_term_frames)) neg.add(m.negatives);
     }
     train_object(pos, neg, online_.update_iterations, online_.update_sgd);
     train_localisation(loc, online_.update_iterations, online_.update_sgd);
@@ -262,7 +306,11 @@ class OnlineTracker : public Tracker {
   std::uint64_t seed_;
   bool with_localisation_;
   std::unique_ptr<Backbone> net_;
+  int dim_ = 0;  // 9C: a patch's feature
   std::unique_ptr<Mlp> object_, localisation_;
+  bool initialised_ = false;
+  Samples scratch_;            // per-frame features
+  std::vector<float> batch_;   // a gathered mini-batch
   std::deque<FrameMemory> memory_;
   std::mt19937_64 rng_;
   std::size_t frame_index_ = 0;
@@ -281,7 +329,12 @@ class IlnetTracker : public OnlineTracker {
  public:
   IlnetTracker(const IlnetParams& p, std::uint64_t seed)
       : OnlineTracker(p, seed, true, {{p.search_input, 1}, {139, int(p.init_scales.size())}, {139, 2}, {kPatchInput, 8}}),
-        p_(p) {}
+        p_(p) {
+    init_pos_.dim = init_loc_.dim = init_neg_.dim = dim_;
+    init_pos_.reserve_touched(p_.init_positives);
+    init_loc_.reserve_touched(5 * p_.init_localisation_per_class);
+    init_neg_.reserve_touched(p_.init_close_negatives + p_.init_close_negatives / 6 + p_.init_far_negatives);
+  }
   std::string name() const override { return "ilnet"; }
 
   void init(const cv::Mat& frame, const Box& box) override {
@@ -299,22 +352,26 @@ class IlnetTracker : public OnlineTracker {
 
     const auto pos_boxes = draw_samples(box_, p_.init_positives, {SampleKind::kGaussian, 0.1, 1.3}, image_, 0.7, 1.0,
                                         rng_, in_near);
-    Samples pos = interpolate(near, pos_boxes);  // sets the feature scale
-    Samples loc = localisation_samples(near, box_, p_.init_localisation_per_class);
+    Samples &pos = init_pos_, &loc = init_loc_, &neg = init_neg_;
+    pos.clear(), loc.clear(), neg.clear();
+    interpolate(near, pos_boxes, pos);  // sets the feature scale
+    localisation_samples(near, box_, p_.init_localisation_per_class, loc);
     auto close = draw_samples(box_, p_.init_close_negatives, {SampleKind::kUniform, 1.3, 0.0}, image_, 0.0, 0.5, rng_,
                               in_wide);
     const auto close_scaled = draw_samples(box_, p_.init_close_negatives / 6, {SampleKind::kUniform, 0.4, 3.7}, image_,
                                            0.0, 0.5, rng_, in_near);
-    Samples neg = interpolate(wide, close);
-    neg.append(interpolate(near, close_scaled));
+    interpolate(wide, close, neg);
+    interpolate(near, close_scaled, neg);
     // Far negatives lie outside every map: forwarded as patches.
     const auto far = draw_samples(box_, p_.init_far_negatives, {SampleKind::kWhole, 0.0, 1.2}, image_, 0.0, 0.5, rng_,
                                   [&](const Box& b) { return !in_wide(b); });
-    neg.append(forward_patches(frame, far, 8));
+    forward_patches(frame, far, 8, neg);
 
-    train_object(pos, neg, p_.init_iterations, online_.init_sgd);
-    train_localisation(loc, p_.init_iterations, online_.init_sgd);
-    FrameMemory m;
+    RowSet pos_rows, neg_rows, loc_rows;
+    pos_rows.add(pos), neg_rows.add(neg), loc_rows.add(loc);
+    train_object(pos_rows, neg_rows, p_.init_iterations, online_.init_sgd);
+    train_localisation(loc_rows, p_.init_iterations, online_.init_sgd);
+    FrameMemory m(dim_);
     m.positives.append(pos, 50);
     m.localisation.append(loc, 50);
     m.negatives.append(neg, 200);  // close negatives come first, in random order
@@ -322,7 +379,7 @@ class IlnetTracker : public OnlineTracker {
   }
 
   TrackResult update(const cv::Mat& frame) override {
-    if (!object_) throw Error("ilnet: update() called before init()");
+    if (!initialised_) throw Error("ilnet: update() called before init()");
     StageTimer total(times_, kFrames);
     ++frame_index_;
     const cv::Point2d prev(box_.center_x(), box_.center_y());
@@ -342,7 +399,7 @@ class IlnetTracker : public OnlineTracker {
           if (region.covers(at.x, at.y)) grid.push_back(box_at_centre(at.x, at.y, box_.w, box_.h));
         }
       space.add(std::move(region));
-      const Samples feats = interpolate(space, grid);
+      const Samples& feats = interpolated(space, grid);
       const auto obj = object_margin(feats);
       std::vector<float> loc_logits(feats.count() * 5);
       localisation_->logits(feats.rows.data(), int(feats.count()), loc_logits.data());
@@ -396,7 +453,7 @@ class IlnetTracker : public OnlineTracker {
           if (space.covers(b)) fine.push_back(b);
         }
       if (fine.empty()) fine.push_back(coarse);
-      const auto [mean, confidence] = mean_of_best(fine, object_margin(interpolate(space, fine)), p_.fine_top);
+      const auto [mean, confidence] = mean_of_best(fine, object_margin(interpolated(space, fine)), p_.fine_top);
       box_ = clamp_box(mean, image_);
       score = confidence;
     }
@@ -427,8 +484,7 @@ class IlnetTracker : public OnlineTracker {
 
   // Patches whose target sits up / down / left / right / in the middle:
   // five Gaussians around shifted centres, IoU >= 0.7 with the target.
-  Samples localisation_samples(const ScaleSpace& space, const Box& target, int per_class) {
-    Samples all;
+  void localisation_samples(const ScaleSpace& space, const Box& target, int per_class, Samples& out) {
     for (int cls = 0; cls < 5; ++cls) {
       // A patch holding the target in its upper part lies lower than the target.
       const Box centre = move_by_class(target, cls == kUp ? kDown : cls == kDown ? kUp : cls == kLeft ? kRight
@@ -437,27 +493,28 @@ class IlnetTracker : public OnlineTracker {
                                       image_, 0.0, 1.0, rng_, [&](const Box& b) {
                                         return iou(b, target) >= 0.7 && space.covers(b);
                                       });
-      Samples s = interpolate(space, boxes);
-      s.labels.assign(s.count(), cls);
-      all.append(s);
+      interpolate(space, boxes, out);
+      out.labels.insert(out.labels.end(), boxes.size(), cls);
     }
-    return all;
   }
 
   // IV.D: training samples of this frame, all by interpolation.
   void collect(const ScaleSpace& space) {
     StageTimer t(times_, kTrainingData);
     auto covered = [&](const Box& b) { return space.covers(b); };
-    FrameMemory m;
-    m.positives = interpolate(space, draw_samples(box_, p_.update_positives, {SampleKind::kGaussian, 0.1, 1.3},
-                                                  image_, 0.7, 1.0, rng_, covered));
-    m.localisation = localisation_samples(space, box_, std::max(1, p_.update_localisation / 5));
-    m.negatives = interpolate(space, draw_samples(box_, p_.update_negatives, {SampleKind::kUniform, 1.3, 0.0},
-                                                  image_, 0.0, 0.3, rng_, covered));
+    FrameMemory m(dim_);
+    interpolate(space, draw_samples(box_, p_.update_positives, {SampleKind::kGaussian, 0.1, 1.3}, image_, 0.7, 1.0,
+                                    rng_, covered),
+                m.positives);
+    localisation_samples(space, box_, std::max(1, p_.update_localisation / 5), m.localisation);
+    interpolate(space, draw_samples(box_, p_.update_negatives, {SampleKind::kUniform, 1.3, 0.0}, image_, 0.0, 0.3,
+                                    rng_, covered),
+                m.negatives);
     remember(std::move(m));
   }
 
   IlnetParams p_;
+  Samples init_pos_, init_loc_, init_neg_;  // the first frame's training sets
   int search_input_ = 299;
   double cell_jump_ = 16;  // network pixels between cells of the backbone
 };
@@ -475,21 +532,25 @@ class MdnetTracker : public OnlineTracker {
     StageTimer total(times_, kFirstFrame);
     begin(frame, box);
     trans_ = p_.candidate_trans;
-    Samples pos = forward_patches(frame, draw_samples(box_, p_.init_positives, {SampleKind::kGaussian, 0.1, 1.3},
-                                                      image_, 0.7, 1.0, rng_), p_.batch_forward);
+    Samples pos(dim_), neg(dim_);
+    forward_patches(frame, draw_samples(box_, p_.init_positives, {SampleKind::kGaussian, 0.1, 1.3}, image_, 0.7, 1.0,
+                                        rng_),
+                    p_.batch_forward, pos);
     auto neg_boxes = draw_samples(box_, p_.init_negatives / 2, {SampleKind::kUniform, 1.0, 1.6}, image_, 0.0, 0.5, rng_);
     const auto whole = draw_samples(box_, p_.init_negatives / 2, {SampleKind::kWhole, 0.0, 1.2}, image_, 0.0, 0.5, rng_);
     neg_boxes.insert(neg_boxes.end(), whole.begin(), whole.end());
-    Samples neg = forward_patches(frame, neg_boxes, p_.batch_forward);
-    train_object(pos, neg, p_.init_iterations, online_.init_sgd);
-    FrameMemory m;
+    forward_patches(frame, neg_boxes, p_.batch_forward, neg);
+    RowSet pos_rows, neg_rows;
+    pos_rows.add(pos), neg_rows.add(neg);
+    train_object(pos_rows, neg_rows, p_.init_iterations, online_.init_sgd);
+    FrameMemory m(dim_);
     m.positives.append(pos, 50);
     m.negatives.append(neg, 200);
     remember(std::move(m));
   }
 
   TrackResult update(const cv::Mat& frame) override {
-    if (!object_) throw Error("mdnet: update() called before init()");
+    if (!initialised_) throw Error("mdnet: update() called before init()");
     StageTimer total(times_, kFrames);
     ++frame_index_;
     std::vector<Box> candidates;
@@ -498,7 +559,9 @@ class MdnetTracker : public OnlineTracker {
       StageTimer t(times_, kCandidates);
       candidates = draw_samples(box_, p_.candidates, {SampleKind::kGaussian, trans_, 1.05}, image_, 0.0, 1.0, rng_);
       if (candidates.empty()) candidates.push_back(box_);
-      obj = object_margin(forward_patches(frame, candidates, p_.batch_forward));
+      scratch_.clear();
+      forward_patches(frame, candidates, p_.batch_forward, scratch_);
+      obj = object_margin(scratch_);
     }
     const auto [mean, score] = mean_of_best(candidates, obj, p_.top);
     TrackResult result;
@@ -508,11 +571,13 @@ class MdnetTracker : public OnlineTracker {
       box_ = clamp_box(mean, image_);
       trans_ = p_.candidate_trans;
       StageTimer t(times_, kTrainingData);
-      FrameMemory m;
-      m.positives = forward_patches(frame, draw_samples(box_, p_.update_positives, {SampleKind::kGaussian, 0.1, 1.3},
-                                                        image_, 0.7, 1.0, rng_), p_.batch_forward);
-      m.negatives = forward_patches(frame, draw_samples(box_, p_.update_negatives, {SampleKind::kUniform, 1.5, 1.2},
-                                                        image_, 0.0, 0.3, rng_), p_.batch_forward);
+      FrameMemory m(dim_);
+      forward_patches(frame, draw_samples(box_, p_.update_positives, {SampleKind::kGaussian, 0.1, 1.3}, image_, 0.7,
+                                          1.0, rng_),
+                      p_.batch_forward, m.positives);
+      forward_patches(frame, draw_samples(box_, p_.update_negatives, {SampleKind::kUniform, 1.5, 1.2}, image_, 0.0,
+                                          0.3, rng_),
+                      p_.batch_forward, m.negatives);
       remember(std::move(m));
     } else {
       trans_ = std::min(trans_ * 1.1, p_.candidate_trans_limit);  // widen the search, as MDNet does

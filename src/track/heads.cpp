@@ -2,57 +2,156 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <map>
+#include <string>
+#include <tuple>
+#include <unordered_map>
 
 #include <oneapi/dnnl/dnnl.hpp>
+
+#include "ilnet/error.hpp"
 
 namespace ilnet::track {
 
 namespace {
 
-// Row-major C (m x n) = A (m x k) * op(B) + beta C, with op(B) = B^T when `bt`.
-void gemm(bool at, bool bt, int m, int n, int k, const float* a, const float* b, float beta, float* c) {
-  dnnl_sgemm(at ? 'T' : 'N', bt ? 'T' : 'N', m, n, k, 1.f, a, at ? m : k, b, bt ? k : n, beta, c, n);
+using dnnl::memory;
+using DataType = memory::data_type;
+
+std::uint16_t to_bf16(float f) {  // round to nearest even; inputs are finite
+  std::uint32_t u;
+  std::memcpy(&u, &f, 4);
+  u += 0x7fffu + ((u >> 16) & 1u);
+  return std::uint16_t(u >> 16);
 }
 
-void affine(const std::vector<float>& w, const std::vector<float>& b, int in, int out, const float* x, int n, float* y) {
-  for (int i = 0; i < n; ++i) std::copy(b.begin(), b.end(), y + std::size_t(i) * out);
-  gemm(false, true, n, out, in, x, w.data(), 1.f, y);
+void convert_to_bf16(const float* x, std::size_t n, std::uint16_t* y) {
+#pragma omp simd
+  for (std::size_t i = 0; i < n; ++i) y[i] = to_bf16(x[i]);
+}
+
+double sum_of_squares(const std::vector<float>& v) {
+  const float* p = v.data();
+  const long n = long(v.size());
+  double s = 0;
+#pragma omp parallel for simd reduction(+ : s) schedule(static) if (n > 65536)
+  for (long i = 0; i < n; ++i) s += double(p[i]) * p[i];
+  return s;
 }
 
 }  // namespace
 
-Mlp::Mlp(int inputs, int classes, std::uint64_t seed, int hidden) : rng_(seed) {
+// C (m x n, row-major) = op(A) op(B) [+ bias] [ReLU]; op(A) is A (m x k,
+// row-major) or, with `at`, the transpose of a k x m row-major array; the
+// same for B (k x n, or n x k with `bt`). Primitives are cached per shape.
+struct Mlp::Kernels {
+  dnnl::engine engine{dnnl::engine::kind::cpu, 0};
+  dnnl::stream stream{engine};
+  using Key = std::tuple<int, int, int, bool, bool, bool, bool, DataType, DataType>;
+  std::map<Key, std::pair<dnnl::matmul, dnnl::matmul::primitive_desc>> cache;
+
+  static dnnl::matmul::primitive_desc describe(const dnnl::engine& engine, const Key& key) {
+    const auto [m, n, k, at, bt, bias, relu, in_type, out_type] = key;
+    using tag = memory::format_tag;
+    const memory::desc a({m, k}, in_type, at ? tag::ba : tag::ab);
+    const memory::desc b({k, n}, in_type, bt ? tag::ba : tag::ab);
+    const memory::desc c({m, n}, out_type, tag::ab);
+    dnnl::primitive_attr attr;
+    if (relu) {
+      dnnl::post_ops ops;
+      ops.append_eltwise(1.f, dnnl::algorithm::eltwise_relu, 0.f, 0.f);
+      attr.set_post_ops(ops);
+    }
+    if (bias) return {dnnl::matmul::desc(a, b, memory::desc({1, n}, DataType::f32, tag::ab), c), attr, engine};
+    return {dnnl::matmul::desc(a, b, c), attr, engine};
+  }
+
+  void run(int m, int n, int k, const void* a, bool at, const void* b, bool bt, const float* bias, bool relu,
+           DataType in_type, DataType out_type, void* c) {
+    const Key key{m, n, k, at, bt, bias != nullptr, relu, in_type, out_type};
+    auto it = cache.find(key);
+    if (it == cache.end()) {
+      if (cache.size() > 256) cache.clear();  // batch sizes vary with the frame; bound the cache
+      auto pd = describe(engine, key);
+      it = cache.emplace(key, std::make_pair(dnnl::matmul(pd), pd)).first;
+    }
+    const auto& pd = it->second.second;
+    auto wrap = [&](const memory::desc& d, const void* p) { return memory(d, engine, const_cast<void*>(p)); };
+    std::unordered_map<int, memory> args{{DNNL_ARG_SRC, wrap(pd.src_desc(), a)},
+                                         {DNNL_ARG_WEIGHTS, wrap(pd.weights_desc(), b)},
+                                         {DNNL_ARG_DST, wrap(pd.dst_desc(), c)}};
+    if (bias) args.emplace(DNNL_ARG_BIAS, wrap(pd.bias_desc(), bias));
+    it->second.first.execute(stream, args);
+    stream.wait();
+  }
+};
+
+bool Mlp::bf16_ranking() {
+  static const bool native = [] {
+    try {
+      dnnl::engine engine(dnnl::engine::kind::cpu, 0);
+      const auto pd = Kernels::describe(engine, {1024, 512, 512, false, true, true, true, DataType::bf16,
+                                                 DataType::bf16});
+      return std::string(pd.impl_info_str()).rfind("ref", 0) != 0 &&
+             dnnl::get_effective_cpu_isa() >= dnnl::cpu_isa::avx512_core_bf16;
+    } catch (const dnnl::error&) {
+      return false;
+    }
+  }();
+  return native;
+}
+
+Mlp::Mlp(int inputs, int classes, std::uint64_t seed, int hidden) : kernels_(std::make_unique<Kernels>()) {
+  if (inputs < 1 || classes < 1 || hidden < 1) throw Error("Mlp: sizes must be positive");
   const int sizes[4] = {inputs, hidden, hidden, classes};
   for (int l = 0; l < 3; ++l) {
     Layer& L = layers_[l];
     L.in = sizes[l], L.out = sizes[l + 1];
     L.w.resize(std::size_t(L.in) * L.out);
-    L.b.assign(L.out, 0.f);
-    L.vw.assign(L.w.size(), 0.f);
-    L.vb.assign(L.out, 0.f);
+    L.b.resize(L.out);
+    L.vw.resize(L.w.size());
+    L.vb.resize(L.out);
+  }
+  reset(seed);
+}
+
+void Mlp::reset(std::uint64_t seed) {
+  rng_.seed(seed);
+  for (int l = 0; l < 3; ++l) {
+    Layer& L = layers_[l];
+    std::fill(L.b.begin(), L.b.end(), 0.f);
+    std::fill(L.vw.begin(), L.vw.end(), 0.f);
+    std::fill(L.vb.begin(), L.vb.end(), 0.f);
     std::normal_distribution<float> d(0.f, l < 2 ? std::sqrt(2.f / L.in) : 0.01f);
     for (float& v : L.w) v = d(rng_);
   }
 }
 
+Mlp::~Mlp() = default;
+
+void Mlp::affine(int layer, const void* x, int n, bool relu, bool bf16_in, bool bf16_out, void* y) const {
+  const Layer& L = layers_[layer];
+  const void* w = bf16_in ? static_cast<const void*>(w16_[layer].data()) : L.w.data();
+  kernels_->run(n, L.out, L.in, x, false, w, true, L.b.data(), relu, bf16_in ? DataType::bf16 : DataType::f32,
+                bf16_out ? DataType::bf16 : DataType::f32, y);
+}
+
 void Mlp::logits(const float* x, int n, float* out) const {
-  std::vector<float>&h1 = eval_h1_, &h2 = eval_h2_;
-  h1.resize(std::size_t(n) * layers_[0].out), h2.resize(std::size_t(n) * layers_[1].out);
-  affine(layers_[0].w, layers_[0].b, layers_[0].in, layers_[0].out, x, n, h1.data());
-  for (float& v : h1) v = std::max(v, 0.f);
-  affine(layers_[1].w, layers_[1].b, layers_[1].in, layers_[1].out, h1.data(), n, h2.data());
-  for (float& v : h2) v = std::max(v, 0.f);
-  affine(layers_[2].w, layers_[2].b, layers_[2].in, layers_[2].out, h2.data(), n, out);
+  if (n <= 0) return;
+  h1_.resize(std::size_t(n) * layers_[0].out), h2_.resize(std::size_t(n) * layers_[1].out);
+  affine(0, x, n, true, false, false, h1_.data());
+  affine(1, h1_.data(), n, true, false, false, h2_.data());
+  affine(2, h2_.data(), n, false, false, false, out);
 }
 
 std::vector<float> Mlp::probability(const float* x, int n, int k) const {
   const int K = classes();
-  std::vector<float>& z = eval_z_;
-  z.resize(std::size_t(n) * K);
-  std::vector<float> p(n);
-  logits(x, n, z.data());
+  z_.resize(std::size_t(std::max(n, 0)) * K);
+  std::vector<float> p(std::max(n, 0));
+  logits(x, n, z_.data());
   for (int i = 0; i < n; ++i) {
-    const float* zi = &z[std::size_t(i) * K];
+    const float* zi = &z_[std::size_t(i) * K];
     const float m = *std::max_element(zi, zi + K);
     double sum = 0;
     for (int c = 0; c < K; ++c) sum += std::exp(double(zi[c] - m));
@@ -61,12 +160,10 @@ std::vector<float> Mlp::probability(const float* x, int n, int k) const {
   return p;
 }
 
-std::vector<float> Mlp::margin(const float* x, int n, int k) const {
-  const int K = classes();
-  std::vector<float>& z = eval_z_;
-  z.resize(std::size_t(n) * K);
-  logits(x, n, z.data());
-  std::vector<float> m(n);
+namespace {
+
+std::vector<float> margins_of(const std::vector<float>& z, int n, int K, int k) {
+  std::vector<float> m(std::max(n, 0));
   for (int i = 0; i < n; ++i) {
     float other = -1e30f;
     for (int c = 0; c < K; ++c)
@@ -76,34 +173,72 @@ std::vector<float> Mlp::margin(const float* x, int n, int k) const {
   return m;
 }
 
+}  // namespace
+
+std::vector<float> Mlp::margin(const float* x, int n, int k) const {
+  z_.resize(std::size_t(std::max(n, 0)) * classes());
+  logits(x, n, z_.data());
+  return margins_of(z_, n, classes(), k);
+}
+
+std::vector<float> Mlp::ranking_margin(const float* const* rows, int n, int k) const {
+  const int in = inputs();
+  if (!bf16_ranking()) {
+    std::vector<float> x(std::size_t(std::max(n, 0)) * in);
+    for (int i = 0; i < n; ++i) std::copy(rows[i], rows[i] + in, x.data() + std::size_t(i) * in);
+    return margin(x.data(), n, k);
+  }
+  if (n <= 0) return {};
+  x16_.resize(std::size_t(n) * in);
+  for (int l = 0; l < 2; ++l) w16_[l].resize(layers_[l].w.size());
+#pragma omp parallel
+  {
+#pragma omp for schedule(static) nowait
+    for (int i = 0; i < n; ++i) convert_to_bf16(rows[i], in, x16_.data() + std::size_t(i) * in);
+    for (int l = 0; l < 2; ++l) {
+      const int rows = layers_[l].out, cols = layers_[l].in;
+#pragma omp for schedule(static) nowait
+      for (int r = 0; r < rows; ++r)
+        convert_to_bf16(layers_[l].w.data() + std::size_t(r) * cols, cols, w16_[l].data() + std::size_t(r) * cols);
+    }
+  }
+  h16_.resize(std::size_t(n) * layers_[0].out);
+  h2_.resize(std::size_t(n) * layers_[1].out);
+  z_.resize(std::size_t(n) * classes());
+  affine(0, x16_.data(), n, true, true, true, h16_.data());
+  affine(1, h16_.data(), n, true, true, false, h2_.data());
+  affine(2, h2_.data(), n, false, false, false, z_.data());
+  return margins_of(z_, n, classes(), k);
+}
+
 std::vector<std::vector<float>*> Mlp::parameters() {
   std::vector<std::vector<float>*> out;
   for (auto& L : layers_) out.push_back(&L.w), out.push_back(&L.b);
   return out;
 }
 
-float Mlp::forward_backward(const float* x, const int* labels, int n, bool dropout,
-                            std::vector<std::vector<float>>* grads) {
+float Mlp::forward_backward(const float* x, const int* labels, int n, std::mt19937_64* dropout_rng,
+                            std::vector<std::vector<float>>* grads) const {
   const Layer &L0 = layers_[0], &L1 = layers_[1], &L2 = layers_[2];
   std::vector<float>&h1 = h1_, &h2 = h2_, &z = z_;
   h1.resize(std::size_t(n) * L0.out), h2.resize(std::size_t(n) * L1.out), z.resize(std::size_t(n) * L2.out);
-  std::vector<float>&m1 = m1_, &m2 = m2_;  // dropout masks (0 or 2: inverted dropout with p = 0.5)
-  auto drop = [&](std::vector<float>& h, std::vector<float>& mask) {
-    if (!dropout) return;
-    mask.resize(h.size());
-    std::uint64_t bits = 0;  // one fair coin per bit of the seeded generator
-    for (std::size_t i = 0; i < h.size(); ++i) {
-      if (i % 64 == 0) bits = rng_();
-      h[i] *= (mask[i] = (bits >> (i % 64)) & 1 ? 2.f : 0.f);
+  // Inverted dropout with p = 0.5: each unit kept (x2) or zeroed by one fair
+  // coin, a bit of the seeded generator.
+  auto drop = [&](std::vector<float>& h) {
+    if (!dropout_rng) return;
+    const std::size_t blocks = h.size() / 64;
+    for (std::size_t b = 0; b <= blocks; ++b) {
+      const std::uint64_t bits = (*dropout_rng)();
+      const std::size_t end = std::min<std::size_t>(64, h.size() - b * 64);
+      float* hb = h.data() + b * 64;
+      for (std::size_t j = 0; j < end; ++j) hb[j] *= ((bits >> j) & 1u) ? 2.f : 0.f;
     }
   };
-  affine(L0.w, L0.b, L0.in, L0.out, x, n, h1.data());
-  for (float& v : h1) v = std::max(v, 0.f);
-  drop(h1, m1);
-  affine(L1.w, L1.b, L1.in, L1.out, h1.data(), n, h2.data());
-  for (float& v : h2) v = std::max(v, 0.f);
-  drop(h2, m2);
-  affine(L2.w, L2.b, L2.in, L2.out, h2.data(), n, z.data());
+  affine(0, x, n, true, false, false, h1.data());
+  drop(h1);
+  affine(1, h1.data(), n, true, false, false, h2.data());
+  drop(h2);
+  affine(2, h2.data(), n, false, false, false, z.data());
 
   const int K = L2.out;
   double loss = 0;
@@ -129,35 +264,38 @@ float Mlp::forward_backward(const float* x, const int* labels, int n, bool dropo
   auto& g = *grads;
   auto layer_grads = [&](const Layer& L, const float* input, const std::vector<float>& dy, int gi) {
     g[gi].resize(L.w.size());
-    gemm(true, false, L.out, L.in, n, dy.data(), input, 0.f, g[gi].data());  // dW = dY^T X
+    kernels_->run(L.out, L.in, n, dy.data(), true, input, false, nullptr, false, DataType::f32, DataType::f32,
+                  g[gi].data());  // dW = dY^T X
     g[gi + 1].assign(L.out, 0.f);
     for (int i = 0; i < n; ++i)
       for (int o = 0; o < L.out; ++o) g[gi + 1][o] += dy[std::size_t(i) * L.out + o];
   };
+  // dX = dY W through the ReLU (and dropout: a kept unit passes 2x, a dropped
+  // one is 0 after dropout, so h > 0 tells both).
+  const float keep_gain = dropout_rng ? 2.f : 1.f;
+  auto back = [&](const Layer& L, const std::vector<float>& dy, const std::vector<float>& h, std::vector<float>& dh) {
+    dh.resize(h.size());
+    kernels_->run(n, L.in, L.out, dy.data(), false, L.w.data(), false, nullptr, false, DataType::f32, DataType::f32,
+                  dh.data());
+    for (std::size_t i = 0; i < dh.size(); ++i) dh[i] = h[i] > 0 ? dh[i] * keep_gain : 0.f;
+  };
   layer_grads(L2, h2.data(), dz, 4);
-  std::vector<float>& dh2 = dh2_;
-  dh2.resize(h2.size());
-  gemm(false, false, n, L2.in, L2.out, dz.data(), L2.w.data(), 0.f, dh2.data());  // dX = dY W
-  for (std::size_t i = 0; i < dh2.size(); ++i) dh2[i] = h2[i] > 0 ? dh2[i] * (dropout ? m2[i] : 1.f) : 0.f;
-  layer_grads(L1, h1.data(), dh2, 2);
-  std::vector<float>& dh1 = dh1_;
-  dh1.resize(h1.size());
-  gemm(false, false, n, L1.in, L1.out, dh2.data(), L1.w.data(), 0.f, dh1.data());
-  for (std::size_t i = 0; i < dh1.size(); ++i) dh1[i] = h1[i] > 0 ? dh1[i] * (dropout ? m1[i] : 1.f) : 0.f;
-  layer_grads(L0, x, dh1, 0);
+  back(L2, dz, h2, dh2_);
+  layer_grads(L1, h1.data(), dh2_, 2);
+  back(L1, dh2_, h1, dh1_);
+  layer_grads(L0, x, dh1_, 0);
   return float(loss);
 }
 
 float Mlp::loss_and_gradient(const float* x, const int* labels, int n, std::vector<std::vector<float>>& grads) const {
-  return const_cast<Mlp*>(this)->forward_backward(x, labels, n, false, &grads);
+  return forward_backward(x, labels, n, nullptr, &grads);
 }
 
 float Mlp::train_step(const float* x, const int* labels, int n, const SgdParams& p) {
   std::vector<std::vector<float>>& g = grads_;
-  const float loss = forward_backward(x, labels, n, true, &g);
+  const float loss = forward_backward(x, labels, n, &rng_, &g);
   double norm2 = 0;
-  for (const auto& v : g)
-    for (float e : v) norm2 += double(e) * e;
+  for (const auto& v : g) norm2 += sum_of_squares(v);
   const float clip = (p.gradient_clip > 0 && norm2 > double(p.gradient_clip) * p.gradient_clip)
                          ? float(p.gradient_clip / std::sqrt(norm2))
                          : 1.f;
@@ -165,9 +303,14 @@ float Mlp::train_step(const float* x, const int* labels, int n, const SgdParams&
     Layer& L = layers_[l];
     const float lr = p.learning_rate * (l == 2 ? p.last_layer_multiplier : 1.f);
     auto step = [&](std::vector<float>& w, std::vector<float>& v, const std::vector<float>& grad) {
-      for (std::size_t i = 0; i < w.size(); ++i) {
-        v[i] = p.momentum * v[i] + grad[i] * clip + p.weight_decay * w[i];
-        w[i] -= lr * v[i];
+      float* wp = w.data();
+      float* vp = v.data();
+      const float* gp = grad.data();
+      const long count = long(w.size());
+#pragma omp parallel for simd schedule(static) if (count > 65536)
+      for (long i = 0; i < count; ++i) {
+        vp[i] = p.momentum * vp[i] + gp[i] * clip + p.weight_decay * wp[i];
+        wp[i] -= lr * vp[i];
       }
     };
     step(L.w, L.vw, g[2 * l]);

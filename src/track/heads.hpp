@@ -4,7 +4,11 @@
 // fc4-6 (K = 2) score object vs background, fc7-9 (K = 5) say where the
 // target sits in a patch. Trained by SGD with momentum on softmax
 // cross-entropy summed over the mini-batch, as MDNet does.
+//
+// The products run as oneDNN matmul primitives (bias and ReLU fused), cached
+// per batch size; ranking_margin() runs in bfloat16 where the CPU has it.
 #include <cstdint>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -18,11 +22,18 @@ struct SgdParams {
   float gradient_clip = 10.f;  // on the gradient's global L2 norm, as py-MDNet
 };
 
-// Not thread-safe: one instance per tracker.
+// Not thread-safe: one instance per tracker (instances may run in parallel).
 class Mlp {
  public:
-  // He-initialised hidden layers, N(0, 0.01) last layer, zero biases.
+  // Initialised as reset(seed) says. Requires inputs, classes, hidden >= 1.
   Mlp(int inputs, int classes, std::uint64_t seed, int hidden = 512);
+  // He-initialised hidden layers, N(0, 0.01) last layer, zero biases and
+  // momenta, dropout coins from `seed`: the same state as a new instance,
+  // without reallocating.
+  void reset(std::uint64_t seed);
+  ~Mlp();
+  Mlp(const Mlp&) = delete;
+  Mlp& operator=(const Mlp&) = delete;
 
   int inputs() const { return layers_[0].in; }
   int classes() const { return layers_[2].out; }
@@ -34,6 +45,14 @@ class Mlp {
   // Logit of class `k` minus the largest other logit: ranks samples where
   // probabilities have saturated to 1 in float (MDNet ranks by raw score).
   std::vector<float> margin(const float* x, int n, int k) const;
+
+  // margin() of the rows rows[i], i < n, for ranking only
+  // (hard negative mining): the two hidden layers run in bfloat16 when the
+  // CPU has native bfloat16 dot products (about twice as fast), in float
+  // otherwise. Guarantees: within ~2% of margin()'s spread of the margins.
+  std::vector<float> ranking_margin(const float* const* rows, int n, int k) const;
+  // Whether ranking_margin() runs in bfloat16 on this CPU.
+  static bool bf16_ranking();
 
   // One SGD step on a mini-batch; returns the summed cross-entropy loss
   // before the step. Dropout masks come from the instance's seeded generator.
@@ -50,15 +69,21 @@ class Mlp {
     int in, out;
     std::vector<float> w, b, vw, vb;  // weights out x in, biases, momentum buffers
   };
-  float forward_backward(const float* x, const int* labels, int n, bool dropout,
-                         std::vector<std::vector<float>>* grads);
+  // y = x W^T + b (ReLU if `relu`) over n rows.
+  void affine(int layer, const void* x, int n, bool relu, bool bf16_in, bool bf16_out, void* y) const;
+  // Loss, and the gradients when `grads`; dropout with `dropout_rng`'s coins
+  // when not null.
+  float forward_backward(const float* x, const int* labels, int n, std::mt19937_64* dropout_rng,
+                         std::vector<std::vector<float>>* grads) const;
   Layer layers_[3];
   std::mt19937_64 rng_;
+  struct Kernels;  // oneDNN stream and cached primitives
+  std::unique_ptr<Kernels> kernels_;
   // Scratch buffers kept between steps: fresh megabyte allocations cost page
   // faults that dwarf the arithmetic.
-  std::vector<float> h1_, h2_, z_, dz_, dh1_, dh2_, m1_, m2_;
-  mutable std::vector<float> eval_h1_, eval_h2_, eval_z_;
-  std::vector<std::vector<float>> grads_;
+  mutable std::vector<float> h1_, h2_, z_, dz_, dh1_, dh2_;
+  mutable std::vector<std::uint16_t> x16_, h16_, w16_[2];
+  mutable std::vector<std::vector<float>> grads_;
 };
 
 }  // namespace ilnet::track
