@@ -70,6 +70,15 @@ TEST_P(ConvLayer, MatchesReference) {
   expect_engine_matches_reference(g, random_tensor({c.n, c.h, c.w, c.cin}, 11));
 }
 
+std::string conv_case_name(const ::testing::TestParamInfo<ConvCase>& info) {
+  const ConvCase& c = info.param;
+  const char* acts[] = {"none", "relu", "relu6", "hardswish", "hardsigmoid"};
+  return std::to_string(info.index) + "_n" + std::to_string(c.n) + "_" + std::to_string(c.h) + "x" +
+         std::to_string(c.w) + "_c" + std::to_string(c.cin) + "to" + std::to_string(c.cout) + "_g" +
+         std::to_string(c.groups) + "_k" + std::to_string(c.k) + "_s" + std::to_string(c.stride) +
+         (c.same ? "_same" : "_pad" + std::to_string(c.pad)) + (c.bias ? "_bias" : "") + "_" + acts[int(c.act)];
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Shapes, ConvLayer,
     ::testing::Values(ConvCase{1, 9, 9, 3, 8, 1, 3, 1, 0, false, true, Activation::kNone},    // valid 3x3
@@ -79,7 +88,8 @@ INSTANTIATE_TEST_SUITE_P(
                       ConvCase{1, 11, 12, 8, 8, 8, 3, 2, 0, true, true, Activation::kHardSwish},  // odd/even same s2
                       ConvCase{3, 8, 8, 12, 6, 3, 3, 1, 1, false, true, Activation::kNone},     // grouped
                       ConvCase{1, 7, 7, 16, 32, 1, 1, 1, 0, false, true, Activation::kHardSigmoid},  // 1x1
-                      ConvCase{1, 15, 15, 6, 10, 2, 5, 3, 2, false, true, Activation::kRelu}));
+                      ConvCase{1, 15, 15, 6, 10, 2, 5, 3, 2, false, true, Activation::kRelu}),
+    conv_case_name);
 
 TEST(LrnLayer, MatchesMatConvNetFormula) {
   for (int channels : {5, 12, 96}) {

@@ -47,11 +47,12 @@ struct Samples {
   std::size_t count() const { return dim ? rows.size() / dim : 0; }
   const float* row(std::size_t i) const { return rows.data() + i * dim; }
   void clear() { rows.clear(), labels.clear(); }
-  // Room for n more rows, returned; the memory of `reserve_rows` rows touched once.
+  // Room for n more rows; returns the first.
   float* grow(std::size_t n) {
     rows.resize(rows.size() + n * dim);
     return rows.data() + rows.size() - n * dim;
   }
+  // Capacity for n rows, its memory touched now rather than while tracking.
   void reserve_touched(std::size_t n) {
     rows.resize(std::max(rows.size(), n * dim));
     labels.reserve(n);
@@ -121,7 +122,7 @@ class OnlineTracker : public Tracker {
     net_ = load_backbone(online_.backbone, online_.backbone_model);
     for (auto [size, batch] : warm) net_->forward(std::vector<cv::Mat>(batch, cv::Mat(size, size, CV_8UC3, cv::Scalar::all(0))));
     dim_ = 9 * net_->info().channels;
-    scratch_.dim = dim_;
+    scratch_.dim = init_pos_.dim = init_neg_.dim = dim_;
     object_ = std::make_unique<Mlp>(dim_, 2, seed_ * 2 + 1);
     if (with_localisation_) localisation_ = std::make_unique<Mlp>(dim_, 5, seed_ * 2 + 2);
     // The heads' kernels for the training batch sizes, built once here.
@@ -310,6 +311,7 @@ class OnlineTracker : public Tracker {
   std::unique_ptr<Mlp> object_, localisation_;
   bool initialised_ = false;
   Samples scratch_;            // per-frame features
+  Samples init_pos_, init_neg_;  // the first frame's training sets
   std::vector<float> batch_;   // a gathered mini-batch
   std::deque<FrameMemory> memory_;
   std::mt19937_64 rng_;
@@ -330,7 +332,7 @@ class IlnetTracker : public OnlineTracker {
   IlnetTracker(const IlnetParams& p, std::uint64_t seed)
       : OnlineTracker(p, seed, true, {{p.search_input, 1}, {139, int(p.init_scales.size())}, {139, 2}, {kPatchInput, 8}}),
         p_(p) {
-    init_pos_.dim = init_loc_.dim = init_neg_.dim = dim_;
+    init_loc_.dim = dim_;
     init_pos_.reserve_touched(p_.init_positives);
     init_loc_.reserve_touched(5 * p_.init_localisation_per_class);
     init_neg_.reserve_touched(p_.init_close_negatives + p_.init_close_negatives / 6 + p_.init_far_negatives);
@@ -514,7 +516,7 @@ class IlnetTracker : public OnlineTracker {
   }
 
   IlnetParams p_;
-  Samples init_pos_, init_loc_, init_neg_;  // the first frame's training sets
+  Samples init_loc_;  // the first frame's localisation samples
   int search_input_ = 299;
   double cell_jump_ = 16;  // network pixels between cells of the backbone
 };
@@ -524,7 +526,10 @@ class IlnetTracker : public OnlineTracker {
 class MdnetTracker : public OnlineTracker {
  public:
   MdnetTracker(const MdnetParams& p, std::uint64_t seed)
-      : OnlineTracker(p, seed, false, {{kPatchInput, p.batch_forward}}), p_(p) {}
+      : OnlineTracker(p, seed, false, {{kPatchInput, p.batch_forward}}), p_(p) {
+    init_pos_.reserve_touched(p_.init_positives);
+    init_neg_.reserve_touched(p_.init_negatives);
+  }
   std::string name() const override { return "mdnet"; }
 
   void init(const cv::Mat& frame, const Box& box) override {
@@ -532,7 +537,8 @@ class MdnetTracker : public OnlineTracker {
     StageTimer total(times_, kFirstFrame);
     begin(frame, box);
     trans_ = p_.candidate_trans;
-    Samples pos(dim_), neg(dim_);
+    Samples &pos = init_pos_, &neg = init_neg_;
+    pos.clear(), neg.clear();
     forward_patches(frame, draw_samples(box_, p_.init_positives, {SampleKind::kGaussian, 0.1, 1.3}, image_, 0.7, 1.0,
                                         rng_),
                     p_.batch_forward, pos);

@@ -93,8 +93,9 @@ bool Mlp::bf16_ranking() {
       dnnl::engine engine(dnnl::engine::kind::cpu, 0);
       const auto pd = Kernels::describe(engine, {1024, 512, 512, false, true, true, true, DataType::bf16,
                                                  DataType::bf16});
-      return std::string(pd.impl_info_str()).rfind("ref", 0) != 0 &&
-             dnnl::get_effective_cpu_isa() >= dnnl::cpu_isa::avx512_core_bf16;
+      // Native kernels only: oneDNN also emulates bfloat16 on plain AVX-512, more slowly than float.
+      const std::string impl = pd.impl_info_str();
+      return impl.find("avx512_core_bf16") != std::string::npos || impl.find("amx") != std::string::npos;
     } catch (const dnnl::error&) {
       return false;
     }
