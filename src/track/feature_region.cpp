@@ -45,7 +45,7 @@ void Region::patch_feature(double x, double y, float* out) const {
 cv::Mat crop(const cv::Mat& frame, cv::Point2d center, double sx, double sy, cv::Size input) {
   const cv::Matx23d m(sx, 0, (input.width - 1) / 2.0 - sx * center.x, 0, sy, (input.height - 1) / 2.0 - sy * center.y);
   cv::Mat out;
-  cv::warpAffine(frame, out, m, input, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  cv::warpAffine(frame, out, m, input, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar::all(128));
   return out;
 }
 

@@ -47,7 +47,8 @@ inline Box box_at_centre(double cx, double cy, double w, double h) { return {cx 
 
 // Warps a region of `frame` into a network input of `input` pixels: image
 // point `center` to the input's centre, `sx`, `sy` network pixels per image
-// pixel; outside the frame the border is replicated.
+// pixel; outside the frame mid-grey (128), as py-MDNet pads its crops (a
+// replicated border made patches at the image edge look like the target).
 cv::Mat crop(const cv::Mat& frame, cv::Point2d center, double sx, double sy, cv::Size input);
 
 // Forwards regions centred at `center`, each of `input` pixels, one per scale
