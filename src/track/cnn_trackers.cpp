@@ -93,6 +93,22 @@ Box clamp_box(Box b, cv::Size image) {
   return box_at_centre(cx, cy, b.w, b.h);
 }
 
+// ILNET's candidates stay inside the image up to a tenth of their size, and
+// its boxes wholly (py-MDNet's `valid` sampling): a patch mostly off the
+// frame is grey padding, which the object head can score high, and the
+// tracker would park in a corner, sure of itself.
+bool inside_image(const Box& b, cv::Size image) {
+  const double sx = 0.1 * b.w + 1e-6, sy = 0.1 * b.h + 1e-6;
+  return b.x >= -sx && b.y >= -sy && b.x + b.w <= image.width + sx && b.y + b.h <= image.height + sy;
+}
+
+Box keep_inside(Box b, cv::Size image) {
+  b = clamp_box(b, image);
+  const double cx = std::clamp(b.center_x(), b.w / 2, image.width - b.w / 2);
+  const double cy = std::clamp(b.center_y(), b.h / 2, image.height - b.h / 2);
+  return box_at_centre(cx, cy, b.w, b.h);
+}
+
 double probability_of(double margin) { return 1.0 / (1.0 + std::exp(-margin)); }
 
 // The mean of the k highest-scoring boxes, and the probability of their mean
@@ -398,7 +414,8 @@ class IlnetTracker : public OnlineTracker {
       for (int dy = -radius; dy <= radius; ++dy)
         for (int dx = -radius; dx <= radius; ++dx) {
           const cv::Point2d at = region.image_of(c0.x + dx, c0.y + dy);
-          if (region.covers(at.x, at.y)) grid.push_back(box_at_centre(at.x, at.y, box_.w, box_.h));
+          const Box candidate = box_at_centre(at.x, at.y, box_.w, box_.h);
+          if (region.covers(at.x, at.y) && inside_image(candidate, image_)) grid.push_back(candidate);
         }
       space.add(std::move(region));
       const Samples& feats = interpolated(space, grid);
@@ -452,11 +469,11 @@ class IlnetTracker : public OnlineTracker {
           const double fy = -p_.fine_extent + 2 * p_.fine_extent * (i + 0.5) / p_.fine_grid;
           const double s = std::pow(p_.fine_scale, std::clamp(normal(rng_), -1.0, 1.0));
           const Box b = box_at_centre(coarse.center_x() + fx * step_x, coarse.center_y() + fy * step_y, box_.w * s, box_.h * s);
-          if (space.covers(b)) fine.push_back(b);
+          if (space.covers(b) && inside_image(b, image_)) fine.push_back(b);
         }
       if (fine.empty()) fine.push_back(coarse);
       const auto [mean, confidence] = mean_of_best(fine, object_margin(interpolated(space, fine)), p_.fine_top);
-      box_ = clamp_box(mean, image_);
+      box_ = keep_inside(mean, image_);
       score = confidence;
     }
     result.box = box_;
