@@ -102,6 +102,41 @@ TEST(CnnTrackers, LostTargetKeepsTheBoxAndSaysSo) {
     EXPECT_TRUE(times.count(stage)) << stage;
 }
 
+// The target walks out of the frame: ILNET's boxes stay inside the image
+// (never parked on the grey padding beyond it) and it reports the loss.
+TEST(CnnTrackers, IlnetBoxesStayInsideTheImageWhenTheTargetLeaves) {
+  ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
+  SyntheticScene scene = scene_for_cnn();
+  const cv::Mat background = [&] {
+    SyntheticScene empty = scene;
+    empty.start = {0, 0, 1, 1};  // a one-pixel object: the background alone
+    return empty.frame(0);
+  }();
+  cv::Mat object(48, 40, CV_8UC3);
+  cv::RNG rng(11);
+  rng.fill(object, cv::RNG::UNIFORM, 0, 255);
+  cv::rectangle(object, {2, 2, object.cols - 4, object.rows - 4}, cv::Scalar(250, 30, 30), 2);
+  auto frame_with_object_at = [&](int x) {
+    cv::Mat f = background.clone();
+    const cv::Rect r = cv::Rect(x, 60, object.cols, object.rows) & cv::Rect(0, 0, f.cols, f.rows);
+    if (r.area() > 0) object(cv::Rect(r.x - x, 0, r.width, r.height)).copyTo(f(r));
+    return f;
+  };
+  auto t = create_tracker("ilnet", TrackerOptions{3});
+  t->init(frame_with_object_at(150), Box{150, 60, 40, 48});
+  bool lost_after_exit = false;
+  for (int i = 1; i <= 20; ++i) {
+    const int x = 150 + 8 * i;  // fully out from frame 12 on
+    const TrackResult r = t->update(frame_with_object_at(x));
+    EXPECT_GE(r.box.x, -1e-6) << "frame " << i;
+    EXPECT_GE(r.box.y, -1e-6) << "frame " << i;
+    EXPECT_LE(r.box.x + r.box.w, scene.width + 1e-6) << "frame " << i;
+    EXPECT_LE(r.box.y + r.box.h, scene.height + 1e-6) << "frame " << i;
+    if (x >= scene.width && !r.located) lost_after_exit = true;
+  }
+  EXPECT_TRUE(lost_after_exit) << "the target left the frame and the tracker never said so";
+}
+
 TEST(CnnTrackers, BadBackboneIsAnError) {
   EXPECT_NE(error_of([] { create_tracker("ilnet", TrackerOptions{0, "nosuch", ""}); }).find("unknown backbone"),
             std::string::npos);
