@@ -351,7 +351,7 @@ class IlnetTracker : public OnlineTracker {
     init_loc_.dim = dim_;
     init_pos_.reserve_touched(p_.init_positives);
     init_loc_.reserve_touched(5 * p_.init_localisation_per_class);
-    init_neg_.reserve_touched(p_.init_close_negatives + p_.init_close_negatives / 6 + p_.init_far_negatives);
+    init_neg_.reserve_touched(p_.init_close_negatives + scaled_close_negatives() + p_.init_far_negatives);
   }
   std::string name() const override { return "ilnet"; }
 
@@ -376,7 +376,7 @@ class IlnetTracker : public OnlineTracker {
     localisation_samples(near, box_, p_.init_localisation_per_class, loc);
     auto close = draw_samples(box_, p_.init_close_negatives, {SampleKind::kUniform, 1.3, 0.0}, image_, 0.0, 0.5, rng_,
                               in_wide);
-    const auto close_scaled = draw_samples(box_, p_.init_close_negatives / 6, {SampleKind::kUniform, 0.4, 3.7}, image_,
+    const auto close_scaled = draw_samples(box_, scaled_close_negatives(), {SampleKind::kUniform, 0.4, 3.7}, image_,
                                            0.0, 0.5, rng_, in_near);
     interpolate(wide, close, neg);
     interpolate(near, close_scaled, neg);
@@ -485,6 +485,9 @@ class IlnetTracker : public OnlineTracker {
   }
 
  private:
+  // Close negatives at other scales, from the 139x139 maps: a sixth as many.
+  int scaled_close_negatives() const { return p_.init_close_negatives / 6; }
+
   Box move_by_class(const Box& b, int cls) const {
     const double dx = p_.localisation_shift * b.w, dy = p_.localisation_shift * b.h;
     switch (cls) {
