@@ -8,20 +8,15 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-packages=(
-  build-essential cmake ninja-build pkg-config git
-  libopencv-dev libopencv-contrib-dev   # images, video, drawing, CSRT/KCF
-  libdnnl-dev                           # oneDNN: the CNN engine
-  libmatio-dev                          # MatConvNet .mat model import
-  nlohmann-json3-dev libcli11-dev       # JSON, command line
-  libgtest-dev libgmock-dev libbenchmark-dev
-  gnuplot-nox fonts-dejavu-core         # OTB-style plots
-  opencv-doc                            # vtest.avi, the demo video
-)
+# The package list is one file, one package a line ('#' starts a comment).
+mapfile -t packages < <(sed -e 's/#.*//' -e 's/[[:space:]]//g' -e '/^$/d' scripts/apt-packages.txt)
 
-# node + npm fetch the default models (npm pack) and run the tfjs reference.
-# Debian's nodejs/npm, unless a node with npm is already installed.
-if ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
+# A node with npm installed outside Debian (nvm, NodeSource) is used as it is.
+if command -v npm >/dev/null 2>&1 && ! dpkg-query -W -f='${Status}' npm 2>/dev/null | grep -q "install ok installed"; then
+  filtered=()
+  for p in "${packages[@]}"; do [[ $p == nodejs || $p == npm ]] || filtered+=("$p"); done
+  packages=("${filtered[@]}")
+fi
 
 missing=()
 for p in "${packages[@]}"; do
