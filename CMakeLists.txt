@@ -65,9 +65,12 @@ target_compile_definitions(ilnet PRIVATE ILNET_DEFAULT_MODELS_DIR="${CMAKE_SOURC
   ILNET_DEFAULT_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
 target_link_libraries(ilnet PUBLIC ${OpenCV_LIBS} PRIVATE nlohmann_json::nlohmann_json Threads::Threads DNNL::dnnl OpenMP::OpenMP_CXX PkgConfig::MATIO)
 
-add_executable(ilnet_cli apps/main.cpp apps/cmd_track.cpp apps/cmd_score.cpp apps/cmd_eval.cpp apps/cmd_models.cpp)
+# The CLI quiets FFmpeg's log (a process-wide setting, so the application's, not the library's).
+pkg_check_modules(AVUTIL REQUIRED IMPORTED_TARGET libavutil)
+add_executable(ilnet_cli apps/main.cpp apps/signals.cpp apps/cmd_track.cpp apps/cmd_score.cpp apps/cmd_eval.cpp
+  apps/cmd_models.cpp)
 set_target_properties(ilnet_cli PROPERTIES OUTPUT_NAME ilnet RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-target_link_libraries(ilnet_cli PRIVATE ilnet CLI11::CLI11 Threads::Threads)
+target_link_libraries(ilnet_cli PRIVATE ilnet CLI11::CLI11 Threads::Threads PkgConfig::AVUTIL)
 
 if(ILNET_BUILD_TESTS)
   enable_testing()

@@ -7,6 +7,7 @@
 #include "ilnet/evaluate.hpp"
 #include "ilnet/tracker.hpp"
 #include "output.hpp"
+#include "signals.hpp"
 
 namespace ilnet::app {
 
@@ -20,18 +21,18 @@ Command add_eval_command(CLI::App& app) {
   app.add_option("--trackers", *trackers, "Trackers to run, comma-separated")->capture_default_str();
   app.add_option("--sequences", *sequences, "Only these sequences (comma-separated)");
   app.add_option("--out,-o", *out, "Output folder")->capture_default_str();
-  app.add_option("--jobs,-j", o->jobs, "Sequences tracked in parallel")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--jobs,-j", o->jobs, "Sequences tracked in parallel")->capture_default_str()->check(positive_integer());
   app.add_option("--seeds", o->seeds, "Runs of each randomised tracker, seeds seed..seed+N-1")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  app.add_option("--seed", o->first_seed, "First seed")->capture_default_str();
+      ->check(positive_integer());
+  app.add_option("--seed", o->first_seed, "First seed")->capture_default_str()->check(non_negative_integer());
   app.add_option("--backbone", o->backbone, "CNN trackers: backbone (see `ilnet models`)");
   app.add_option("--backbone-model", o->backbone_model, "CNN trackers: the backbone's model file");
   app.add_option("--external", *external, "NAME=DIR of published <Seq>.txt results to compare; repeatable");
   app.add_flag("--strict", o->strict, "An external result shorter than its ground truth is an error");
   return [o, trackers, sequences, external, out] {
-    o->trackers = split_list(*trackers);
-    o->sequences = split_list(*sequences);
+    o->trackers = split_list(*trackers, "--trackers");
+    o->sequences = split_list(*sequences, "--sequences");
     o->out = *out;
     for (const auto& spec : *external) {
       const auto eq = spec.find('=');
@@ -40,11 +41,20 @@ Command add_eval_command(CLI::App& app) {
       o->external.push_back({spec.substr(0, eq), spec.substr(eq + 1)});
     }
     o->log = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+    o->stop = &stop_on_signals();
     const EvalReport report = run_evaluation(*o);
+    if (report.interrupted_by) {
+      std::fprintf(stderr, "ilnet: interrupted; the runs finished so far are in %s, no summary written\n",
+                   o->out.c_str());
+      return exit_code_for_signal(report.interrupted_by);
+    }
     print_overall(report.trackers, report.annotations.size());
     std::printf("wrote %s, %s and %s\n", (o->out / "summary.json").c_str(), (o->out / "summary.md").c_str(),
                 (o->out / "plots").c_str());
-    return 0;
+    for (const auto& f : report.failed)
+      std::fprintf(stderr, "ilnet: error: run %s on %s (seed %llu) failed: %s\n", f.tracker.c_str(), f.sequence.c_str(),
+                   static_cast<unsigned long long>(f.seed), f.error.c_str());
+    return report.failed.empty() ? 0 : 1;
   };
 }
 

@@ -62,11 +62,20 @@ Command add_score_command(CLI::App& app) {
       const fs::path gt = a->groundtruth;
       annotations.push_back({named_path(a->results.front()).first, read_box_file(gt), gt, {}});
     } else {
-      annotations = load_annotations(a->dataset, split_list(a->sequences));
+      annotations = load_annotations(a->dataset, split_list(a->sequences, "--sequences"));
     }
-    std::vector<TrackerSummary> summaries;
+    std::vector<std::pair<std::string, fs::path>> named;
+    std::vector<NamedPath> inputs = {{"--dataset", a->dataset}, {"--groundtruth", a->groundtruth}};
     for (const auto& spec : a->results) {
-      const auto [name, path] = named_path(spec);
+      named.push_back(named_path(spec));
+      for (std::size_t i = 0; i + 1 < named.size(); ++i)
+        if (named[i].first == named.back().first)
+          throw Error("--results: the name '" + named.back().first + "' is given twice (name them: -r NAME=PATH)");
+      inputs.push_back({"--results", named.back().second});
+    }
+    check_output_paths({{"--json", a->json}, {"--markdown", a->markdown}, {"--plots", a->plots, true}}, inputs);
+    std::vector<TrackerSummary> summaries;
+    for (const auto& [name, path] : named) {
       std::vector<std::string> warnings;
       TrackerResults results{name, false, {score_result_files(path, annotations, a->strict, warnings)}};
       for (const auto& w : warnings) std::fprintf(stderr, "ilnet: warning: %s\n", w.c_str());

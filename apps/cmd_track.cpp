@@ -1,32 +1,62 @@
 // `ilnet track`, `ilnet demo` and `ilnet trackers`.
+#include <algorithm>
+#include <csignal>
 #include <cstdio>
 #include <iostream>
 
 #include "commands.hpp"
 #include "ilnet/ilnet.hpp"
 #include "progress.hpp"
+#include "signals.hpp"
 
 namespace ilnet::app {
 
-std::vector<std::string> split_list(const std::string& text) {
+std::vector<std::string> split_list(const std::string& text, const std::string& option) {
   std::vector<std::string> out;
+  if (text.empty()) return out;
   std::string part;
-  for (char c : text + ",") {
-    if (c == ',') {
-      if (!part.empty()) out.push_back(part);
-      part.clear();
-    } else if (c != ' ') {
-      part.push_back(c);
-    }
+  auto take = [&] {
+    if (part.empty()) throw Error(option + ": empty name in '" + text + "'");
+    if (std::find(out.begin(), out.end(), part) != out.end()) throw Error(option + ": '" + part + "' is named twice");
+    out.push_back(part);
+    part.clear();
+  };
+  for (char c : text) {
+    if (c == ',') take();
+    else if (c != ' ') part.push_back(c);
   }
+  take();
   return out;
 }
 
 namespace {
 
+CLI::Validator integer_at_least(long long lowest, const std::string& description) {
+  return CLI::Validator(
+      [lowest, description](std::string& value) -> std::string {
+        std::size_t used = 0;
+        long long n = 0;
+        try {
+          n = std::stoll(value, &used, 10);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != value.size() || n < lowest) return "'" + value + "' is not " + description;
+        return {};
+      },
+      description);
+}
+
+}  // namespace
+
+CLI::Validator non_negative_integer() { return integer_at_least(0, "a whole number >= 0"); }
+CLI::Validator positive_integer() { return integer_at_least(1, "a whole number >= 1"); }
+
+namespace {
+
 struct TrackArgs {
   std::string input;
-  int camera = -1;
+  int camera = -1;  // -1: no camera
   std::string tracker = default_tracker_name();
   std::string backbone, backbone_model;
   std::string init;
@@ -44,8 +74,8 @@ void add_common_options(CLI::App& app, TrackArgs& a) {
   app.add_option("--backbone-model", a.backbone_model, "CNN trackers: the backbone's model file (vggm: imagenet-vgg-m.mat)");
   app.add_option("--stats", a.stats, "Per-frame stats and summary as JSON");
   app.add_option("--video-out", a.video_out, "Annotated video (.avi MJPG or .mp4)");
-  app.add_option("--seed", a.seed, "Seed of every random choice")->capture_default_str();
-  app.add_option("--max-frames", a.max_frames, "Stop after this many frames (0: all)");
+  app.add_option("--seed", a.seed, "Seed of every random choice")->capture_default_str()->check(non_negative_integer());
+  app.add_option("--max-frames", a.max_frames, "Stop after this many frames (0: all)")->check(non_negative_integer());
   app.add_flag("--no-progress", a.no_progress, "No progress bar");
 }
 
@@ -53,6 +83,10 @@ int run_track(const TrackArgs& a, const std::string& default_out) {
   Sequence seq;
   std::unique_ptr<FrameSource> frames;
   std::string input;
+  const std::string boxes_out = !a.out.empty() ? a.out : !default_out.empty() ? default_out : std::string(kStdoutName);
+  check_output_paths({{"--out", boxes_out}, {"--stats", a.stats}, {"--video-out", a.video_out}},
+                     {{"INPUT", a.input}, {"--groundtruth", a.groundtruth}, {"--backbone-model", a.backbone_model}});
+  if (!a.video_out.empty()) check_video_output(a.video_out);
   if (a.camera >= 0) {
     if (!a.input.empty()) throw Error("give either an input or --camera, not both");
     frames = open_camera(a.camera);
@@ -77,7 +111,7 @@ int run_track(const TrackArgs& a, const std::string& default_out) {
 
   auto tracker = create_tracker(a.tracker, TrackerOptions{a.seed, a.backbone, a.backbone_model});
   RunOptions options;
-  options.boxes_out = !a.out.empty() ? a.out : !default_out.empty() ? default_out : std::string("/dev/stdout");
+  options.boxes_out = boxes_out;
   options.init_source = what;
   options.stats_out = a.stats;
   options.video_out = a.video_out;
@@ -87,6 +121,8 @@ int run_track(const TrackArgs& a, const std::string& default_out) {
   options.input = input;
   ProgressBar bar(tracker->name() + " " + seq.name, !a.no_progress);
   options.progress = [&](std::size_t done, std::optional<std::size_t> total) { bar.update(done, total); };
+  options.warn = [&](const std::string& line) { bar.print_line("ilnet: warning: " + line); };
+  options.stop = &stop_on_signals();
   RunSummary s;
   try {
     s = run_tracker(*tracker, *frames, init, options);
@@ -95,15 +131,23 @@ int run_track(const TrackArgs& a, const std::string& default_out) {
     throw;
   }
   bar.finish();
-  const bool boxes_on_stdout = options.boxes_out == "/dev/stdout";
+  const bool boxes_on_stdout = options.boxes_out == kStdoutName;
   std::FILE* report = boxes_on_stdout ? stderr : stdout;
-  std::fprintf(report, "%s on %s: %zu frames, %.1f fps (without the first frame), first frame %.3f s, %zu lost, "
-               "peak memory %.0f MB\n", s.tracker.c_str(), seq.name.c_str(), s.frames.size(), s.fps, s.first_frame_s,
+  const std::string fps = s.fps ? cv::format("%.1f fps", *s.fps) : std::string("fps n/a");
+  std::fprintf(report, "%s on %s: %zu frames, %s (without the first frame), first frame %.3f s, %zu lost, "
+               "peak memory %.0f MB\n", s.tracker.c_str(), seq.name.c_str(), s.frames.size(), fps.c_str(), s.first_frame_s,
                s.lost_frames, s.peak_rss_mb);
   if (!boxes_on_stdout) std::fprintf(report, "boxes: %s\n", options.boxes_out.string().c_str());
   if (!a.stats.empty()) std::fprintf(report, "stats: %s\n", a.stats.c_str());
   if (!a.video_out.empty()) std::fprintf(report, "video: %s\n", a.video_out.c_str());
   if (!tracker->provides_score()) std::fprintf(report, "score: none (%s)\n", tracker->score_note().c_str());
+  if (!s.damaged_frames.empty()) std::fprintf(report, "damaged frames: %zu (listed in the stats)\n", s.damaged_frames.size());
+  if (s.interrupted_by) {
+    std::fprintf(stderr, "ilnet: interrupted by %s after %zu frames; what was tracked is written\n",
+                 s.interrupted_by == SIGINT ? "SIGINT" : s.interrupted_by == SIGTERM ? "SIGTERM" : "a signal",
+                 s.frames.size());
+    return exit_code_for_signal(s.interrupted_by);
+  }
   return 0;
 }
 
@@ -112,7 +156,7 @@ int run_track(const TrackArgs& a, const std::string& default_out) {
 Command add_track_command(CLI::App& app) {
   auto a = std::make_shared<TrackArgs>();
   app.add_option("input", a->input, "OTB sequence folder, folder of images, or video file");
-  app.add_option("--camera", a->camera, "Read frames from camera N instead (needs --init)");
+  app.add_option("--camera", a->camera, "Read frames from camera N instead (needs --init)")->check(non_negative_integer());
   app.add_option("--groundtruth", a->groundtruth, "Box file to start from (and draw), for inputs without one");
   app.add_option("--out,-o", a->out, "Boxes in OTB format, one x,y,w,h a frame (default: stdout)");
   add_common_options(app, *a);
@@ -133,7 +177,7 @@ Command add_demo_command(CLI::App& app) {
   add_common_options(app, *a);
   app.get_option("--init")->default_str(kDemoBox);
   return [a, out_dir] {
-    const std::string stem = *out_dir + "/vtest_" + a->tracker;
+    const std::string stem = *out_dir + "/" + fs::path(a->input).stem().string() + "_" + a->tracker;
     if (a->stats.empty()) a->stats = stem + ".stats.json";
     if (a->video_out.empty()) a->video_out = stem + ".mp4";
     return run_track(*a, stem + ".txt");

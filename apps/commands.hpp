@@ -16,7 +16,13 @@ Command add_eval_command(CLI::App& app);
 Command add_trackers_command(CLI::App& app);
 Command add_models_command(CLI::App& app);
 
-// Splits "a,b,c" into its non-empty parts.
-std::vector<std::string> split_list(const std::string& text);
+// Splits "a,b,c" into its parts. Throws ilnet::Error naming `option` for an
+// empty part or a part given twice.
+std::vector<std::string> split_list(const std::string& text, const std::string& option);
+
+// Validators with a plain message (CLI11's number checks print a range of
+// 300-digit bounds and let "-1" wrap into an unsigned option).
+CLI::Validator non_negative_integer();
+CLI::Validator positive_integer();
 
 }  // namespace ilnet::app

@@ -35,6 +35,13 @@ class ProgressBar {
     drawn_ = true;
   }
 
+  // Prints a line on stderr without garbling the bar (which is redrawn on the next update).
+  void print_line(const std::string& line) {
+    if (drawn_) std::fputs("\r\033[K", stderr);
+    std::fprintf(stderr, "%s\n", line.c_str());
+    drawn_ = false;
+  }
+
   void finish() {
     if (drawn_) std::fputc('\n', stderr);
     drawn_ = false;

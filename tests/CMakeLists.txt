@@ -9,6 +9,8 @@ add_executable(ilnet_tests
   test_trackers.cpp
   test_report.cpp
   test_cli.cpp
+  test_cli_outputs.cpp
+  test_cli_faults.cpp
   test_evaluate.cpp
   test_layers.cpp
   test_models.cpp

@@ -9,32 +9,6 @@
 using namespace ilnet;
 using namespace ilnet::test;
 
-namespace {
-
-// The command failed with exit code 1, and its stderr ends in one error line
-// ("ilnet: error: ...") that contains every one of `parts`; earlier lines may
-// only be progress reports.
-void expect_clean_error(const CommandResult& r, const std::vector<std::string>& parts) {
-  EXPECT_EQ(r.exit_code, 1) << r.err;
-  ASSERT_FALSE(r.err.empty());
-  ASSERT_EQ(r.err.back(), '\n') << r.err;
-  const auto start = r.err.rfind('\n', r.err.size() - 2);
-  const std::string last = r.err.substr(start == std::string::npos ? 0 : start + 1);
-  const std::string before = r.err.substr(0, r.err.size() - last.size());
-  EXPECT_EQ(last.rfind("ilnet: error: ", 0), 0u) << r.err;
-  EXPECT_EQ(before.find("error"), std::string::npos) << "noise before the error line: " << r.err;
-  EXPECT_EQ(before.find("WARN"), std::string::npos) << "noise before the error line: " << r.err;
-  for (const auto& p : parts) EXPECT_NE(last.find(p), std::string::npos) << "'" << p << "' not in: " << r.err;
-}
-
-fs::path make_sequence(const TempDir& dir, const std::string& name, int frames = 15) {
-  SyntheticScene scene;
-  scene.frames = frames;
-  scene.write_otb(dir / name);
-  return dir / name;
-}
-
-}  // namespace
 
 TEST(Cli, TrackWritesBoxesStatsAndVideo) {
   TempDir dir;
@@ -184,9 +158,17 @@ TEST(Cli, ScoreSingleFiles) {
   TempDir dir;
   write_file(dir / "gt.txt", "1,1,10,10\n1,1,10,10\n");
   write_file(dir / "r.txt", "1,1,10,10\n6,1,10,10\n");
-  const auto r = run_ilnet("score --groundtruth " + q(dir / "gt.txt") + " --results " + q(dir / "r.txt"));
+  const auto r = run_ilnet("score --groundtruth " + q(dir / "gt.txt") + " --results " + q(dir / "r.txt") +
+                           " --json " + q(dir / "s.json"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("r "), std::string::npos) << r.out;
+  // By hand: frame 1 is the ground truth (overlap 1 passes 20 of the 21
+  // thresholds); frame 2 is shifted by half its width, overlap 50/150 = 1/3,
+  // which passes t = 0 .. 0.30 (7 thresholds). AUC = (20 + 7) / 42. Centre
+  // errors 0 and 5 px pass 20 px: P@20 = 1.
+  const auto j = nlohmann::json::parse(read_file(dir / "s.json"));
+  EXPECT_NEAR(j.at("trackers").at("r").at("auc").get<double>(), 27.0 / 42.0, 1e-6);
+  EXPECT_NEAR(j.at("trackers").at("r").at("precision20").get<double>(), 1.0, 1e-9);
+  EXPECT_NE(r.out.find("r                 0.6429  1.0000"), std::string::npos) << r.out;
 }
 
 TEST(Cli, EvalWritesResultsSummaryAndPlots) {
@@ -228,7 +210,13 @@ TEST(Cli, EvalExternalFolderMissingASequence) {
   expect_clean_error(run_ilnet("eval --dataset " + q(dir / "data") + " --trackers kcf --out " + q(dir / "o") +
                                " --external P=" + q(dir / "pub")),
                      {(dir / "pub" / "Alpha.txt").string(), "missing result file"});
-  EXPECT_EQ(count_lines(dir / "o/kcf/Alpha.txt"), 5u);  // tracking results are kept
+  EXPECT_FALSE(fs::exists(dir / "o/kcf"));  // checked before any tracking
+  // A published result longer than its ground truth is found before tracking too.
+  write_file(dir / "pub/Alpha.txt", "1,1,5,5\n1,1,5,5\n1,1,5,5\n1,1,5,5\n1,1,5,5\n1,1,5,5\n");
+  expect_clean_error(run_ilnet("eval --dataset " + q(dir / "data") + " --trackers kcf --out " + q(dir / "o") +
+                               " --external P=" + q(dir / "pub")),
+                     {(dir / "pub" / "Alpha.txt").string(), "longer than its ground truth"});
+  EXPECT_FALSE(fs::exists(dir / "o/kcf"));
   expect_clean_error(run_ilnet("eval --dataset " + q(dir / "data") + " --trackers kcf --external nodir"),
                      {"--external", "NAME=DIR"});
 }

@@ -82,19 +82,22 @@ TEST(CnnTrackers, LostTargetKeepsTheBoxAndSaysSo) {
   const SyntheticScene scene = scene_for_cnn();
   auto t = create_tracker("ilnet", TrackerOptions{2});
   t->init(scene.frame(0), scene.box(0));
-  t->update(scene.frame(1));
+  const TrackResult seen = t->update(scene.frame(1));
+  ASSERT_TRUE(seen.located) << "the target is in plain view on frame 2";
   // The target vanishes: a frame of plain grey.
   const cv::Mat blank(scene.height, scene.width, CV_8UC3, cv::Scalar::all(110));
-  Box last;
+  Box last_located = seen.box;
   bool lost = false;
   for (int i = 0; i < 4 && !lost; ++i) {
     const TrackResult r = t->update(blank);
     if (!r.located) {
       lost = true;
+      ASSERT_TRUE(r.score.has_value());
       EXPECT_LT(*r.score, 0.5);
-      EXPECT_EQ(r.box, last.valid() ? last : r.box);
+      EXPECT_EQ(r.box, last_located) << "a lost frame must keep the last located box";
+    } else {
+      last_located = r.box;
     }
-    last = r.box;
   }
   EXPECT_TRUE(lost) << "no loss reported on frames without the target";
   const auto times = t->stage_times();

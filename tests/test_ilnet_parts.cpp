@@ -370,3 +370,9 @@ TEST(Candidates, GridGeometry) {
   }
   EXPECT_FALSE(region.covers(region.image_of(c0.x + 7, c0.y).x, c.y));
 }
+
+// The engine keeps a reference to its backbone's graph: a copied or moved
+// backbone would leave it dangling, so neither is allowed.
+static_assert(!std::is_copy_constructible_v<nn::GraphBackbone> && !std::is_move_constructible_v<nn::GraphBackbone> &&
+                  !std::is_move_assignable_v<nn::GraphBackbone>,
+              "GraphBackbone must stay where it was built");

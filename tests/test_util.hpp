@@ -11,6 +11,7 @@
 #include <functional>
 #include <random>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -125,10 +126,11 @@ struct CommandResult {
 };
 
 // Runs `ilnet ARGS` (ARGS is shell-quoted by the caller) and captures output.
-inline CommandResult run_ilnet(const std::string& args) {
+// `shell_prefix` runs first in the same shell (e.g. "cd DIR && ", "ulimit -f 4; ").
+inline CommandResult run_ilnet(const std::string& args, const std::string& shell_prefix = "") {
   static int counter = 0;
   const fs::path base = fs::temp_directory_path() / ("ilnet_cli_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-  const std::string cmd = std::string("'") + ILNET_CLI + "' " + args + " >'" + base.string() + ".out' 2>'" +
+  const std::string cmd = shell_prefix + "'" + ILNET_CLI + "' " + args + " >'" + base.string() + ".out' 2>'" +
                           base.string() + ".err' </dev/null";
   const int status = std::system(cmd.c_str());
   CommandResult r;
@@ -151,5 +153,29 @@ inline std::string error_of(const std::function<void()>& f) {
 }
 
 inline std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+
+// The command failed with exit code 1, and its stderr ends in one error line
+// ("ilnet: error: ...") that contains every one of `parts`; earlier lines may
+// only be progress reports and warnings.
+inline void expect_clean_error(const CommandResult& r, const std::vector<std::string>& parts) {
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  ASSERT_FALSE(r.err.empty());
+  ASSERT_EQ(r.err.back(), '\n') << r.err;
+  const auto start = r.err.rfind('\n', r.err.size() - 2);
+  const std::string last = r.err.substr(start == std::string::npos ? 0 : start + 1);
+  const std::string before = r.err.substr(0, r.err.size() - last.size());
+  EXPECT_EQ(last.rfind("ilnet: error: ", 0), 0u) << r.err;
+  EXPECT_EQ(before.find("error"), std::string::npos) << "noise before the error line: " << r.err;
+  EXPECT_EQ(before.find("WARN"), std::string::npos) << "noise before the error line: " << r.err;
+  for (const auto& p : parts) EXPECT_NE(last.find(p), std::string::npos) << "'" << p << "' not in: " << r.err;
+}
+
+// A synthetic OTB sequence `dir/name` of `frames` frames.
+inline fs::path make_sequence(const TempDir& dir, const std::string& name, int frames = 15) {
+  SyntheticScene scene;
+  scene.frames = frames;
+  scene.write_otb(dir / name);
+  return dir / name;
+}
 
 }  // namespace ilnet::test

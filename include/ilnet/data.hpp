@@ -10,6 +10,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "ilnet/box.hpp"
+#include "ilnet/output_files.hpp"
 
 namespace ilnet {
 
@@ -82,15 +83,6 @@ std::vector<Sequence> load_dataset(const fs::path& dir, const std::vector<std::s
 // a `*meta*.json` beside it (startFrame, endFrame, gt_skip, attributes).
 std::vector<Annotation> load_annotations(const fs::path& dir, const std::vector<std::string>& only = {});
 
-// ---- output files ---------------------------------------------------------
-
-// Creates the file's folder if needed. Throws ilnet::Error naming it.
-void ensure_parent_folder(const fs::path& file);
-
-// Writes `text` to `file` through a temporary file and a rename, so a reader
-// never sees half a file. Throws ilnet::Error naming the file.
-void write_text_file(const fs::path& file, const std::string& text);
-
 // ---- frames ---------------------------------------------------------------
 
 class FrameSource {
@@ -103,11 +95,15 @@ class FrameSource {
   virtual std::optional<std::size_t> size() const = 0;
   // Frames per second of the source when it has one (videos, cameras).
   virtual double fps() const { return 0; }
+  // A one-line warning about the frame next() returned last (e.g. a JPEG cut
+  // short and decoded only in part); empty when it was read cleanly.
+  virtual std::string frame_warning() const { return {}; }
 };
 
 std::unique_ptr<FrameSource> open_frames(const Sequence& sequence);
 // Opens a video file with OpenCV's FFmpeg backend. The result is not opened when
-// the file is not a readable video; nothing is printed in that case.
+// the file is not a readable video. (FFmpeg may log to stderr; an application
+// that wants it quiet sets FFmpeg's log level, as the ilnet CLI does.)
 cv::VideoCapture open_video_file(const fs::path& file);
 
 // A camera by index (cv::VideoCapture). Throws ilnet::Error if it cannot open.

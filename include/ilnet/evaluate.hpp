@@ -1,5 +1,6 @@
 #pragma once
 // Running trackers over a dataset and scoring them: what `ilnet eval` does.
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -22,22 +23,31 @@ struct EvalOptions {
   std::string backbone, backbone_model;  // CNN trackers' backbone (empty: their default)
   std::vector<std::pair<std::string, std::filesystem::path>> external;  // published results to compare
   bool strict = false;                 // external results shorter than the ground truth are errors
-  std::function<void(const std::string&)> log;  // one line per finished run (may be empty)
+  std::function<void(const std::string&)> log;  // one line per finished run and per warning (may be empty)
+  // Checked between frames and runs: a non-zero value (a signal number) stops
+  // the evaluation; runs not started are skipped and no summary is written.
+  const std::atomic<int>* stop = nullptr;
 };
 
 struct EvalReport {
   std::vector<TrackerSummary> trackers;  // in the order run, then the external ones
   std::vector<Annotation> annotations;
+  std::vector<FailedRun> failed;         // runs that stopped on an error (scored with failures)
+  int interrupted_by = 0;                // the signal that stopped the evaluation, 0 if none
 };
 
 // Result folder of one tracker and seed: <out>/<tracker> for the first seed,
 // <out>/<tracker>/seed<k> for the k-th (k >= 2).
 std::filesystem::path result_dir(const std::filesystem::path& out, const std::string& tracker, int seed_index);
 
-// Requires: at least one tracker, jobs >= 1, seeds >= 1. Checks every tracker
-// name and external spec before any work. Writes <Seq>.txt and
-// <Seq>.stats.json per run, then summary.json, summary.md and plots/ under
-// `out`. Throws ilnet::Error on bad input; results written before it are kept.
+// Requires: at least one tracker, jobs >= 1, seeds >= 1. Checks before any
+// work: tracker names (known, none twice), external results (parsed and
+// counted against the ground truth, no name shared with a tracker), and that
+// `out` is no input. Writes <Seq>.txt and <Seq>.stats.json per run, then
+// summary.json, summary.md and plots/ under `out`. A run that fails (an
+// unreadable frame, a tracker error) is recorded in `failed` and in the
+// summary, its missing frames count as failures, and the other runs go on.
+// Throws ilnet::Error on bad input; results written before it are kept.
 EvalReport run_evaluation(const EvalOptions& options);
 
 }  // namespace ilnet

@@ -1,6 +1,7 @@
 #pragma once
 // Scoring many trackers over a dataset: result files in, summary.json,
 // summary.md and OTB-style plots out. Used by `ilnet score` and `ilnet eval`.
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -31,6 +32,13 @@ struct TrackerResults {
   std::string name;
   bool external = false;            // published results, no timing
   std::vector<SeedResults> seeds;   // at least one
+};
+
+// A run of an evaluation that stopped on an error.
+struct FailedRun {
+  std::string tracker, sequence;
+  std::uint64_t seed = 0;
+  std::string error;
 };
 
 struct SequenceSummary {
@@ -67,8 +75,11 @@ TrackerSummary summarize(const TrackerResults& results, const std::vector<Annota
 std::string attribute_name(const std::string& code);
 
 // summary.json / summary.md contents.
-std::string summary_json(const std::vector<TrackerSummary>& trackers, const std::vector<Annotation>& annotations);
-std::string summary_markdown(const std::vector<TrackerSummary>& trackers, const std::vector<Annotation>& annotations);
+// `failed` lists runs that stopped on an error (eval); they are shown first.
+std::string summary_json(const std::vector<TrackerSummary>& trackers, const std::vector<Annotation>& annotations,
+                         const std::vector<FailedRun>& failed = {});
+std::string summary_markdown(const std::vector<TrackerSummary>& trackers, const std::vector<Annotation>& annotations,
+                             const std::vector<FailedRun>& failed = {});
 
 // success.png, precision.png and success_<ATTR>.png in `dir` (gnuplot, with
 // the .dat and .gp files beside them). Throws ilnet::Error if gnuplot fails.

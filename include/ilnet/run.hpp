@@ -1,6 +1,7 @@
 #pragma once
 // Running one tracker over one input: the loop behind `ilnet track` and each
 // job of `ilnet eval`.
+#include <atomic>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -26,10 +27,13 @@ struct RunSummary {
   std::vector<FrameStat> frames;
   double first_frame_s = 0;      // init time
   double tracking_s = 0;         // sum of update times (frames 2..N)
-  double fps = 0;                // (N - 1) / tracking_s, 0 when N < 2
+  std::optional<double> fps;     // (N - 1) / tracking_s; empty when N < 2
   std::size_t lost_frames = 0;   // frames with located == false
   double peak_rss_mb = 0;        // peak resident memory of the process so far
   StageTimes stage_times;
+  std::vector<std::size_t> damaged_frames;    // 1-based frames decoded from a damaged file (e.g. a cut JPEG)
+  std::optional<std::size_t> frames_declared; // what the source announced, when it fell short of it
+  int interrupted_by = 0;        // the signal that stopped the run early (RunOptions::stop), 0 if none
 };
 
 struct RunOptions {
@@ -42,13 +46,23 @@ struct RunOptions {
   std::string input;                 // recorded in the stats
   std::string init_source = "initial box";  // names the initial box in error messages
   std::function<void(std::size_t done, std::optional<std::size_t> total)> progress;
+  std::function<void(const std::string&)> warn;  // one line per problem that does not stop the run
+  // Checked before each frame: a non-zero value (a signal number, set by the
+  // application's handler) ends the run there, as if the input had ended.
+  const std::atomic<int>* stop = nullptr;
 };
 
 // Requires: initial_box in file coordinates (1-based), valid, overlapping
 // frame 1. Guarantees: boxes_out holds one line per processed frame even when
-// a later frame fails; stats_out is written in both cases (with "error" set on
-// failure). Throws ilnet::Error on bad input, after writing what it has.
+// a later frame fails or the run is stopped; stats_out and video_out are
+// written and finalised in every case (stats with "error" or "interrupted"
+// set). Throws ilnet::Error on bad input or any failure of a tracker, OpenCV
+// or the engine (one line, naming the file where there is one), after writing
+// what it has.
 RunSummary run_tracker(Tracker& tracker, FrameSource& frames, const Box& initial_box, const RunOptions& options);
+
+// Throws ilnet::Error unless `file` names a video format run_tracker writes.
+void check_video_output(const std::filesystem::path& file);
 
 // Peak resident set size of this process in MiB.
 double peak_rss_mb();

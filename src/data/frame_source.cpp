@@ -1,8 +1,5 @@
 // Frame sources: image lists, videos and cameras.
-#include <fcntl.h>
-#include <unistd.h>
-
-#include <cstdio>
+#include <fstream>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -22,6 +19,22 @@ void to_bgr8(cv::Mat& frame, const fs::path& origin) {
   else if (frame.channels() == 4) cv::cvtColor(frame, frame, cv::COLOR_BGRA2BGR);
 }
 
+// A JPEG whose end-of-image marker is missing was cut short (a partial copy
+// or download); libjpeg still decodes it, filling the rest with grey. The
+// marker may be followed by a few padding bytes, so the last KiB is searched.
+bool is_truncated_jpeg(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  unsigned char magic[2] = {};
+  if (!in.read(reinterpret_cast<char*>(magic), 2) || magic[0] != 0xFF || magic[1] != 0xD8) return false;
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  const std::streamoff tail = std::min<std::streamoff>(size, 1024);
+  std::string bytes(std::size_t(tail), '\0');
+  in.seekg(size - tail);
+  if (!in.read(bytes.data(), tail)) return false;
+  return bytes.find("\xFF\xD9") == std::string::npos;
+}
+
 class ImageListSource : public FrameSource {
  public:
   explicit ImageListSource(std::vector<fs::path> files) : files_(std::move(files)) {}
@@ -32,6 +45,8 @@ class ImageListSource : public FrameSource {
     if (!fs::exists(file, ec)) fail(file, "frame is missing");
     frame = cv::imread(file.string(), cv::IMREAD_COLOR);
     if (frame.empty()) fail(file, "frame cannot be read or decoded as an image");
+    warning_.clear();
+    if (is_truncated_jpeg(file)) warning_ = file.string() + ": JPEG is cut short (no end marker); decoded what is there";
     if (!first_size_.empty() && frame.size() != first_size_)
       fail(file, "frame is " + std::to_string(frame.cols) + "x" + std::to_string(frame.rows) + ", earlier frames are " +
                      std::to_string(first_size_.width) + "x" + std::to_string(first_size_.height));
@@ -40,9 +55,11 @@ class ImageListSource : public FrameSource {
     return true;
   }
   std::optional<std::size_t> size() const override { return files_.size(); }
+  std::string frame_warning() const override { return warning_; }
 
  private:
   std::vector<fs::path> files_;
+  std::string warning_;
   std::size_t index_ = 0;
   cv::Size first_size_;
 };
@@ -80,18 +97,7 @@ class CaptureSource : public FrameSource {
 cv::VideoCapture open_video_file(const fs::path& file) {
   // FFmpeg only: it reads every common container, and OpenCV's other file
   // backend here (GStreamer) is slow to give up on a non-video and leaks.
-  // FFmpeg's complaints about a file that is not a video would bury our
-  // one-line error, so stderr is muted while it opens.
-  std::fflush(stderr);
-  const int saved = ::dup(STDERR_FILENO);
-  const int null_fd = ::open("/dev/null", O_WRONLY);
-  if (saved >= 0 && null_fd >= 0) ::dup2(null_fd, STDERR_FILENO);
-  cv::VideoCapture capture(file.string(), cv::CAP_FFMPEG);
-  std::fflush(stderr);
-  if (saved >= 0 && null_fd >= 0) ::dup2(saved, STDERR_FILENO);
-  if (saved >= 0) ::close(saved);
-  if (null_fd >= 0) ::close(null_fd);
-  return capture;
+  return cv::VideoCapture(file.string(), cv::CAP_FFMPEG);
 }
 
 std::unique_ptr<FrameSource> open_frames(const Sequence& sequence) {

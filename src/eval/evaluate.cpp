@@ -1,11 +1,13 @@
 // Trackers x sequences x seeds, in parallel over sequences, then scoring.
 #include "ilnet/evaluate.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
-#include <fstream>
 #include <map>
 #include <mutex>
+#include <set>
+#include <tuple>
 #include <thread>
 
 #include <opencv2/core.hpp>
@@ -32,17 +34,74 @@ fs::path result_dir(const fs::path& out, const std::string& tracker, int seed_in
   return seed_index == 0 ? out / tracker : out / tracker / ("seed" + std::to_string(seed_index + 1));
 }
 
-EvalReport run_evaluation(const EvalOptions& o) {
+namespace {
+
+void check_names(const EvalOptions& o) {
   if (o.trackers.empty()) throw Error("--trackers: no tracker named");
   if (o.jobs < 1 || o.seeds < 1) throw Error("jobs and seeds must be at least 1");
-  std::map<std::string, int> seeds_of;
-  for (const auto& name : o.trackers) seeds_of[name] = is_randomised(name) ? o.seeds : 1;
+  std::set<std::string> names;
+  for (const auto& name : o.trackers)
+    if (!names.insert(name).second) throw Error("--trackers: '" + name + "' is named twice");
   for (const auto& [name, dir] : o.external) {
+    if (!names.insert(name).second)
+      throw Error("--external " + name + ": the name is already taken by a tracker or another --external");
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) fail(dir, "no such results folder (--external " + name + ")");
   }
+}
+
+// Seed folders of an earlier evaluation with more seeds would sit beside the
+// new summary as if they belonged to it.
+void remove_stale_seed_folders(const fs::path& tracker_dir, int seeds, const std::function<void(const std::string&)>& log) {
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(tracker_dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.size() < 5 || name.compare(0, 4, "seed") != 0 || !entry.is_directory(ec)) continue;
+    if (name.find_first_not_of("0123456789", 4) != std::string::npos) continue;
+    if (std::stoll(name.substr(4).substr(0, 9)) <= seeds) continue;
+    fs::remove_all(entry.path(), ec);
+    if (ec) fail(entry.path(), "stale results of an earlier run cannot be removed: " + ec.message());
+    if (log) log("removed " + entry.path().string() + " (an earlier evaluation's seed)");
+  }
+}
+
+// What a failed run left: its boxes so far, scored with the rest as failures.
+SequenceScore score_partial_run(const fs::path& file, const Annotation& a) {
+  std::vector<Box> boxes;
+  try {
+    boxes = read_box_file(file);
+  } catch (const Error&) {
+    boxes.clear();  // missing or empty: every frame counts as a failure
+  }
+  if (boxes.size() > a.groundtruth.size()) boxes.resize(a.groundtruth.size());
+  return score_sequence(a.groundtruth, boxes);
+}
+
+}  // namespace
+
+EvalReport run_evaluation(const EvalOptions& o) {
+  check_names(o);
+  std::map<std::string, int> seeds_of;
+  for (const auto& name : o.trackers) seeds_of[name] = is_randomised(name) ? o.seeds : 1;
+  std::vector<NamedPath> inputs = {{"--dataset", o.dataset}, {"--backbone-model", o.backbone_model}};
+  for (const auto& [name, dir] : o.external) inputs.push_back({"--external " + name, dir});
+  check_output_paths({{"--out", o.out, true}}, inputs);
 
   const auto sequences = load_dataset(o.dataset, o.sequences);
+  EvalReport report;
+  for (const auto& seq : sequences)
+    report.annotations.push_back({seq.name, seq.groundtruth, seq.groundtruth_file, seq.attributes});
+  // Published results are read and checked before minutes of tracking.
+  std::vector<TrackerSummary> external;
+  for (const auto& [name, dir] : o.external) {
+    std::vector<std::string> warnings;
+    TrackerResults results{name, true, {score_result_files(dir, report.annotations, o.strict, warnings)}};
+    for (const auto& w : warnings)
+      if (o.log) o.log("warning: " + w);
+    external.push_back(summarize(results, report.annotations));
+  }
+  for (const auto& name : o.trackers) remove_stale_seed_folders(o.out / name, seeds_of.at(name), o.log);
+
   std::vector<Job> jobs;
   for (const auto& name : o.trackers)
     for (int s = 0; s < seeds_of.at(name); ++s)
@@ -53,14 +112,12 @@ EvalReport run_evaluation(const EvalOptions& o) {
   std::atomic<std::size_t> next{0};
   std::size_t done = 0;
   std::mutex mutex;
-  std::string first_error;
+  std::set<std::size_t> failed_jobs;
+  auto stopped = [&] { return o.stop && o.stop->load(); };
   auto worker = [&] {
-    for (std::size_t i; (i = next++) < jobs.size();) {
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!first_error.empty()) return;
-      }
+    for (std::size_t i; !stopped() && (i = next++) < jobs.size();) {
       Job& job = jobs[i];
+      const std::string seed_note = seeds_of.at(job.tracker) > 1 ? " seed " + std::to_string(job.seed) : "";
       try {
         auto tracker = create_tracker(job.tracker, TrackerOptions{job.seed, o.backbone, o.backbone_model});
         auto frames = open_frames(*job.sequence);
@@ -71,18 +128,26 @@ EvalReport run_evaluation(const EvalOptions& o) {
         run.seed = job.seed;
         run.input = job.sequence->root.string();
         run.init_source = job.sequence->groundtruth_file.string() + ":1";
+        run.stop = o.stop;
+        run.warn = [&](const std::string& line) {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (o.log) o.log("warning: " + line);
+        };
         const RunSummary s = run_tracker(*tracker, *frames, job.sequence->groundtruth.front(), run);
         job.timing = {s.frames.size(), s.tracking_s, s.first_frame_s, s.stage_times};
         std::lock_guard<std::mutex> lock(mutex);
-        char line[256];
-        std::snprintf(line, sizeof line, "[%zu/%zu] %s %s%s: %zu frames, %.1f fps", ++done, jobs.size(),
-                      job.tracker.c_str(), job.sequence->name.c_str(),
-                      seeds_of.at(job.tracker) > 1 ? (" seed " + std::to_string(job.seed)).c_str() : "",
-                      s.frames.size(), s.fps);
-        if (o.log) o.log(line);
+        if (s.interrupted_by) return;
+        const std::string fps = s.fps ? cv::format("%.1f fps", *s.fps) : std::string("fps n/a");
+        if (o.log)
+          o.log("[" + std::to_string(++done) + "/" + std::to_string(jobs.size()) + "] " + job.tracker + " " +
+                job.sequence->name + seed_note + ": " + std::to_string(s.frames.size()) + " frames, " + fps);
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(mutex);
-        if (first_error.empty()) first_error = e.what();
+        failed_jobs.insert(i);
+        report.failed.push_back({job.tracker, job.sequence->name, job.seed, e.what()});
+        if (o.log)
+          o.log("[" + std::to_string(++done) + "/" + std::to_string(jobs.size()) + "] " + job.tracker + " " +
+                job.sequence->name + seed_note + ": FAILED: " + e.what());
       }
     }
   };
@@ -90,32 +155,40 @@ EvalReport run_evaluation(const EvalOptions& o) {
   for (int t = 0; t < std::min<int>(o.jobs, int(jobs.size())); ++t) threads.emplace_back(worker);
   for (auto& t : threads) t.join();
   cv::setNumThreads(previous_threads);
-  if (!first_error.empty()) throw Error(first_error);
+  if (stopped()) {
+    report.interrupted_by = o.stop->load();
+    return report;
+  }
+  std::sort(report.failed.begin(), report.failed.end(), [](const FailedRun& a, const FailedRun& b) {
+    return std::tie(a.tracker, a.seed, a.sequence) < std::tie(b.tracker, b.seed, b.sequence);
+  });
 
-  EvalReport report;
-  for (const auto& seq : sequences)
-    report.annotations.push_back({seq.name, seq.groundtruth, seq.groundtruth_file, seq.attributes});
   // Scores come from the files on disk, so what is reported is what was written.
   for (const auto& name : o.trackers) {
     TrackerResults results{name, false, {}};
-    std::vector<std::string> warnings;
     for (int s = 0; s < seeds_of.at(name); ++s) {
-      SeedResults seed = score_result_files(result_dir(o.out, name, s), report.annotations, true, warnings);
-      for (const auto& job : jobs)
-        if (job.tracker == name && job.seed_index == s) seed.timing[job.sequence->name] = job.timing;
+      std::vector<Annotation> finished;
+      SeedResults seed;
+      for (std::size_t i = 0; i < jobs.size(); ++i) {
+        const Job& job = jobs[i];
+        if (job.tracker != name || job.seed_index != s) continue;
+        const Annotation& a = report.annotations[std::size_t(job.sequence - sequences.data())];
+        if (failed_jobs.count(i)) seed.scores[a.name] = score_partial_run(result_dir(o.out, name, s) / (a.name + ".txt"), a);
+        else finished.push_back(a);
+        seed.timing[job.sequence->name] = job.timing;
+      }
+      if (!finished.empty()) {
+        std::vector<std::string> warnings;
+        SeedResults scored = score_result_files(result_dir(o.out, name, s), finished, true, warnings);
+        seed.scores.insert(scored.scores.begin(), scored.scores.end());
+      }
       results.seeds.push_back(std::move(seed));
     }
     report.trackers.push_back(summarize(results, report.annotations));
   }
-  for (const auto& [name, dir] : o.external) {
-    std::vector<std::string> warnings;
-    TrackerResults results{name, true, {score_result_files(dir, report.annotations, o.strict, warnings)}};
-    for (const auto& w : warnings)
-      if (o.log) o.log("warning: " + w);
-    report.trackers.push_back(summarize(results, report.annotations));
-  }
-  write_text_file(o.out / "summary.json", summary_json(report.trackers, report.annotations));
-  write_text_file(o.out / "summary.md", summary_markdown(report.trackers, report.annotations));
+  report.trackers.insert(report.trackers.end(), external.begin(), external.end());
+  write_text_file(o.out / "summary.json", summary_json(report.trackers, report.annotations, report.failed));
+  write_text_file(o.out / "summary.md", summary_markdown(report.trackers, report.annotations, report.failed));
   write_plots(o.out / "plots", report.trackers, report.annotations);
   return report;
 }

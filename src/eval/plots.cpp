@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
@@ -13,6 +14,7 @@
 #include <sstream>
 
 #include "ilnet/error.hpp"
+#include "ilnet/output_files.hpp"
 #include "ilnet/report.hpp"
 
 extern char** environ;
@@ -27,10 +29,28 @@ struct Series {
   std::size_t style;  // the tracker's index: one colour per tracker in every figure
 };
 
+// Names in plots come from datasets and result folders, i.e. from outside: a
+// newline in a gnuplot string would end the command and let the rest run as
+// gnuplot (whose `!` runs a shell). Control characters become '?', and quotes
+// are doubled inside a single-quoted string (which gnuplot never interprets).
+std::string printable(const std::string& s) {
+  std::string out;
+  for (char c : s) out += (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) ? '?' : c;
+  return out;
+}
+
 std::string gnuplot_quote(const std::string& s) {
   std::string out = "'";
-  for (char c : s) out += (c == '\'') ? std::string("''") : std::string(1, c);
+  for (char c : printable(s)) out += (c == '\'') ? std::string("''") : std::string(1, c);
   return out + "'";
+}
+
+// A file-name part made only of [A-Za-z0-9_-]: attribute codes come from the
+// dataset and must not steer where files go.
+std::string file_stem_part(const std::string& s) {
+  std::string out;
+  for (char c : s) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
+  return out.empty() ? std::string("_") : out;
 }
 
 void run_gnuplot(const fs::path& script) {
@@ -63,20 +83,19 @@ void plot(const fs::path& dir, const std::string& stem, const std::string& title
           const std::string& key_position) {
   const fs::path dat = dir / (stem + ".dat"), gp = dir / (stem + ".gp"), png = dir / (stem + ".png");
   {
-    std::ofstream out(dat);
-    if (!out) fail(dat, "cannot be written");
+    std::ostringstream out;
     out << "# threshold";
-    for (const auto& s : series) out << "\t" << s.label;
+    for (const auto& s : series) out << "\t" << printable(s.label);
     out << "\n" << std::setprecision(6);
     for (std::size_t i = 0; i < x.size(); ++i) {
       out << x[i];
       for (const auto& s : series) out << "\t" << (*s.y)[i];
       out << "\n";
     }
+    write_text_file(dat, out.str());
   }
   {
-    std::ofstream out(gp);
-    if (!out) fail(gp, "cannot be written");
+    std::ostringstream out;
     out << "set terminal pngcairo size 900,680 font 'DejaVu Sans,13' noenhanced\n"
         << "set output " << gnuplot_quote(png.string()) << "\n"
         << "set title " << gnuplot_quote(title) << " font 'DejaVu Sans,15'\n"
@@ -94,6 +113,7 @@ void plot(const fs::path& dir, const std::string& stem, const std::string& title
           << gnuplot_quote(series[i].label);
     }
     out << "\n";
+    write_text_file(gp, out.str());
   }
   run_gnuplot(gp);
 }
@@ -114,6 +134,7 @@ std::string legend(const std::string& name, double value) {
 
 void write_plots(const fs::path& dir, const std::vector<TrackerSummary>& trackers,
                  const std::vector<Annotation>& annotations) {
+  if (printable(dir.string()) != dir.string()) fail(dir, "plot folder names may not hold control characters");
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) fail(dir, "cannot create folder: " + ec.message());
@@ -141,16 +162,18 @@ void write_plots(const fs::path& dir, const std::vector<TrackerSummary>& tracker
   plot(dir, "precision", "Precision plots of OPE" + n, "Location error threshold", "Precision", px, precision,
        "right bottom");
 
-  std::set<std::string> codes;
+  std::set<std::string> codes, stems;
   for (const auto& a : annotations) codes.insert(a.attributes.begin(), a.attributes.end());
   for (const auto& code : codes) {
+    std::string stem = "success_" + file_stem_part(code);
+    while (!stems.insert(stem).second) stem += "_";  // two codes that differ only in unsafe characters
     const auto count = std::count_if(annotations.begin(), annotations.end(), [&](const Annotation& a) {
       return std::count(a.attributes.begin(), a.attributes.end(), code) > 0;
     });
     std::vector<Series> series;
     for (const auto* t : sorted([&](const TrackerSummary& t) { return t.attributes.at(code).auc(); }))
       series.push_back({legend(t->name, t->attributes.at(code).auc()), &t->attributes.at(code).success, style_of(t)});
-    plot(dir, "success_" + code, "Success plots of OPE - " + attribute_name(code) + " (" + std::to_string(count) + ")",
+    plot(dir, stem, "Success plots of OPE - " + attribute_name(code) + " (" + std::to_string(count) + ")",
          "Overlap threshold", "Success rate", success_axis(), series, "left bottom");
   }
 }

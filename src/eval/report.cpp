@@ -32,6 +32,17 @@ fs::path find_result_file(const fs::path& dir, const std::string& name) {
   return exact;
 }
 
+// Text for a Markdown table cell: '|' escaped, line breaks folded.
+std::string markdown_cell(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '|') out += "\\|";
+    else if (c == '\n' || c == '\r') out += ' ';
+    else out += c;
+  }
+  return out;
+}
+
 double round_to(double v, int digits) {
   const double f = std::pow(10.0, digits);
   return std::round(v * f) / f;
@@ -203,7 +214,8 @@ TrackerSummary summarize(const TrackerResults& results, const std::vector<Annota
   return s;
 }
 
-std::string summary_json(const std::vector<TrackerSummary>& trackers, const std::vector<Annotation>& annotations) {
+std::string summary_json(const std::vector<TrackerSummary>& trackers, const std::vector<Annotation>& annotations,
+                         const std::vector<FailedRun>& failed) {
   nlohmann::json j;
   j["protocol"] = "OTB one-pass evaluation (OPE): pixel-inclusive overlap, success thresholds 0:0.05:1, "
                   "precision thresholds 0..50 px";
@@ -236,14 +248,30 @@ std::string summary_json(const std::vector<TrackerSummary>& trackers, const std:
     jt[t.name] = e;
   }
   j["trackers"] = jt;
-  return j.dump(1) + "\n";
+  if (!failed.empty()) {
+    nlohmann::json jf = nlohmann::json::array();
+    for (const auto& f : failed)
+      jf.push_back({{"tracker", f.tracker}, {"sequence", f.sequence}, {"seed", f.seed}, {"error", f.error}});
+    j["failed_runs"] = jf;
+  }
+  // Names and paths need not be UTF-8: invalid bytes become U+FFFD instead of an exception.
+  return j.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
-std::string summary_markdown(const std::vector<TrackerSummary>& trackers, const std::vector<Annotation>& annotations) {
+std::string summary_markdown(const std::vector<TrackerSummary>& trackers, const std::vector<Annotation>& annotations,
+                             const std::vector<FailedRun>& failed) {
   std::ostringstream md;
   const auto order = by_auc(trackers);
   md << "# OTB one-pass evaluation\n\n" << annotations.size() << " sequence(s). AUC: area under the success curve "
      << "(21 overlap thresholds); P@20: precision at 20 px; fps: frames 2..N over their tracking time.\n\n";
+  if (!failed.empty()) {
+    md << "**" << failed.size() << " run(s) failed**; the frames they did not track count as failures:\n\n"
+       << "| tracker | sequence | seed | error |\n|---|---|---|---|\n";
+    for (const auto& f : failed)
+      md << "| " << markdown_cell(f.tracker) << " | " << markdown_cell(f.sequence) << " | " << f.seed << " | "
+         << markdown_cell(f.error) << " |\n";
+    md << "\n";
+  }
   md << "| tracker | AUC | AUC std | P@20 | fps | seeds |\n|---|---|---|---|---|---|\n";
   for (const auto* t : order)
     md << "| " << t->name << (t->external ? " (published)" : "") << " | " << fixed(t->auc, 3) << " | "

@@ -98,8 +98,14 @@ std::vector<BackboneListing> list_backbones() {
 std::unique_ptr<Backbone> load_backbone(const std::string& name, const std::string& model_path) {
   std::string available;
   for (const auto& s : specs()) {
-    if (name == s.name) return s.load(model_path.empty() ? s.default_path() : fs::path(model_path));
-    available += (available.empty() ? "" : ", ") + std::string(s.name);
+    if (name != s.name) {
+      available += (available.empty() ? "" : ", ") + std::string(s.name);
+      continue;
+    }
+    const fs::path file = model_path.empty() ? s.default_path() : fs::path(model_path);
+    std::error_code ec;
+    if (fs::is_directory(file, ec)) fail(file, "is a folder; the backbone needs its model file (model.json, .tflite or .mat)");
+    return s.load(file);
   }
   throw Error("unknown backbone '" + name + "' (available: " + available + ")");
 }

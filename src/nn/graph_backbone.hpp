@@ -20,6 +20,9 @@ class GraphBackbone : public Backbone {
  public:
   // Requires: tap16 (and tap8 when >= 0) are nodes of `graph`.
   GraphBackbone(BackboneInfo info, Graph graph, int tap16, int tap8, InputFormat format);
+  // The engine refers to graph_: a copy or move would leave it pointing at the old one.
+  GraphBackbone(const GraphBackbone&) = delete;
+  GraphBackbone& operator=(const GraphBackbone&) = delete;
 
   const BackboneInfo& info() const override { return info_; }
   std::vector<FeatureMap> forward(const std::vector<cv::Mat>& images, bool stride8 = false) override;

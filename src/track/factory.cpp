@@ -91,6 +91,11 @@ void check_init_box(const Box& box, int width, int height, const std::string& wh
   if (area_inside(box, width, height) <= 0)
     throw Error(what + ": box " + format_box(box) + " lies outside the " + std::to_string(width) + "x" +
                 std::to_string(height) + " frame");
+  // A target larger than the whole frame is a mistake (and the CNN trackers'
+  // context crops grow with it: 8000 px asked for gigabytes).
+  if (box.w > width || box.h > height)
+    throw Error(what + ": box " + format_box(box) + " is larger than the " + std::to_string(width) + "x" +
+                std::to_string(height) + " frame");
 }
 
 }  // namespace ilnet

@@ -4,9 +4,9 @@
 #include <sys/resource.h>
 
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
@@ -45,13 +45,37 @@ void annotate(cv::Mat& frame, std::size_t index, const FrameStat& stat, const Bo
   cv::putText(frame, text, {8, 22}, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
 }
 
+int video_fourcc(const fs::path& file) {
+  const std::string ext = file.extension().string();
+  if (ext == ".avi") return cv::VideoWriter::fourcc('M', 'J', 'P', 'G');
+  if (ext == ".mp4") return cv::VideoWriter::fourcc('m', 'p', '4', 'v');
+  return 0;
+}
+
 cv::VideoWriter open_writer(const fs::path& file, cv::Size size, double fps) {
   ensure_parent_folder(file);
-  std::string ext = file.extension().string();
-  const int fourcc = (ext == ".avi") ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G') : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
-  cv::VideoWriter writer(file.string(), cv::CAP_FFMPEG, fourcc, fps > 0 ? fps : 25.0, size);
-  if (!writer.isOpened()) fail(file, "cannot be written as a video (use .avi or .mp4)");
+  cv::VideoWriter writer(file.string(), cv::CAP_FFMPEG, video_fourcc(file), fps > 0 ? fps : 25.0, size);
+  if (!writer.isOpened()) fail(file, "cannot be written as a video");
   return writer;
+}
+
+// OpenCV's writer reports no write errors (a full disk gives an unplayable
+// file and no word), so a finished regular file is read back: it must open
+// and hold the frames written.
+void check_written_video(const fs::path& file, std::size_t frames_written) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) return;  // a device or FIFO cannot be read back
+  cv::VideoCapture back = open_video_file(file);
+  const double count = back.isOpened() ? back.get(cv::CAP_PROP_FRAME_COUNT) : 0;
+  if (!back.isOpened() || count + 0.5 < double(frames_written))
+    fail(file, "video was not written completely (" + std::to_string(frames_written) + " frames written, " +
+                   std::to_string(back.isOpened() ? std::size_t(count) : 0) + " readable): disk full or write error?");
+}
+
+std::string signal_name(int sig) {
+  if (sig == SIGINT) return "SIGINT";
+  if (sig == SIGTERM) return "SIGTERM";
+  return "signal " + std::to_string(sig);
 }
 
 nlohmann::json stats_json(const RunSummary& s, const Tracker& tracker, const RunOptions& options) {
@@ -62,7 +86,7 @@ nlohmann::json stats_json(const RunSummary& s, const Tracker& tracker, const Run
     frames.push_back(jf);
   }
   nlohmann::json summary = {{"frames", s.frames.size()},
-                            {"fps", s.fps},
+                            {"fps", s.fps ? nlohmann::json(*s.fps) : nlohmann::json(nullptr)},
                             {"first_frame_s", s.first_frame_s},
                             {"tracking_s", s.tracking_s},
                             {"lost_frames", s.lost_frames},
@@ -70,6 +94,8 @@ nlohmann::json stats_json(const RunSummary& s, const Tracker& tracker, const Run
   nlohmann::json stages = nlohmann::json::object();
   for (const auto& [stage, secs] : s.stage_times) stages[stage] = secs;
   summary["stage_s"] = stages;
+  if (!s.damaged_frames.empty()) summary["damaged_frames"] = s.damaged_frames;
+  if (s.frames_declared) summary["frames_declared"] = *s.frames_declared;
   nlohmann::json j = {{"tracker", s.tracker},    {"input", options.input}, {"seed", options.seed},
                       {"score_available", tracker.provides_score()}, {"summary", summary}, {"per_frame", frames}};
   if (!tracker.provides_score()) j["score_note"] = tracker.score_note();
@@ -80,57 +106,111 @@ nlohmann::json stats_json(const RunSummary& s, const Tracker& tracker, const Run
 std::string format_stats(nlohmann::json j) {
   nlohmann::json per_frame = std::move(j["per_frame"]);
   j.erase("per_frame");
-  std::string text = j.dump(1);
+  // Paths need not be UTF-8 (Linux file names are bytes): invalid bytes become U+FFFD.
+  constexpr auto kReplace = nlohmann::json::error_handler_t::replace;
+  std::string text = j.dump(1, ' ', false, kReplace);
   text.pop_back();  // the closing brace
   while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
   text += ",\n \"per_frame\": [";
-  for (std::size_t i = 0; i < per_frame.size(); ++i) text += (i ? ",\n  " : "\n  ") + per_frame[i].dump();
+  for (std::size_t i = 0; i < per_frame.size(); ++i) text += (i ? ",\n  " : "\n  ") + per_frame[i].dump(-1, ' ', false, kReplace);
   text += "\n ]\n}\n";
   return text;
 }
 
+// The last non-empty line of a message (some libraries' span several).
+std::string last_line(const std::string& text) {
+  std::string out;
+  for (std::size_t start = 0; start < text.size();) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    if (end > start) out = text.substr(start, end - start);
+    start = end + 1;
+  }
+  return out;
+}
+
+// What an exception from OpenCV or the engine says, on one line: OpenCV's
+// what() starts with its version and source path, which the user cannot act on.
+std::string describe(const std::exception& e) {
+  if (const auto* cv_error = dynamic_cast<const cv::Exception*>(&e))
+    return "OpenCV: " + last_line(cv_error->err) + (cv_error->func.empty() ? "" : " (in " + cv_error->func + ")");
+  return last_line(e.what());
+}
+
 void finish_summary(RunSummary& s) {
   const std::size_t n = s.frames.size();
-  s.fps = (n > 1 && s.tracking_s > 0) ? double(n - 1) / s.tracking_s : 0;
+  s.fps = (n > 1 && s.tracking_s > 0) ? std::optional<double>(double(n - 1) / s.tracking_s) : std::nullopt;
   s.peak_rss_mb = peak_rss_mb();
 }
 
 }  // namespace
 
+void check_video_output(const fs::path& file) {
+  if (!video_fourcc(file)) fail(file, "unknown video format '" + file.extension().string() + "' (use .avi or .mp4)");
+}
+
 RunSummary run_tracker(Tracker& tracker, FrameSource& frames, const Box& initial_box, const RunOptions& options) {
   RunSummary summary;
   summary.tracker = tracker.name();
-  std::ofstream boxes_out;
-  if (!options.boxes_out.empty()) {
-    ensure_parent_folder(options.boxes_out);
-    boxes_out.open(options.boxes_out);
-    if (!boxes_out) fail(options.boxes_out, "cannot be written");
-  }
+  if (!options.video_out.empty()) check_video_output(options.video_out);
+  LineWriter boxes_out;
+  if (!options.boxes_out.empty()) boxes_out = LineWriter(options.boxes_out);
   cv::VideoWriter writer;
+  std::size_t video_frames = 0;
   const auto total = options.max_frames ? std::optional<std::size_t>(frames.size() ? std::min(*frames.size(), options.max_frames) : options.max_frames)
                                         : frames.size();
 
-  auto write_stats_now = [&](const std::string& error) {
-    if (options.stats_out.empty()) return;
+  auto finish = [&](const std::string& error) {
     finish_summary(summary);
     summary.stage_times = tracker.stage_times();
+    if (options.stats_out.empty()) return;
     auto j = stats_json(summary, tracker, options);
     if (!error.empty()) j["error"] = error;
+    if (summary.interrupted_by) j["interrupted"] = signal_name(summary.interrupted_by);
     write_text_file(options.stats_out, format_stats(j));
+  };
+  // The video is finalised (playable) however the run ends.
+  auto close_video = [&] {
+    if (!writer.isOpened()) return;
+    writer.release();
+    check_written_video(options.video_out, video_frames);
+  };
+  auto warn = [&](const std::string& line) {
+    if (options.warn) options.warn(line);
   };
 
   try {
     cv::Mat frame;
     std::size_t index = 0;
-    while ((!options.max_frames || index < options.max_frames) && frames.next(frame)) {
+    bool ended = false;
+    while (!options.max_frames || index < options.max_frames) {
+      if (options.stop && options.stop->load()) {
+        summary.interrupted_by = options.stop->load();
+        break;
+      }
+      if (!frames.next(frame)) {
+        ended = true;
+        break;
+      }
       ++index;
+      if (const std::string w = frames.frame_warning(); !w.empty()) {
+        summary.damaged_frames.push_back(index);
+        warn(w);
+      }
       FrameStat stat;
       stat.frame = index;
       Box box;
       const auto start = Clock::now();
       if (index == 1) {
         check_init_box(from_otb(initial_box), frame.cols, frame.rows, options.init_source);
-        tracker.init(frame, from_otb(initial_box));
+        try {
+          tracker.init(frame, from_otb(initial_box));
+        } catch (const Error&) {
+          throw;
+        } catch (const std::exception& e) {
+          throw Error(options.init_source + ": " + tracker.name() + " cannot start on box " + format_box(initial_box) +
+                      ": " + describe(e));
+        }
         stat.ms = seconds_since(start) * 1000;
         summary.first_frame_s = stat.ms / 1000;
         box = initial_box;  // frame 1 is given, so it has no score
@@ -145,27 +225,39 @@ RunSummary run_tracker(Tracker& tracker, FrameSource& frames, const Box& initial
       if (!stat.located) ++summary.lost_frames;
       summary.boxes.push_back(box);
       summary.frames.push_back(stat);
-      if (boxes_out.is_open()) {
-        boxes_out << format_box(box) << "\n";
-        boxes_out.flush();
-        if (!boxes_out) fail(options.boxes_out, "write failed");
-      }
+      if (boxes_out.is_open()) boxes_out.write_line(format_box(box));
       if (!options.video_out.empty()) {
         if (!writer.isOpened()) writer = open_writer(options.video_out, frame.size(), frames.fps());
         const Box* gt = index <= options.groundtruth.size() ? &options.groundtruth[index - 1] : nullptr;
         const double fps = index > 1 ? double(index - 1) / std::max(summary.tracking_s, 1e-9) : 0;
         annotate(frame, index, stat, box, gt, fps, tracker.name());
         writer.write(frame);
+        ++video_frames;
       }
       if (options.progress) options.progress(index, total);
     }
-  } catch (const Error& e) {
-    write_stats_now(e.what());
-    throw;
+    if (ended && frames.size() && index < *frames.size()) {
+      summary.frames_declared = *frames.size();
+      warn(options.input + ": the source announced " + std::to_string(*frames.size()) + " frames, " +
+           std::to_string(index) + " could be decoded (truncated or damaged?)");
+    }
+    close_video();
+  } catch (const std::exception& e) {
+    // OpenCV's and oneDNN's exceptions become the usual one-line error, with
+    // the stats and video of the frames so far kept.
+    const std::string message = dynamic_cast<const Error*>(&e)
+                                    ? std::string(e.what())
+                                    : tracker.name() + " at frame " + std::to_string(summary.frames.size() + 1) +
+                                          ": " + describe(e);
+    try {
+      close_video();
+    } catch (const Error&) {
+      // the first error is the one to report
+    }
+    finish(message);
+    throw Error(message);
   }
-  write_stats_now("");
-  finish_summary(summary);
-  summary.stage_times = tracker.stage_times();
+  finish("");
   return summary;
 }
 
