@@ -73,6 +73,7 @@ Command add_score_command(CLI::App& app) {
           throw Error("--results: the name '" + named.back().first + "' is given twice (name them: -r NAME=PATH)");
       inputs.push_back({"--results", named.back().second});
     }
+    if (!a->plots.empty()) check_plot_folder(a->plots);
     check_output_paths({{"--json", a->json}, {"--markdown", a->markdown}, {"--plots", a->plots, true}}, inputs);
     std::vector<TrackerSummary> summaries;
     for (const auto& [name, path] : named) {

@@ -21,27 +21,38 @@ std::vector<std::string> split_list(const std::string& text, const std::string& 
     out.push_back(part);
     part.clear();
   };
+  auto trim = [](std::string& t) {
+    t.erase(0, t.find_first_not_of(" \t"));
+    t.erase(t.find_last_not_of(" \t") + 1);
+  };
   for (char c : text) {
-    if (c == ',') take();
-    else if (c != ' ') part.push_back(c);
+    if (c == ',') {
+      trim(part);
+      take();
+    } else {
+      part.push_back(c);
+    }
   }
+  trim(part);
   take();
   return out;
 }
 
 namespace {
 
-CLI::Validator integer_at_least(long long lowest, const std::string& description) {
+// Decimal digits only (no sign, no hex, no exponent), within 64 bits.
+CLI::Validator integer_at_least(unsigned long long lowest, const std::string& description) {
   return CLI::Validator(
       [lowest, description](std::string& value) -> std::string {
         std::size_t used = 0;
-        long long n = 0;
+        unsigned long long n = 0;
+        const bool digits = !value.empty() && value.find_first_not_of("0123456789") == std::string::npos;
         try {
-          n = std::stoll(value, &used, 10);
+          if (digits) n = std::stoull(value, &used, 10);
         } catch (const std::exception&) {
           used = 0;
         }
-        if (used == 0 || used != value.size() || n < lowest) return "'" + value + "' is not " + description;
+        if (!digits || used != value.size() || n < lowest) return "'" + value + "' is not " + description;
         return {};
       },
       description);
@@ -131,7 +142,7 @@ int run_track(const TrackArgs& a, const std::string& default_out) {
     throw;
   }
   bar.finish();
-  const bool boxes_on_stdout = options.boxes_out == kStdoutName;
+  const bool boxes_on_stdout = is_standard_output(options.boxes_out);
   std::FILE* report = boxes_on_stdout ? stderr : stdout;
   const std::string fps = s.fps ? cv::format("%.1f fps", *s.fps) : std::string("fps n/a");
   std::fprintf(report, "%s on %s: %zu frames, %s (without the first frame), first frame %.3f s, %zu lost, "

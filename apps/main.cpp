@@ -1,5 +1,9 @@
 // ilnet: command-line front end of the ilnet tracking library.
+#include <cerrno>
+#include <csignal>
+#include <cstdarg>
 #include <cstdio>
+#include <cstring>
 #include <map>
 #include <string>
 #include <vector>
@@ -16,8 +20,15 @@ int main(int argc, char** argv) {
   using namespace ilnet::app;
   // OpenCV's warnings (backend probing and the like) are not ours to show.
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
-  // Nor FFmpeg's complaints about a file that is not a video: our one-line error says it.
+  // Nor FFmpeg's complaints about a file that is not a video: our one-line
+  // error says it. (OpenCV resets the level when it first opens a video, so
+  // the messages are dropped in a callback of our own.)
   av_log_set_level(AV_LOG_QUIET);
+  av_log_set_callback([](void*, int, const char*, va_list) {});
+  // A closed pipe or a file-size limit is a write error to report (with the
+  // stats written), not a silent death.
+  std::signal(SIGPIPE, SIG_IGN);
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"ilnet: fast CNN-based single-object tracking (ILNET) and OTB evaluation"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "ilnet 0.1.0");
@@ -49,11 +60,25 @@ int main(int argc, char** argv) {
   }
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
+  } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "ilnet: error: %s (see --help)\n", e.what());
+    return 2;
   }
   try {
-    for (auto* sub : app.get_subcommands()) return commands.at(sub)();
+    int code = 0;
+    for (auto* sub : app.get_subcommands()) code = commands.at(sub)();
+    // A full or closed standard output is an error too (printf does not say so).
+    if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+      std::fprintf(stderr, "ilnet: error: standard output: write failed: %s\n", std::strerror(errno));
+      return 1;
+    }
+    return code;
   } catch (const ilnet::Error& e) {
     std::fprintf(stderr, "ilnet: error: %s\n", e.what());
     return 1;

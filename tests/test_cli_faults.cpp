@@ -241,10 +241,13 @@ TEST(CliFaults, CommandLineValuesAreCheckedPlainly) {
            {"eval -d " + q(dir.path()) + " --jobs 0", "--jobs: '0' is not a whole number >= 1"},
            {"eval -d " + q(dir.path()) + " --seeds 1.5", "--seeds: '1.5' is not a whole number >= 1"}}) {
     const auto r = run_ilnet(args);
-    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_EQ(r.exit_code, 2) << args;
+    EXPECT_EQ(r.err.rfind("ilnet: error: ", 0), 0u) << r.err;
     EXPECT_NE(r.err.find(expected), std::string::npos) << args << ": " << r.err;
-    EXPECT_LT(r.err.size(), 200u) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   }
+  // The whole 64-bit range of seeds is usable.
+  EXPECT_EQ(run_ilnet("track " + q(seq) + " -t kcf -o /dev/null --seed 18446744073709551615").exit_code, 0);
   const auto r = run_ilnet("bogus");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("unknown command 'bogus'"), std::string::npos) << r.err;

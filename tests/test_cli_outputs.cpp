@@ -193,3 +193,122 @@ TEST(CliOutputs, VideoWriteErrorsAreReported) {
               std::string::npos);
   }
 }
+
+TEST(CliOutputs, HardLinksAndOutputFoldersHoldingInputsAreRefused) {
+  TempDir dir;
+  const fs::path seq = make_sequence(dir, "data/S", 4);
+  const fs::path gt = seq / "groundtruth_rect.txt";
+  const std::string gt_text = read_file(gt);
+  fs::create_hard_link(gt, dir / "hl.txt");
+  expect_clean_error(run_ilnet("track " + q(seq) + " -t kcf -o " + q(dir / "hl.txt")), {"hl.txt", "overwrite an input"});
+  EXPECT_EQ(read_file(gt), gt_text);
+  // eval's output folder must not hold the dataset or published results it reads.
+  fs::create_directories(dir / "E");
+  fs::rename(dir / "data", dir / "E/kcf");
+  write_file(dir / "E/kcf/seed2/S/keep.txt", "mine\n");
+  expect_clean_error(run_ilnet("eval -d " + q(dir / "E/kcf") + " --trackers kcf --seeds 1 --out " + q(dir / "E")),
+                     {"lies inside the output folder"});
+  EXPECT_TRUE(fs::exists(dir / "E/kcf/seed2/S/keep.txt"));
+  EXPECT_FALSE(fs::exists(dir / "E/kcf/S.txt"));
+  // Published results in what would be the tracker's own result folder.
+  fs::create_directories(dir / "F/kcf");
+  fs::copy_file(dir / "E/kcf/S/groundtruth_rect.txt", dir / "F/kcf/S.txt");
+  expect_clean_error(run_ilnet("eval -d " + q(dir / "E/kcf") + " --trackers kcf --out " + q(dir / "F") +
+                               " --external P=" + q(dir / "F/kcf")),
+                     {"--external P", "output folder"});
+  EXPECT_EQ(read_file(dir / "F/kcf/S.txt"), gt_text);
+  fs::create_directories(dir / "pub");
+  fs::copy_file(dir / "E/kcf/S/groundtruth_rect.txt", dir / "pub/S.txt");
+  // A file output inside a folder output would be overwritten by it.
+  expect_clean_error(run_ilnet("score -d " + q(dir / "E/kcf") + " -r " + q(dir / "pub") + " --plots " + q(dir / "pl") +
+                               " --json " + q(dir / "pl/success.dat")),
+                     {"overlap"});
+}
+
+TEST(CliOutputs, StreamedBoxFileIsNotReplacedByAnotherOutput) {
+  TempDir dir;
+  const fs::path seq = make_sequence(dir, "S", 4);
+  write_file(dir / "b.txt", "1,2,3,4\n");
+  const int fd = ::open((dir / "b.txt").c_str(), O_RDWR);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX), 0);
+  expect_clean_error(run_ilnet("track " + q(seq) + " -t kcf -o /dev/null --stats " + q(dir / "b.txt")),
+                     {"b.txt", "being written by another process"});
+  ::close(fd);
+  EXPECT_EQ(read_file(dir / "b.txt"), "1,2,3,4\n");
+}
+
+TEST(CliOutputs, StdoutAliasesWriteThroughTheDescriptor) {
+  TempDir dir;
+  const fs::path seq = make_sequence(dir, "S", 3);
+  // Into a pipe, and appended to a log file, without replacing it.
+  const std::string cmd = std::string("'") + ILNET_CLI + "' track " + q(seq) + " -t kcf -o " + q(dir / "b.txt") +
+                          " --stats /dev/stdout | cat > " + q(dir / "piped.json");
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_NE(read_file(dir / "piped.json").find("\"per_frame\""), std::string::npos);
+  write_file(dir / "log.txt", "PREVIOUS\n");
+  const std::string append = std::string("'") + ILNET_CLI + "' track " + q(seq) + " -t kcf -o /dev/null --stats " +
+                             "/dev/stdout >> " + q(dir / "log.txt");
+  ASSERT_EQ(std::system(append.c_str()), 0);
+  const std::string log = read_file(dir / "log.txt");
+  EXPECT_EQ(log.rfind("PREVIOUS\n", 0), 0u) << log;
+  EXPECT_NE(log.find("\"per_frame\""), std::string::npos);
+  // Boxes on /dev/stdout are standard output: the report goes to stderr.
+  const auto r = run_ilnet("track " + q(seq) + " -t kcf -o /dev/stdout");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 3) << r.out;
+  // A full standard output is an error, not exit 0.
+  const std::string full = std::string("'") + ILNET_CLI + "' track " + q(seq) + " -t kcf -o " + q(dir / "c.txt") +
+                           " >/dev/full 2>" + q(dir / "err.txt");
+  EXPECT_EQ(WEXITSTATUS(std::system(full.c_str())), 1);
+  EXPECT_NE(read_file(dir / "err.txt").find("standard output: write failed"), std::string::npos);
+}
+
+TEST(CliOutputs, ARefusedRunLeavesTheEarlierResultsAndBadPathsFailFirst) {
+  TempDir dir;
+  const fs::path seq = make_sequence(dir, "S", 5);
+  ASSERT_EQ(run_ilnet("track " + q(seq) + " -t kcf -o " + q(dir / "keep.txt")).exit_code, 0);
+  const std::string kept = read_file(dir / "keep.txt");
+  expect_clean_error(run_ilnet("track " + q(seq) + " -t kcf -o " + q(dir / "keep.txt") + " --init 1,1,1e6,1e6"),
+                     {"larger than"});
+  expect_clean_error(run_ilnet("track " + q(seq) + " -t csrt -o " + q(dir / "keep.txt") + " --init 1,1,1,1"),
+                     {"cannot start"});
+  EXPECT_EQ(read_file(dir / "keep.txt"), kept);
+  // A stats path under a file, or ending in '/', fails before any tracking.
+  write_file(dir / "afile", "x");
+  expect_clean_error(run_ilnet("track " + q(seq) + " -t kcf -o " + q(dir / "new.txt") + " --stats " + q(dir / "afile/s.json")),
+                     {"afile/s.json", "not a folder"});
+  expect_clean_error(run_ilnet("track " + q(seq) + " -t kcf -o " + q(dir / "new.txt") + " --stats " + q(dir / "sub") + "/"),
+                     {"needs a file name"});
+  EXPECT_FALSE(fs::exists(dir / "new.txt"));
+}
+
+TEST(CliOutputs, IncompletePlotsAndOddFolderNames) {
+  TempDir dir;
+  const fs::path seq = make_sequence(dir, "data/S", 5);
+  fs::create_directories(dir / "res");
+  fs::copy_file(seq / "groundtruth_rect.txt", dir / "res/S.txt");
+  const std::string cd = "cd " + q(dir.path()) + " && ";
+  // A folder named like an option still gets its figures.
+  auto r = run_ilnet("score -d data -r res --plots -pl", cd);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir / "-pl/success.png"));
+  // A PNG cut by a full disk (here a 8 KiB file size limit) is an error and removed.
+  r = run_ilnet("score -d data -r res --plots cut", cd + file_size_limit(16));
+  expect_clean_error(r, {".png", "did not write the complete figure"});
+  for (const auto& e : fs::directory_iterator(dir / "cut"))
+    if (e.path().extension() == ".png") EXPECT_GT(fs::file_size(e.path()), 100u) << e.path();
+}
+
+TEST(CliOutputs, SmallVideoOnAFullDiskIsCaught) {
+  TempDir dir;
+  const fs::path seq = make_sequence(dir, "S", 10);
+  // Ten frames: the container's header may still claim them all.
+  const auto r = run_ilnet("track " + q(seq) + " -t kcf -o " + q(dir / "b.txt") + " --video-out " + q(dir / "v.AVI"),
+                           file_size_limit(4));
+  expect_clean_error(r, {"v.AVI", "video was not written completely"});
+  EXPECT_FALSE(fs::exists(dir / "v.AVI"));
+  EXPECT_TRUE(leftover_temp_files(dir.path()).empty());
+  for (const auto& e : fs::directory_iterator(dir.path()))
+    EXPECT_NE(e.path().filename().string().rfind(".ilnet-", 0), 0u) << e.path();
+}

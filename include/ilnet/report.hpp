@@ -81,8 +81,13 @@ std::string summary_json(const std::vector<TrackerSummary>& trackers, const std:
 std::string summary_markdown(const std::vector<TrackerSummary>& trackers, const std::vector<Annotation>& annotations,
                              const std::vector<FailedRun>& failed = {});
 
+// Throws ilnet::Error unless `dir` can hold plots (no control characters in
+// its name: it is written into gnuplot scripts).
+void check_plot_folder(const std::filesystem::path& dir);
+
 // success.png, precision.png and success_<ATTR>.png in `dir` (gnuplot, with
-// the .dat and .gp files beside them). Throws ilnet::Error if gnuplot fails.
+// the .dat and .gp files beside them). Throws ilnet::Error if gnuplot fails
+// or leaves a PNG incomplete (which is then removed).
 void write_plots(const std::filesystem::path& dir, const std::vector<TrackerSummary>& trackers,
                  const std::vector<Annotation>& annotations);
 

@@ -36,9 +36,12 @@ fs::path result_dir(const fs::path& out, const std::string& tracker, int seed_in
 
 namespace {
 
+constexpr int kMaxSeeds = 1000;
+
 void check_names(const EvalOptions& o) {
   if (o.trackers.empty()) throw Error("--trackers: no tracker named");
   if (o.jobs < 1 || o.seeds < 1) throw Error("jobs and seeds must be at least 1");
+  if (o.seeds > kMaxSeeds) throw Error("--seeds: at most " + std::to_string(kMaxSeeds) + " runs of a tracker");
   std::set<std::string> names;
   for (const auto& name : o.trackers)
     if (!names.insert(name).second) throw Error("--trackers: '" + name + "' is named twice");
@@ -85,7 +88,13 @@ EvalReport run_evaluation(const EvalOptions& o) {
   for (const auto& name : o.trackers) seeds_of[name] = is_randomised(name) ? o.seeds : 1;
   std::vector<NamedPath> inputs = {{"--dataset", o.dataset}, {"--backbone-model", o.backbone_model}};
   for (const auto& [name, dir] : o.external) inputs.push_back({"--external " + name, dir});
-  check_output_paths({{"--out", o.out, true}}, inputs);
+  // What eval writes: a folder per tracker, the plots, the two summaries.
+  std::vector<NamedPath> outputs = {{"--out", o.out / "plots", true},
+                                    {"--out", o.out / "summary.json"},
+                                    {"--out", o.out / "summary.md"}};
+  for (const auto& name : o.trackers) outputs.push_back({"--out", o.out / name, true});
+  check_plot_folder(o.out / "plots");
+  check_output_paths(outputs, inputs);
 
   const auto sequences = load_dataset(o.dataset, o.sequences);
   EvalReport report;

@@ -59,7 +59,8 @@ void run_gnuplot(const fs::path& script) {
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  std::string prog = "gnuplot", arg = script.string();
+  // Absolute, so that a folder named "-x" is not taken for an option.
+  std::string prog = "gnuplot", arg = fs::absolute(script).string();
   char* argv[] = {prog.data(), arg.data(), nullptr};
   pid_t pid = 0;
   const int rc = posix_spawnp(&pid, "gnuplot", &actions, nullptr, argv, environ);
@@ -76,6 +77,24 @@ void run_gnuplot(const fs::path& script) {
   }
   std::error_code ec;
   fs::remove(log, ec);
+}
+
+// gnuplot exits 0 even when it could not write the whole figure (a full
+// disk): a PNG ends with its IEND chunk, so a cut one is caught and removed.
+void check_png(const fs::path& png) {
+  std::ifstream in(png, std::ios::binary | std::ios::ate);
+  const std::streamoff size = in ? std::streamoff(in.tellg()) : 0;
+  std::string tail(12, '\0');
+  bool complete = false;
+  if (size >= 20) {
+    in.seekg(size - 12);
+    complete = bool(in.read(tail.data(), 12)) && tail.compare(4, 4, "IEND") == 0;
+  }
+  if (!complete) {
+    std::error_code ec;
+    fs::remove(png, ec);
+    fail(png, "gnuplot did not write the complete figure (disk full?)");
+  }
 }
 
 void plot(const fs::path& dir, const std::string& stem, const std::string& title, const std::string& xlabel,
@@ -116,6 +135,7 @@ void plot(const fs::path& dir, const std::string& stem, const std::string& title
     write_text_file(gp, out.str());
   }
   run_gnuplot(gp);
+  check_png(png);
 }
 
 std::vector<double> success_axis() {
@@ -132,9 +152,13 @@ std::string legend(const std::string& name, double value) {
 
 }  // namespace
 
+void check_plot_folder(const fs::path& dir) {
+  if (printable(dir.string()) != dir.string()) fail(dir, "plot folder names may not hold control characters");
+}
+
 void write_plots(const fs::path& dir, const std::vector<TrackerSummary>& trackers,
                  const std::vector<Annotation>& annotations) {
-  if (printable(dir.string()) != dir.string()) fail(dir, "plot folder names may not hold control characters");
+  check_plot_folder(dir);
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) fail(dir, "cannot create folder: " + ec.message());

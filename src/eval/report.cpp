@@ -87,7 +87,7 @@ std::string timing_table(const std::vector<TrackerSummary>& trackers) {
       {"frame_processing", "Frame processing without first frame (s / frame)"}};
   std::ostringstream md;
   md << "\n## Timing (paper Table I)\n\n| stage |";
-  for (auto* t : timed) md << " " << t->name << " |";
+  for (auto* t : timed) md << " " << markdown_cell(t->name) << " |";
   if (mdnet && ilnet) md << " speed-up |";
   md << "\n|---|";
   for (std::size_t i = 0; i < timed.size() + (mdnet && ilnet); ++i) md << "---|";
@@ -274,16 +274,16 @@ std::string summary_markdown(const std::vector<TrackerSummary>& trackers, const 
   }
   md << "| tracker | AUC | AUC std | P@20 | fps | seeds |\n|---|---|---|---|---|---|\n";
   for (const auto* t : order)
-    md << "| " << t->name << (t->external ? " (published)" : "") << " | " << fixed(t->auc, 3) << " | "
+    md << "| " << markdown_cell(t->name) << (t->external ? " (published)" : "") << " | " << fixed(t->auc, 3) << " | "
        << fixed(t->auc_std, 3) << " | " << fixed(t->precision20, 3) << " | "
        << (t->fps ? fixed(*t->fps, 1) : std::string("-")) << " | " << t->seeds << " |\n";
   md << "\n## Per sequence (AUC / P@20)\n\n| sequence | frames |";
-  for (const auto* t : order) md << " " << t->name << " |";
+  for (const auto* t : order) md << " " << markdown_cell(t->name) << " |";
   md << "\n|---|---|";
   for (std::size_t i = 0; i < order.size(); ++i) md << "---|";
   md << "\n";
   for (const auto& a : annotations) {
-    md << "| " << a.name << " | " << a.groundtruth.size() << " |";
+    md << "| " << markdown_cell(a.name) << " | " << a.groundtruth.size() << " |";
     for (const auto* t : order) {
       const auto& ss = t->sequences.at(a.name);
       md << " " << fixed(ss.auc, 3) << " / " << fixed(ss.precision20, 3) << " |";
@@ -294,7 +294,7 @@ std::string summary_markdown(const std::vector<TrackerSummary>& trackers, const 
   const auto codes = attribute_codes(annotations);
   if (!codes.empty()) {
     md << "\n## Per attribute (AUC)\n\n| attribute | sequences |";
-    for (const auto* t : order) md << " " << t->name << " |";
+    for (const auto* t : order) md << " " << markdown_cell(t->name) << " |";
     md << "\n|---|---|";
     for (std::size_t i = 0; i < order.size(); ++i) md << "---|";
     md << "\n";
@@ -302,7 +302,7 @@ std::string summary_markdown(const std::vector<TrackerSummary>& trackers, const 
       const auto n = std::count_if(annotations.begin(), annotations.end(), [&](const Annotation& a) {
         return std::count(a.attributes.begin(), a.attributes.end(), code) > 0;
       });
-      md << "| " << attribute_name(code) << " (" << code << ") | " << n << " |";
+      md << "| " << markdown_cell(attribute_name(code)) << " (" << markdown_cell(code) << ") | " << n << " |";
       for (const auto* t : order) md << " " << fixed(t->attributes.at(code).auc(), 3) << " |";
       md << "\n";
     }

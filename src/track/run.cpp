@@ -2,8 +2,13 @@
 #include "ilnet/run.hpp"
 
 #include <sys/resource.h>
+#include <unistd.h>
 
+#include <cctype>
+#include <cerrno>
 #include <chrono>
+#include <cstring>
+#include <optional>
 #include <csignal>
 #include <cmath>
 #include <cstdio>
@@ -45,32 +50,82 @@ void annotate(cv::Mat& frame, std::size_t index, const FrameStat& stat, const Bo
   cv::putText(frame, text, {8, 22}, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
 }
 
+std::string lower(std::string s) {
+  for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
 int video_fourcc(const fs::path& file) {
-  const std::string ext = file.extension().string();
+  const std::string ext = lower(file.extension().string());
   if (ext == ".avi") return cv::VideoWriter::fourcc('M', 'J', 'P', 'G');
   if (ext == ".mp4") return cv::VideoWriter::fourcc('m', 'p', '4', 'v');
   return 0;
 }
 
-cv::VideoWriter open_writer(const fs::path& file, cv::Size size, double fps) {
-  ensure_parent_folder(file);
-  cv::VideoWriter writer(file.string(), cv::CAP_FFMPEG, video_fourcc(file), fps > 0 ? fps : 25.0, size);
-  if (!writer.isOpened()) fail(file, "cannot be written as a video");
-  return writer;
-}
+// The annotated video, written to a temporary file beside the target and
+// renamed over it once it is read back whole: OpenCV's writer reports no
+// write errors (a full disk gives a cut file and no word), and a reader of
+// the target never sees a half-written video.
+class VideoOutput {
+ public:
+  explicit VideoOutput(fs::path file) : file_(std::move(file)) {}
+  ~VideoOutput() {
+    writer_.release();
+    if (!temp_.empty()) ::unlink(temp_.c_str());
+  }
 
-// OpenCV's writer reports no write errors (a full disk gives an unplayable
-// file and no word), so a finished regular file is read back: it must open
-// and hold the frames written.
-void check_written_video(const fs::path& file, std::size_t frames_written) {
-  std::error_code ec;
-  if (!fs::is_regular_file(file, ec)) return;  // a device or FIFO cannot be read back
-  cv::VideoCapture back = open_video_file(file);
-  const double count = back.isOpened() ? back.get(cv::CAP_PROP_FRAME_COUNT) : 0;
-  if (!back.isOpened() || count + 0.5 < double(frames_written))
-    fail(file, "video was not written completely (" + std::to_string(frames_written) + " frames written, " +
-                   std::to_string(back.isOpened() ? std::size_t(count) : 0) + " readable): disk full or write error?");
-}
+  void write(const cv::Mat& frame, double fps) {
+    if (!writer_.isOpened()) open(frame.size(), fps);
+    writer_.write(frame);
+    ++frames_;
+  }
+
+  // Finalises the video and moves it into place. Throws ilnet::Error naming
+  // the file if it cannot be read back with every frame written.
+  void close() {
+    if (!writer_.isOpened()) return;
+    writer_.release();
+    if (temp_.empty()) return;
+    cv::VideoCapture back = open_video_file(temp_);
+    std::size_t readable = 0;
+    while (back.isOpened() && back.grab()) ++readable;
+    back.release();
+    if (readable < frames_) {
+      ::unlink(temp_.c_str());
+      temp_.clear();
+      fail(file_, "video was not written completely (" + std::to_string(frames_) + " frames written, " +
+                      std::to_string(readable) + " readable): disk full or write error?");
+    }
+    if (::rename(temp_.c_str(), target_.c_str()) != 0) {
+      const int err = errno;
+      ::unlink(temp_.c_str());
+      temp_.clear();
+      fail(file_, std::string("cannot be written: ") + std::strerror(err));
+    }
+    temp_.clear();
+  }
+
+ private:
+  void open(cv::Size size, double fps) {
+    ensure_parent_folder(file_);
+    target_ = fs::weakly_canonical(fs::absolute(file_));  // a symlink's target is replaced, the link kept
+    std::error_code ec;
+    fs::path path = target_;
+    if (!fs::exists(target_, ec) || fs::is_regular_file(target_, ec)) {
+      std::string name = (target_.parent_path() / (".ilnet-XXXXXX" + file_.extension().string())).string();
+      const int fd = ::mkstemps(name.data(), int(file_.extension().string().size()));
+      if (fd < 0) fail(file_, std::string("cannot be written: ") + std::strerror(errno));
+      ::close(fd);
+      temp_ = path = name;
+    }
+    writer_.open(path.string(), cv::CAP_FFMPEG, video_fourcc(file_), fps > 0 ? fps : 25.0, size);
+    if (!writer_.isOpened()) fail(file_, "cannot be written as a video");
+  }
+
+  fs::path file_, target_, temp_;
+  cv::VideoWriter writer_;
+  std::size_t frames_ = 0;
+};
 
 std::string signal_name(int sig) {
   if (sig == SIGINT) return "SIGINT";
@@ -155,8 +210,8 @@ RunSummary run_tracker(Tracker& tracker, FrameSource& frames, const Box& initial
   if (!options.video_out.empty()) check_video_output(options.video_out);
   LineWriter boxes_out;
   if (!options.boxes_out.empty()) boxes_out = LineWriter(options.boxes_out);
-  cv::VideoWriter writer;
-  std::size_t video_frames = 0;
+  std::optional<VideoOutput> video;
+  if (!options.video_out.empty()) video.emplace(options.video_out);
   const auto total = options.max_frames ? std::optional<std::size_t>(frames.size() ? std::min(*frames.size(), options.max_frames) : options.max_frames)
                                         : frames.size();
 
@@ -171,9 +226,7 @@ RunSummary run_tracker(Tracker& tracker, FrameSource& frames, const Box& initial
   };
   // The video is finalised (playable) however the run ends.
   auto close_video = [&] {
-    if (!writer.isOpened()) return;
-    writer.release();
-    check_written_video(options.video_out, video_frames);
+    if (video) video->close();
   };
   auto warn = [&](const std::string& line) {
     if (options.warn) options.warn(line);
@@ -226,13 +279,11 @@ RunSummary run_tracker(Tracker& tracker, FrameSource& frames, const Box& initial
       summary.boxes.push_back(box);
       summary.frames.push_back(stat);
       if (boxes_out.is_open()) boxes_out.write_line(format_box(box));
-      if (!options.video_out.empty()) {
-        if (!writer.isOpened()) writer = open_writer(options.video_out, frame.size(), frames.fps());
+      if (video) {
         const Box* gt = index <= options.groundtruth.size() ? &options.groundtruth[index - 1] : nullptr;
         const double fps = index > 1 ? double(index - 1) / std::max(summary.tracking_s, 1e-9) : 0;
         annotate(frame, index, stat, box, gt, fps, tracker.name());
-        writer.write(frame);
-        ++video_frames;
+        video->write(frame, frames.fps());
       }
       if (options.progress) options.progress(index, total);
     }
