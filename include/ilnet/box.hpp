@@ -36,6 +36,11 @@ double iou(const Box& a, const Box& b);
 // Area of a box that lies inside a width x height image.
 double area_inside(const Box& b, int width, int height);
 
+// Throws ilnet::Error "what: box ..." unless `file_box`, in file coordinates
+// (1-based, as a box file or --init writes it), is valid and overlaps a
+// width x height frame. The message prints the box as the user wrote it.
+void check_file_box(const Box& file_box, int width, int height, const std::string& what);
+
 // "x,y,w,h" with up to 4 decimals and no trailing zeros (integers stay integers).
 std::string format_box(const Box& b);
 

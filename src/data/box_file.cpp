@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -25,13 +26,39 @@ std::vector<std::string> split_numbers_line(const std::string& line) {
   return tokens;
 }
 
+// Decimal only: [sign] digits [. digits] [e [sign] digits], or NaN. strtod
+// alone would also take hex ("0x10"), "inf" and "nan(...)".
+static bool is_decimal_number(const std::string& t) {
+  std::size_t i = 0;
+  if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;
+  const auto digits = [&] {
+    const std::size_t from = i;
+    while (i < t.size() && t[i] >= '0' && t[i] <= '9') ++i;
+    return i - from;
+  };
+  std::size_t mantissa = digits();
+  if (i < t.size() && t[i] == '.') ++i, mantissa += digits();
+  if (!mantissa) return false;
+  if (i < t.size() && (t[i] == 'e' || t[i] == 'E')) {
+    ++i;
+    if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;
+    if (!digits()) return false;
+  }
+  return i == t.size();
+}
+
 bool parse_double(const std::string& token, double& value) {
-  if (token.empty()) return false;
+  std::string lower = token;
+  for (char& c : lower) c = char(std::tolower((unsigned char)c));
+  if (lower == "nan" || lower == "-nan" || lower == "+nan") {
+    value = std::nan("");
+    return true;
+  }
+  if (!is_decimal_number(token)) return false;
   errno = 0;
   char* end = nullptr;
   value = std::strtod(token.c_str(), &end);
-  if (end != token.c_str() + token.size() || errno == ERANGE) return false;
-  return !std::isinf(value);
+  return end == token.c_str() + token.size() && errno != ERANGE && std::isfinite(value);
 }
 
 std::string trim(const std::string& s) {
@@ -41,14 +68,26 @@ std::string trim(const std::string& s) {
   return s.substr(first, last - first + 1);
 }
 
+// A token as the user wrote it, cut for a one-line message, control
+// characters shown as '?'.
+static std::string shorten(const std::string& token) {
+  std::string s = token.size() > 40 ? token.substr(0, 37) + "..." : token;
+  for (char& c : s)
+    if ((unsigned char)c < 0x20 || c == 0x7f) c = '?';
+  return s;
+}
+
 // Parses one line of 4 (x,y,w,h) or 8 (polygon) numbers. Returns an empty
 // string on success, else what is wrong.
 static std::string parse_box_tokens(const std::vector<std::string>& tokens, Box& box) {
   if (tokens.size() != 4 && tokens.size() != 8)
     return "expected 4 numbers (x,y,w,h) or 8 (a polygon), found " + std::to_string(tokens.size()) + " fields";
   std::vector<double> v(tokens.size());
-  for (std::size_t i = 0; i < tokens.size(); ++i)
-    if (!parse_double(tokens[i], v[i])) return "'" + tokens[i] + "' is not a number";
+  for (std::size_t i = 0; i < tokens.size(); ++i) {
+    if (!parse_double(tokens[i], v[i])) return "'" + shorten(tokens[i]) + "' is not a number";
+    if (std::abs(v[i]) > kMaxCoordinate)
+      return "'" + shorten(tokens[i]) + "' is out of range (coordinates are at most 1e7 pixels)";
+  }
   if (tokens.size() == 4) {
     box = {v[0], v[1], v[2], v[3]};
   } else {
@@ -59,17 +98,14 @@ static std::string parse_box_tokens(const std::vector<std::string>& tokens, Box&
   return {};
 }
 
-std::vector<Box> read_box_file(const fs::path& file) {
-  std::error_code ec;
-  if (!fs::exists(file, ec)) fail(file, "no such file");
-  if (fs::is_directory(file, ec)) fail(file, "is a folder, expected a box file");
-  std::ifstream in(file);
-  if (!in) fail(file, "cannot be opened for reading");
+std::vector<Box> read_boxes(std::istream& in, const fs::path& file) {
   std::vector<Box> boxes;
   std::string line;
   std::size_t line_no = 0, first_blank = 0;
   while (std::getline(in, line)) {
     ++line_no;
+    // A UTF-8 byte order mark, as Windows editors write one.
+    if (line_no == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
     const std::string text = trim(line);
     if (text.empty()) {
       if (!first_blank) first_blank = line_no;
@@ -86,10 +122,19 @@ std::vector<Box> read_box_file(const fs::path& file) {
   return boxes;
 }
 
+std::vector<Box> read_box_file(const fs::path& file) {
+  std::error_code ec;
+  if (!fs::exists(file, ec)) fail(file, "no such file");
+  if (fs::is_directory(file, ec)) fail(file, "is a folder, expected a box file");
+  std::ifstream in(file);
+  if (!in) fail(file, "cannot be opened for reading");
+  return read_boxes(in, file);
+}
+
 Box parse_box(const std::string& text, const std::string& what) {
   Box box;
   const auto tokens = split_numbers_line(trim(text));
-  if (tokens.size() != 4) throw Error(what + ": expected x,y,w,h, got '" + text + "'");
+  if (tokens.size() != 4) throw Error(what + ": expected x,y,w,h, got '" + shorten(text) + "'");
   const std::string problem = parse_box_tokens(tokens, box);
   if (!problem.empty()) throw Error(what + ": " + problem);
   return box;

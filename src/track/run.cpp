@@ -129,7 +129,7 @@ RunSummary run_tracker(Tracker& tracker, FrameSource& frames, const Box& initial
       Box box;
       const auto start = Clock::now();
       if (index == 1) {
-        check_init_box(from_otb(initial_box), frame.cols, frame.rows, options.init_source);
+        check_file_box(initial_box, frame.cols, frame.rows, options.init_source);
         tracker.init(frame, from_otb(initial_box));
         stat.ms = seconds_since(start) * 1000;
         summary.first_frame_s = stat.ms / 1000;

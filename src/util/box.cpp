@@ -1,6 +1,9 @@
 #include "ilnet/box.hpp"
 
+#include "ilnet/error.hpp"
+
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 namespace ilnet {
@@ -22,7 +25,9 @@ double area_inside(const Box& b, int width, int height) {
 
 static std::string format_number(double v) {
   char buf[64];
-  std::snprintf(buf, sizeof buf, "%.4f", v);
+  // Fixed notation is exact for any coordinate a file may hold; a wilder
+  // value (a tracker's overflow) is shown in scientific notation, not cut.
+  std::snprintf(buf, sizeof buf, std::abs(v) < 1e15 ? "%.4f" : "%.6g", v);
   std::string s = buf;
   if (s.find('.') != std::string::npos) {
     while (s.back() == '0') s.pop_back();
@@ -35,6 +40,14 @@ static std::string format_number(double v) {
 
 std::string format_box(const Box& b) {
   return format_number(b.x) + "," + format_number(b.y) + "," + format_number(b.w) + "," + format_number(b.h);
+}
+
+void check_file_box(const Box& file_box, int width, int height, const std::string& what) {
+  if (!file_box.valid())
+    throw Error(what + ": box " + format_box(file_box) + " must have finite coordinates and positive width and height");
+  if (area_inside(from_otb(file_box), width, height) <= 0)
+    throw Error(what + ": box " + format_box(file_box) + " lies outside the " + std::to_string(width) + "x" +
+                std::to_string(height) + " frame (box files count pixels from 1)");
 }
 
 }  // namespace ilnet
