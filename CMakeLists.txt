@@ -12,6 +12,7 @@ option(ILNET_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitize
 option(ILNET_BUILD_TESTS "Build the tests" ON)
 option(ILNET_BUILD_BENCHMARKS "Build the micro-benchmarks" ON)
 option(ILNET_NATIVE "Optimise for the building machine's CPU (-march=native)" ON)
+option(ILNET_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; scripts/fuzz.sh)" OFF)
 
 if(ILNET_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -31,12 +32,15 @@ find_package(dnnl 2 REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+# .mat files are checked (compressed variables inflated) before libmatio reads them.
+find_package(ZLIB REQUIRED)
 
 add_library(ilnet
   src/util/error.cpp
   src/util/box.cpp
   src/data/box_file.cpp
   src/data/sequence.cpp
+  src/data/sequence_meta.cpp
   src/data/frame_source.cpp
   src/data/output_files.cpp
   src/track/opencv_trackers.cpp
@@ -63,7 +67,7 @@ add_library(ilnet
 target_include_directories(ilnet PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(ilnet PRIVATE ILNET_DEFAULT_MODELS_DIR="${CMAKE_SOURCE_DIR}/models"
   ILNET_DEFAULT_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
-target_link_libraries(ilnet PUBLIC ${OpenCV_LIBS} PRIVATE nlohmann_json::nlohmann_json Threads::Threads DNNL::dnnl OpenMP::OpenMP_CXX PkgConfig::MATIO)
+target_link_libraries(ilnet PUBLIC ${OpenCV_LIBS} PRIVATE nlohmann_json::nlohmann_json Threads::Threads DNNL::dnnl OpenMP::OpenMP_CXX PkgConfig::MATIO ZLIB::ZLIB)
 
 add_executable(ilnet_cli apps/main.cpp apps/cmd_track.cpp apps/cmd_score.cpp apps/cmd_eval.cpp apps/cmd_models.cpp)
 set_target_properties(ilnet_cli PROPERTIES OUTPUT_NAME ilnet RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
@@ -75,4 +79,7 @@ if(ILNET_BUILD_TESTS)
 endif()
 if(ILNET_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(ILNET_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -75,7 +75,73 @@ TEST(OtbSequence, BadMetaIsAnError) {
   write_file(dir / "S" / "otb_meta.json", "{ not json");
   EXPECT_NE(error_of([&] { load_otb_sequence(dir / "S"); }).find("otb_meta.json: invalid JSON"), std::string::npos);
   write_file(dir / "S" / "otb_meta.json", R"({"startFrame": "one"})");
-  EXPECT_NE(error_of([&] { load_otb_sequence(dir / "S"); }).find("otb_meta.json: bad metadata field"), std::string::npos);
+  EXPECT_NE(error_of([&] { load_otb_sequence(dir / "S"); }).find("otb_meta.json: startFrame must be an integer"),
+            std::string::npos);
+}
+
+TEST(OtbSequence, MetaFrameNumbersMustBeSaneIntegers) {
+  TempDir dir;
+  SyntheticScene scene;
+  scene.frames = 3;
+  scene.write_otb(dir / "S");
+  const fs::path meta = dir / "S" / "otb_meta.json";
+  auto error_for = [&](const std::string& json) {
+    write_file(meta, json);
+    return error_of([&] { load_otb_sequence(dir / "S"); });
+  };
+  // 4294967297 wrapped to 1, 1.5 truncated to 1, -5 gave img/00-5.jpg.
+  for (const char* bad : {R"({"startFrame": 4294967297})", R"({"startFrame": 1.5})", R"({"startFrame": -5})",
+                          R"({"startFrame": 0})", R"({"startFrame": true})", R"({"startFrame": 1e300})"}) {
+    const std::string msg = error_for(bad);
+    EXPECT_EQ(msg.rfind(meta.string() + ": startFrame must be an integer from 1 to 10000000, got ", 0), 0u)
+        << bad << " -> " << msg;
+  }
+  EXPECT_NE(error_for(R"({"endFrame": 99999999999})").find("endFrame must be an integer"), std::string::npos);
+  EXPECT_NE(error_for(R"({"endFrame": 2.5})").find("endFrame must be an integer"), std::string::npos);
+  EXPECT_NE(error_for(R"({"startFrame": 3, "endFrame": 2})").find("endFrame 2 is before startFrame 3"),
+            std::string::npos);
+  EXPECT_NE(error_for(R"({"gt_skip": -1})").find("gt_skip must be an integer from 0"), std::string::npos);
+  EXPECT_NE(error_for(R"({"gt_skip": 0.5})").find("gt_skip must be an integer from 0"), std::string::npos);
+  EXPECT_NE(error_for(R"([1, 2])").find("expected a JSON object"), std::string::npos);
+  // Integral floats, as MATLAB-made files write them, are frame numbers.
+  write_file(meta, R"({"startFrame": 2.0, "endFrame": 3e0})");
+  const Sequence seq = load_otb_sequence(dir / "S");
+  EXPECT_EQ(seq.start_frame, 2);
+  EXPECT_EQ(seq.frames.size(), 2u);
+}
+
+TEST(OtbSequence, AttributeNamesWithControlCharactersAreRefused) {
+  TempDir dir;
+  SyntheticScene scene;
+  scene.frames = 3;
+  scene.write_otb(dir / "S");
+  const fs::path meta = dir / "S" / "otb_meta.json";
+  for (const char* bad : {R"({"attributes": ["IV", "S\nV"]})", R"({"attributes": "IV,O\u0007CC"})",
+                          R"({"attributes": ["a\u007fb"]})", R"({"attributes": ["../../x"]})",
+                          R"({"attributes": [""]})", R"({"attributes": [3]})", R"({"attributes": 3})"}) {
+    write_file(meta, bad);
+    const std::string msg = error_of([&] { load_otb_sequence(dir / "S"); });
+    EXPECT_EQ(msg.rfind(meta.string() + ": ", 0), 0u) << bad << " -> " << msg;
+    EXPECT_NE(msg.find("attribute"), std::string::npos) << msg;
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+  }
+  // attrs.txt: one line or one a line; a control character is refused with its line.
+  fs::remove(meta);
+  write_file(dir / "S" / "attrs.txt", "IV, SV\r\nOCC\n");
+  EXPECT_EQ(load_otb_sequence(dir / "S").attributes, (std::vector<std::string>{"IV", "SV", "OCC"}));
+  write_file(dir / "S" / "attrs.txt", "IV\nS\x1bV\n");
+  const std::string msg = error_of([&] { load_otb_sequence(dir / "S"); });
+  EXPECT_EQ(msg.rfind((dir / "S" / "attrs.txt").string() + ":2: attribute name", 0), 0u) << msg;
+}
+
+TEST(OtbSequence, HugeFrameNumberInAFileNameIsAnError) {
+  TempDir dir;
+  SyntheticScene scene;
+  scene.frames = 2;
+  scene.write_otb(dir / "S");
+  write_file(dir / "S" / "img" / "123456789012345678901234567890.jpg", "");
+  const std::string msg = error_of([&] { load_otb_sequence(dir / "S"); });
+  EXPECT_NE(msg.find("123456789012345678901234567890.jpg: frame number is larger than"), std::string::npos) << msg;
 }
 
 TEST(ImageFolder, NaturalOrderAndEmptyFolder) {
@@ -161,6 +227,23 @@ TEST(Annotations, ToolkitLayoutWithMeta) {
   EXPECT_EQ(ann[0].groundtruth[0], (Box{2, 2, 5, 5}));
   EXPECT_EQ(ann[0].attributes, std::vector<std::string>{"IV"});
   EXPECT_EQ(ann[1].groundtruth.size(), 2u);
+}
+
+TEST(Annotations, ToolkitMetaIsCheckedPerSequence) {
+  TempDir dir;
+  write_file(dir / "groundtruth" / "T" / "groundtruth_rect.txt", "1,1,5,5\n2,2,5,5\n3,3,5,5\n4,4,5,5\n");
+  const fs::path meta = dir / "set_meta.json";
+  auto error_for = [&](const std::string& json) {
+    write_file(meta, json);
+    return error_of([&] { load_annotations(dir.path()); });
+  };
+  // startFrame -5 and endFrame 2147483647 overflowed int in endFrame - startFrame + 1.
+  std::string msg = error_for(R"({"T": {"startFrame": -5, "endFrame": 2147483647}})");
+  EXPECT_EQ(msg.rfind(meta.string() + ": T: startFrame must be an integer", 0), 0u) << msg;
+  msg = error_for(R"({"T": {"startFrame": 1, "endFrame": 3, "attributes": ["I\tV"]}})");
+  EXPECT_EQ(msg.rfind(meta.string() + ": T: attribute name", 0), 0u) << msg;
+  msg = error_for(R"(["T"])");
+  EXPECT_EQ(msg.rfind(meta.string() + ": expected a JSON object", 0), 0u) << msg;
 }
 
 TEST(SharedData, LoadsTheThreeOtbSequences) {

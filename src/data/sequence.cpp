@@ -10,6 +10,7 @@
 
 #include "ilnet/data.hpp"
 #include "ilnet/error.hpp"
+#include "sequence_meta.hpp"
 #include "text.hpp"
 
 namespace ilnet {
@@ -60,65 +61,18 @@ bool natural_less(const std::string& a, const std::string& b) {
   return a.size() - i < b.size() - j;
 }
 
-struct SequenceMeta {
-  std::optional<int> start_frame, end_frame;
-  int gt_skip = 0;
-  std::vector<std::string> attributes;
-};
-
-std::vector<std::string> parse_attributes(const std::string& text) {
-  std::vector<std::string> out;
-  for (const auto& token : split_numbers_line(text)) out.push_back(token);
-  return out;
-}
-
-nlohmann::json read_json_file(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) fail(file, "cannot be opened for reading");
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    fail(file, std::string("invalid JSON: ") + e.what());
-  }
-}
-
-SequenceMeta meta_from_json(const nlohmann::json& j, const fs::path& file) {
-  SequenceMeta meta;
-  if (!j.is_object()) fail(file, "expected a JSON object of sequence metadata");
-  try {
-    if (j.contains("startFrame")) meta.start_frame = j.at("startFrame").get<int>();
-    if (j.contains("endFrame")) meta.end_frame = j.at("endFrame").get<int>();
-    if (j.contains("gt_skip")) meta.gt_skip = j.at("gt_skip").get<int>();
-    if (j.contains("attributes")) {
-      const auto& a = j.at("attributes");
-      if (a.is_string()) meta.attributes = parse_attributes(a.get<std::string>());
-      else meta.attributes = a.get<std::vector<std::string>>();
-    }
-  } catch (const nlohmann::json::exception& e) {
-    fail(file, std::string("bad metadata field: ") + e.what());
-  }
-  if (meta.gt_skip < 0) fail(file, "gt_skip must not be negative");
-  if (meta.start_frame && meta.end_frame && *meta.end_frame < *meta.start_frame)
-    fail(file, "endFrame is before startFrame");
-  return meta;
-}
-
 // otb_meta.json, else attrs.txt, else nothing.
 SequenceMeta read_sequence_meta(const fs::path& dir) {
   const fs::path meta_file = dir / "otb_meta.json";
   if (fs::exists(meta_file)) return meta_from_json(read_json_file(meta_file), meta_file);
   SequenceMeta meta;
   const fs::path attrs = dir / "attrs.txt";
-  if (fs::exists(attrs)) {
-    std::ifstream in(attrs);
-    std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    meta.attributes = parse_attributes(all);
-  }
+  if (fs::exists(attrs)) meta.attributes = read_attributes_file(attrs);
   return meta;
 }
 
 // Applies gt_skip and cuts the ground truth to `frames` boxes.
-std::vector<Box> cut_groundtruth(std::vector<Box> gt, const fs::path& file, int skip, std::size_t frames) {
+std::vector<Box> cut_groundtruth(std::vector<Box> gt, const fs::path& file, long skip, std::size_t frames) {
   if (std::size_t(skip) >= gt.size()) fail(file, "gt_skip " + std::to_string(skip) + " leaves no boxes");
   gt.erase(gt.begin(), gt.begin() + skip);
   if (gt.size() < frames)
@@ -170,7 +124,9 @@ Sequence load_otb_sequence(const fs::path& dir, const std::string& groundtruth_n
   for (const auto& p : list_images(img_dir)) {
     const std::string stem = p.stem().string();
     if (!all_digits(stem)) fail(p, "frame name is not a number (OTB frames are img/0001.jpg, ...)");
-    const long number = std::stol(stem);
+    const std::size_t lead = stem.find_first_not_of('0');
+    const long number = lead == std::string::npos ? 0 : stem.size() - lead > 9 ? kMaxFrameNumber + 1 : std::stol(stem);
+    if (number > kMaxFrameNumber) fail(p, "frame number is larger than " + std::to_string(kMaxFrameNumber));
     if (numbered.count(number)) fail(p, "frame number " + std::to_string(number) + " appears twice");
     numbered[number] = p;
   }
@@ -288,6 +244,7 @@ std::vector<Annotation> load_annotations(const fs::path& dir, const std::vector<
         meta_file = entry.path();
     }
     if (!meta_file.empty()) meta_all = read_json_file(meta_file);
+    if (!meta_all.is_object()) fail(meta_file, "expected a JSON object of sequence name -> metadata");
     std::vector<std::string> names;
     for (const auto& entry : fs::directory_iterator(toolkit_gt, ec))
       if (entry.is_directory() && fs::exists(entry.path() / kGroundtruthName)) names.push_back(entry.path().filename().string());
@@ -300,8 +257,8 @@ std::vector<Annotation> load_annotations(const fs::path& dir, const std::vector<
       a.groundtruth_file = toolkit_gt / name / kGroundtruthName;
       auto gt = read_box_file(a.groundtruth_file);
       SequenceMeta meta;
-      if (meta_all.contains(name)) meta = meta_from_json(meta_all.at(name), meta_file);
-      std::size_t frames = gt.size() - std::min<std::size_t>(gt.size(), meta.gt_skip);
+      if (meta_all.contains(name)) meta = meta_from_json(meta_all.at(name), meta_file, name);
+      std::size_t frames = gt.size() - std::min<std::size_t>(gt.size(), std::size_t(meta.gt_skip));
       if (meta.start_frame && meta.end_frame) frames = std::size_t(*meta.end_frame - *meta.start_frame + 1);
       a.groundtruth = cut_groundtruth(std::move(gt), a.groundtruth_file, meta.gt_skip, frames);
       a.attributes = meta.attributes;
