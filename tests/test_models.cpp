@@ -208,3 +208,108 @@ TEST(Geometry, MobileNetShiftMovesTheMapByOneCell) {
   EXPECT_LT(aligned, 0.5 * unaligned);
   EXPECT_LT(aligned, 0.5 * wrong_way);
 }
+
+namespace {
+
+// A committed fuzz input for tfjs: model.json, a line "--shard--", then the
+// bytes of weights.bin. Written into `dir`; returns model.json.
+fs::path write_tfjs_case(const fs::path& dir, const std::string& corpus_name) {
+  const std::string all = read_file(fs::path(ILNET_SOURCE_DIR) / "tests/fuzz/corpus/fuzz_tfjs" / corpus_name);
+  const std::string sep = "\n--shard--\n";
+  const auto at = all.find(sep);
+  write_file(dir / "model.json", all.substr(0, at));
+  std::ofstream(dir / "weights.bin", std::ios::binary) << (at == std::string::npos ? "" : all.substr(at + sep.size()));
+  return dir / "model.json";
+}
+
+}  // namespace
+
+TEST(TfjsImport, MadeUpModelsImportAndInferShapes) {
+  TempDir dir;
+  const auto block = nn::import_tfjs(write_tfjs_case(dir.path(), "mobile_block"), {"out"});
+  const auto shapes = block.graph.infer_shapes({1, 16, 16, 3}, block.outputs[0]);
+  EXPECT_EQ(shapes[block.outputs[0]], (nn::Shape{1, 1, 1, 5}));
+  const auto plain = nn::import_tfjs(write_tfjs_case(dir.path(), "plain_conv"), {"out"});
+  EXPECT_EQ(plain.graph.infer_shapes({1, 9, 9, 3}, plain.outputs[0])[plain.outputs[0]], (nn::Shape{1, 4, 4, 2}));
+}
+
+// Inputs that crashed the importer or got past it (kept in the fuzz corpus):
+// each must now be one ilnet::Error line naming the model file.
+TEST(TfjsImport, CorruptGraphsAreErrorsNamingTheFile) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"regression-node-without-name", "node without a string name"},     // was json::out_of_range
+      {"regression-shape-product-wraps", "shards end before weight 'w'"},  // was a write far past the weights
+      {"regression-cycle", "has a cycle"},                                  // was a stack overflow
+      {"regression-stride-zero", "window or stride 0"},                     // was a division by zero later
+      {"regression-stride-not-a-number", "holds 'x', not an integer"},      // was std::invalid_argument
+      {"regression-scale-beyond-float", "beyond float range"},              // were infinite weights
+      {"regression-missing-input", "has 1 inputs, needs more"},            // was std::out_of_range
+  };
+  for (const auto& [name, what] : cases) {
+    TempDir dir;
+    const fs::path model = write_tfjs_case(dir.path(), name);
+    std::string msg;
+    try {
+      nn::import_tfjs(model, {"out"});
+    } catch (const Error& e) {
+      msg = e.what();
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << name << ": not an ilnet::Error: " << e.what();
+      continue;
+    }
+    EXPECT_EQ(msg.rfind(model.string() + ": ", 0), 0u) << name << ": " << msg;
+    EXPECT_NE(msg.find(what), std::string::npos) << name << ": " << msg;
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << name << ": " << msg;
+  }
+}
+
+TEST(TfjsImport, ShardsMustLieBesideTheModel) {
+  TempDir dir;
+  const fs::path model = write_tfjs_case(dir / "m", "plain_conv");
+  fs::rename(dir / "m" / "weights.bin", dir / "outside.bin");
+  std::string json = read_file(model);
+  for (const std::string& bad : std::vector<std::string>{"../outside.bin", (dir / "outside.bin").string(), "/dev/zero"}) {
+    std::string changed = json;
+    changed.replace(changed.find("\"weights.bin\""), 13, "\"" + bad + "\"");
+    write_file(model, changed);
+    const std::string msg = error_of([&] { nn::import_tfjs(model, {"out"}); });
+    EXPECT_NE(msg.find("must be a file name beside model.json"), std::string::npos) << bad << ": " << msg;
+  }
+}
+
+TEST(TfjsImport, DeepChainsAreBoundedNotAStackOverflow) {
+  auto chain = [](int length) {
+    nlohmann::json nodes = nlohmann::json::array();
+    nodes.push_back({{"name", "n0"}, {"op", "Placeholder"}});
+    for (int i = 1; i <= length; ++i)
+      nodes.push_back({{"name", i == length ? "out" : "n" + std::to_string(i)}, {"op", "Identity"},
+                       {"input", {"n" + std::to_string(i - 1)}}});
+    return nlohmann::json{{"modelTopology", {{"node", nodes}}}, {"weightsManifest", nlohmann::json::array()}}.dump();
+  };
+  TempDir dir;
+  write_file(dir / "model.json", chain(1000));
+  EXPECT_NO_THROW(nn::import_tfjs(dir / "model.json", {"out"}));
+  write_file(dir / "model.json", chain(100000));
+  EXPECT_NE(error_of([&] { nn::import_tfjs(dir / "model.json", {"out"}); }).find("deeper than 2000"), std::string::npos);
+}
+
+// .mat files that made libmatio ask for gigabytes or got past the reader (kept
+// in the fuzz corpus): each must now be one ilnet::Error line naming the file.
+TEST(MatConvNetImport, CorruptFilesAreErrorsNotHugeAllocations) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"found-oom-1.mat", "corrupt .mat file"},  // libmatio asked for 1.4 GB
+      {"found-oom-2.mat", "corrupt .mat file"},
+      {"regression-huge-dims.mat", "corrupt .mat file: an array whose data does not match its dimensions"},  // 40 GB
+      {"regression-double-beyond-float.mat", "layer conv1 weights hold a value beyond float range"},
+  };
+  for (const auto& [name, what] : cases) {
+    const fs::path file = fs::path(ILNET_SOURCE_DIR) / "tests/fuzz/corpus/fuzz_matconvnet" / name;
+    const std::string msg = error_of([&] { nn::read_matconvnet_vggm(file); });
+    EXPECT_EQ(msg.rfind(file.string() + ": ", 0), 0u) << name << ": " << msg;
+    EXPECT_NE(msg.find(what), std::string::npos) << name << ": " << msg;
+  }
+  // The made-up VGG-M of the corpus (zero weights, 10 KB compressed) reads.
+  const auto w = nn::read_matconvnet_vggm(fs::path(ILNET_SOURCE_DIR) /
+                                          "tests/fuzz/corpus/fuzz_matconvnet/vggm_zero_weights.mat");
+  EXPECT_EQ(w.conv3.weights.size(), 512u * 256 * 3 * 3);
+}

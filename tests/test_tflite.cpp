@@ -86,3 +86,46 @@ TEST(TfliteImport, TruncatedOrForeignFilesAreErrors) {
   EXPECT_NE(error_of([&] { nn::import_tflite(dir / "foreign.tflite", {"x"}); }).find("not a TFLite model"),
             std::string::npos);
 }
+
+namespace {
+
+fs::path tflite_corpus(const std::string& name) {
+  return fs::path(ILNET_SOURCE_DIR) / "tests/fuzz/corpus/fuzz_tflite" / name;
+}
+
+}  // namespace
+
+// The made-up flatbuffers of the fuzz corpus (tests/fuzz/make_seeds.py): no
+// model from ../shared needed.
+TEST(TfliteImport, MadeUpModelsImportAndInferShapes) {
+  const auto block = nn::import_tflite(tflite_corpus("mobile_block.tflite"), {"out"});
+  EXPECT_EQ(block.graph.infer_shapes({1, 8, 8, 3}, block.outputs[0])[block.outputs[0]], (nn::Shape{1, 1, 1, 2}));
+  const auto pool = nn::import_tflite(tflite_corpus("pool_add.tflite"), {"out"});
+  EXPECT_EQ(pool.graph.infer_shapes({1, 6, 6, 2}, pool.outputs[0])[pool.outputs[0]], (nn::Shape{1, 3, 3, 2}));
+}
+
+// Flatbuffers that crashed the importer or got past it (kept in the fuzz
+// corpus): each must now be one ilnet::Error line naming the file.
+TEST(TfliteImport, CorruptGraphsAreErrorsNamingTheFile) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"regression-input-without-shape.tflite", "input tensor input has no channel dimension"},  // was UB
+      {"regression-conv-weights-3d.tflite", "net/conv/weights is not 4-D"},  // was std::out_of_range
+      {"regression-tensor-index.tflite", "tensor index 99 of 11"},           // was std::out_of_range
+      {"regression-pool-stride-zero.tflite", "window or stride of 0"},       // was a division by zero later
+      {"regression-negative-dims.tflite", "has a dimension -1"},             // was a conv with -1 rows
+  };
+  for (const auto& [name, what] : cases) {
+    const fs::path file = tflite_corpus(name);
+    std::string msg;
+    try {
+      nn::import_tflite(file, {"out"});
+    } catch (const Error& e) {
+      msg = e.what();
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << name << ": not an ilnet::Error: " << e.what();
+      continue;
+    }
+    EXPECT_EQ(msg.rfind(file.string() + ": ", 0), 0u) << name << ": " << msg;
+    EXPECT_NE(msg.find(what), std::string::npos) << name << ": " << msg;
+  }
+}

@@ -1,8 +1,12 @@
 // TensorFlow.js graph models (model.json + binary shards).
+#include <cerrno>
+#include <climits>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <map>
 #include <set>
@@ -78,7 +82,13 @@ class TfjsReader {
     if (!model_.contains("modelTopology") || !model_["modelTopology"].contains("node") ||
         !model_.contains("weightsManifest"))
       fail(file, "not a tfjs graph model (no modelTopology.node / weightsManifest)");
-    for (const auto& n : model_["modelTopology"]["node"]) nodes_[n.at("name").get<std::string>()] = &n;
+    const json& node_list = model_["modelTopology"]["node"];
+    if (!node_list.is_array()) fail(file, "modelTopology.node is not a list");
+    for (const auto& n : node_list) {
+      if (!n.is_object() || !n.contains("name") || !n["name"].is_string() || !n.contains("op") || !n["op"].is_string())
+        fail(file, "modelTopology.node holds a node without a string name and op");
+      nodes_[n["name"].get<std::string>()] = &n;
+    }
     read_weights();
   }
 
@@ -101,22 +111,45 @@ class TfjsReader {
   const fs::path& file() const { return file_; }
 
  private:
+  // A shard named in the manifest: a plain relative path beside model.json.
+  fs::path shard_path(const json& entry) const {
+    if (!entry.is_string()) fail(file_, "weightsManifest paths must be strings, got " + entry.dump());
+    const fs::path rel = entry.get<std::string>();
+    bool ok = !rel.empty() && rel.is_relative();
+    for (const auto& part : rel) ok = ok && part != "..";
+    if (!ok) fail(file_, "weight shard path '" + entry.get<std::string>() + "' must be a file name beside model.json");
+    const fs::path shard = file_.parent_path() / rel;
+    std::error_code ec;
+    if (!fs::is_regular_file(shard, ec)) fail(shard, "weight shard is missing or unreadable");
+    return shard;
+  }
+
   void read_weights() {
-    const fs::path dir = file_.parent_path();
-    for (const auto& group : model_["weightsManifest"]) {
+    const json& manifest = model_["weightsManifest"];
+    if (!manifest.is_array()) fail(file_, "weightsManifest is not a list");
+    for (const auto& group : manifest) {
       std::string bytes;
       for (const auto& p : group.at("paths")) {
-        const fs::path shard = dir / p.get<std::string>();
+        const fs::path shard = shard_path(p);
         std::ifstream in(shard, std::ios::binary);
         if (!in) fail(shard, "weight shard is missing or unreadable");
         bytes.append(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+        if (in.bad()) fail(shard, "read error");
       }
       std::size_t offset = 0;
       for (const auto& w : group.at("weights")) {
         const std::string name = w.at("name");
         Constant c;
+        // Every dimension at least 1 and their product within what the shards
+        // hold, so that no size below overflows or asks for more than the file.
         std::size_t count = 1;
-        for (const auto& d : w.at("shape")) c.shape.push_back(d.get<int>()), count *= d.get<std::size_t>();
+        for (const auto& d : w.at("shape")) {
+          const auto dim = d.is_number_integer() ? d.get<std::int64_t>() : -1;
+          if (dim < 1) fail(file_, "weight '" + name + "' has a bad dimension " + d.dump());
+          if (std::uint64_t(dim) > bytes.size() || (count *= std::size_t(dim)) > bytes.size())
+            fail(file_, "weight shards end before weight '" + name + "' (corrupt or truncated shard)");
+          c.shape.push_back(int(dim));
+        }
         const std::string dtype = w.at("dtype");
         std::string stored = dtype;
         double scale = 1, min = 0;
@@ -131,28 +164,35 @@ class TfjsReader {
                                   : (stored == "float32" || stored == "int32") ? 4
                                                                                 : 0;
         if (!width) fail(file_, "weight '" + name + "' has unsupported dtype " + stored);
-        if (offset + count * width > bytes.size())
+        if (count * width > bytes.size() - offset)
           fail(file_, "weight shards end before weight '" + name + "' (corrupt or truncated shard)");
         const unsigned char* p = reinterpret_cast<const unsigned char*>(bytes.data()) + offset;
         c.values.resize(count);
         for (std::size_t i = 0; i < count; ++i) {
-          if (stored == "uint8") c.values[i] = float(p[i] * scale + min);
-          else if (stored == "bool") c.values[i] = float(p[i]);
+          double v = 0;
+          if (stored == "uint8") v = p[i] * scale + min;
+          else if (stored == "bool") v = p[i];
           else if (stored == "uint16") {
             std::uint16_t q;
             std::memcpy(&q, p + 2 * i, 2);
-            c.values[i] = float(q * scale + min);
+            v = q * scale + min;
           } else if (stored == "float16") {
             std::uint16_t h;
             std::memcpy(&h, p + 2 * i, 2);
-            c.values[i] = half_to_float(h);
+            v = half_to_float(h);
           } else if (stored == "int32") {
-            std::int32_t v;
-            std::memcpy(&v, p + 4 * i, 4);
-            c.values[i] = float(v);
+            std::int32_t q;
+            std::memcpy(&q, p + 4 * i, 4);
+            v = q;
           } else {
-            std::memcpy(&c.values[i], p + 4 * i, 4);
+            float f;
+            std::memcpy(&f, p + 4 * i, 4);
+            v = f;
           }
+          // float(v) of a double beyond float's range is undefined.
+          if (std::isfinite(v) && std::abs(v) > double(std::numeric_limits<float>::max()))
+            fail(file_, "weight '" + name + "' holds a value beyond float range (bad quantization scale or min)");
+          c.values[i] = float(v);
         }
         offset += count * width;
         constants_[name] = std::move(c);
@@ -191,7 +231,16 @@ std::vector<int> attr_ints(const json& node, const char* key) {
   std::vector<int> out;
   if (node.contains("attr") && node["attr"].contains(key) && node["attr"][key].contains("list") &&
       node["attr"][key]["list"].contains("i"))
-    for (const auto& v : node["attr"][key]["list"]["i"]) out.push_back(std::stoi(v.get<std::string>()));
+    for (const auto& v : node["attr"][key]["list"]["i"]) {
+      // tfjs writes int64 attributes as decimal strings.
+      const std::string text = v.is_string() ? v.get<std::string>() : v.dump();
+      char* end = nullptr;
+      errno = 0;
+      const long long value = std::strtoll(text.c_str(), &end, 10);
+      if (text.empty() || *end || errno == ERANGE || value < INT_MIN || value > INT_MAX)
+        throw Error("attribute " + std::string(key) + " holds '" + text + "', not an integer");
+      out.push_back(int(value));
+    }
   return out;
 }
 
@@ -206,27 +255,46 @@ std::vector<std::string> attr_strings(const json& node, const char* key) {
 // Pattern constants may be stored as float16 (1/6 -> 0.16663).
 bool near(float a, float b) { return std::abs(a - b) <= 1e-3f * std::max(1.f, std::abs(b)); }
 
+// Kernel sizes and strides beyond this are refused as corrupt.
+constexpr int kMaxWindow = 1024;
+
+// in[k], or an error naming the node when it has fewer inputs.
+const std::string& arg(const std::vector<std::string>& in, std::size_t k, const std::string& name, const fs::path& file) {
+  if (k >= in.size()) fail(file, "node '" + name + "' has " + std::to_string(in.size()) + " inputs, needs more");
+  return in[k];
+}
+
 class Translator {
  public:
   Translator(const TfjsReader& r, const std::vector<std::string>& outputs) : r_(r) {
-    // The subgraph the outputs need, and how often each node is read in it.
-    std::function<void(const std::string&)> visit = [&](const std::string& name) {
-      if (!needed_.insert(name).second) return;
+    // The subgraph the outputs need, and how often each node is read in it
+    // (a work list, not recursion: a file may chain any number of nodes).
+    std::vector<std::string> todo;
+    for (const auto& o : outputs) {
+      todo.push_back(o);
+      protected_.insert(o);
+    }
+    while (!todo.empty()) {
+      const std::string name = todo.back();
+      todo.pop_back();
+      if (!needed_.insert(name).second) continue;
       for (const auto& in : data_inputs(r_.node(name))) {
         ++consumers_[in];
-        visit(in);
+        todo.push_back(in);
       }
-    };
-    for (const auto& o : outputs) {
-      visit(o);
-      protected_.insert(o);
     }
   }
 
   int emit(const std::string& name) {
     const auto it = emitted_.find(name);
     if (it != emitted_.end()) return it->second;
+    // Translation recurses along the inputs: refuse cycles and chains deeper
+    // than any real network (and than the stack).
+    if (!in_progress_.insert(name).second) unsupported(name, "the graph has a cycle through this node");
+    if (in_progress_.size() > kMaxDepth)
+      unsupported(name, "the graph is deeper than " + std::to_string(kMaxDepth) + " layers");
     const int id = translate(name);
+    in_progress_.erase(name);
     emitted_[name] = id;
     return id;
   }
@@ -261,7 +329,7 @@ class Translator {
   // name == Relu6(Add(y, 3)) -> y
   std::optional<std::string> relu6_of_plus3(const std::string& name) const {
     if (op(name) != "Relu6") return std::nullopt;
-    const std::string add = data_inputs(node(name)).at(0);
+    const std::string add = arg(data_inputs(node(name)), 0, name, r_.file());
     if (op(add) != "Add" && op(add) != "AddV2") return std::nullopt;
     const auto ws = with_scalar(add);
     if (!ws || !near(ws->second, 3.f)) return std::nullopt;
@@ -296,6 +364,8 @@ class Translator {
     w.kh = kh, w.kw = kw;
     w.sh = strides.size() == 4 ? strides[1] : 1;
     w.sw = strides.size() == 4 ? strides[2] : 1;
+    for (int v : {w.kh, w.kw, w.sh, w.sw})
+      if (v < 1 || v > kMaxWindow) unsupported(name, "window or stride " + std::to_string(v) + " (1 to 1024 expected)");
     if (padding == "SAME") w.same = true;
     else if (padding != "VALID") unsupported(name, "padding " + padding);
     return w;
@@ -306,33 +376,36 @@ class Translator {
     const std::string kind = n.at("op");
     const auto in = data_inputs(n);
     if (kind == "Placeholder") return graph.add_input(name, 3);
-    if (kind == "Identity" || kind == "Squeeze") return emit(in.at(0));
+    if (kind == "Identity" || kind == "Squeeze") return emit(arg(in, 0, name, r_.file()));
     if (kind == "_FusedConv2D" || kind == "Conv2D" || kind == "FusedDepthwiseConv2dNative" ||
         kind == "DepthwiseConv2dNative")
       return conv(name, n, in, kind.find("Depthwise") != std::string::npos);
     if (kind == "_FusedMatMul" || kind == "MatMul") return matmul(name, n, in);
     if (kind == "Relu" || kind == "Relu6") {
-      const int x = emit(in.at(0));
-      return activate(x, in.at(0), kind == "Relu" ? Activation::kRelu : Activation::kRelu6, name);
+      const int x = emit(arg(in, 0, name, r_.file()));
+      return activate(x, arg(in, 0, name, r_.file()), kind == "Relu" ? Activation::kRelu : Activation::kRelu6, name);
     }
     if (kind == "Mul") return mul(name, in);
     if (kind == "Add" || kind == "AddV2" || kind == "Sub" || kind == "RealDiv") {
       if (auto ws = with_scalar(name)) {
-        const bool scalar_first = scalar(in.at(0)).has_value();
+        const bool scalar_first = scalar(arg(in, 0, name, r_.file())).has_value();
         const int x = emit(ws->first);
         const float c = ws->second;
         if (kind == "Add" || kind == "AddV2") return graph.add_affine(name, x, 1.f, c);
         if (kind == "Sub") return scalar_first ? graph.add_affine(name, x, -1.f, c) : graph.add_affine(name, x, 1.f, -c);
-        if (!scalar_first) return graph.add_affine(name, x, 1.f / c, 0.f);
+        if (!scalar_first) {
+          if (c == 0.f) unsupported(name, "division by zero");
+          return graph.add_affine(name, x, 1.f / c, 0.f);
+        }
         unsupported(name, "division by a tensor");
       }
-      if (kind == "Add" || kind == "AddV2") return graph.add_add(name, emit(in.at(0)), emit(in.at(1)));
+      if (kind == "Add" || kind == "AddV2") return graph.add_add(name, emit(arg(in, 0, name, r_.file())), emit(arg(in, 1, name, r_.file())));
       unsupported(name, kind + " of two tensors");
     }
     if (kind == "Mean") {
-      const auto& axes = r_.constant(in.at(1)).values;
+      const auto& axes = r_.constant(arg(in, 1, name, r_.file())).values;
       if (axes.size() != 2 || axes[0] != 1.f || axes[1] != 2.f) unsupported(name, "Mean over axes other than H, W");
-      const int id = graph.add_global_avg_pool(name, emit(in.at(0)));
+      const int id = graph.add_global_avg_pool(name, emit(arg(in, 0, name, r_.file())));
       global_.insert(id);
       return id;
     }
@@ -340,15 +413,15 @@ class Translator {
       const auto k = attr_ints(n, "ksize");
       if (k.size() != 4) unsupported(name, "pooling without ksize");
       const Window w = window_of(name, k[1], k[2]);
-      const int x = emit(in.at(0));
+      const int x = emit(arg(in, 0, name, r_.file()));
       return kind == "AvgPool" ? graph.add_avg_pool(name, x, w) : graph.add_max_pool(name, x, w);
     }
-    if (kind == "Softmax") return graph.add_softmax(name, emit(in.at(0)));
+    if (kind == "Softmax") return graph.add_softmax(name, emit(arg(in, 0, name, r_.file())));
     unsupported(name, "op " + kind + " is not supported");
   }
 
   int conv(const std::string& name, const json& n, const std::vector<std::string>& in, bool depthwise) {
-    const Constant& w = r_.constant(in.at(1));
+    const Constant& w = r_.constant(arg(in, 1, name, r_.file()));
     if (w.shape.size() != 4) unsupported(name, "filter is not 4-D");
     const int kh = w.shape[0], kw = w.shape[1], cin = w.shape[2], mult = w.shape[3];
     ConvParams p;
@@ -371,7 +444,7 @@ class Translator {
               p.weights[((std::size_t(o) * cin + i) * kh + y) * kw + x] = w.values[((std::size_t(y) * kw + x) * cin + i) * p.cout + o];
     }
     apply_fused_ops(name, n, in, p);
-    const int x = emit(in.at(0));
+    const int x = emit(arg(in, 0, name, r_.file()));
     const int id = graph.add_conv(name, x, std::move(p));
     if (global_.count(x) && kh == 1 && kw == 1) global_.insert(id);
     return id;
@@ -381,7 +454,7 @@ class Translator {
     const auto ops = attr_strings(n, "fused_ops");
     for (std::size_t i = 0; i < ops.size(); ++i) {
       if (ops[i] == "BiasAdd") {
-        p.bias = r_.constant(in.at(2)).values;
+        p.bias = r_.constant(arg(in, 2, name, r_.file())).values;
         if (int(p.bias.size()) != p.cout) unsupported(name, "bias size does not match the output channels");
       } else if (ops[i] == "Relu") {
         p.activation = Activation::kRelu;
@@ -394,7 +467,7 @@ class Translator {
   }
 
   int matmul(const std::string& name, const json& n, const std::vector<std::string>& in) {
-    const Constant& w = r_.constant(in.at(1));
+    const Constant& w = r_.constant(arg(in, 1, name, r_.file()));
     if (w.shape.size() != 2) unsupported(name, "matrix is not 2-D");
     if (n.contains("attr") && n["attr"].contains("transpose_b") && n["attr"]["transpose_b"].value("b", false))
       unsupported(name, "transposed matrix");
@@ -404,14 +477,14 @@ class Translator {
     for (int i = 0; i < p.cin; ++i)
       for (int o = 0; o < p.cout; ++o) p.weights[std::size_t(o) * p.cin + i] = w.values[std::size_t(i) * p.cout + o];
     apply_fused_ops(name, n, in, p);
-    return graph.add_conv(name, emit(in.at(0)), std::move(p));
+    return graph.add_conv(name, emit(arg(in, 0, name, r_.file())), std::move(p));
   }
 
   int mul(const std::string& name, const std::vector<std::string>& in) {
     // Hard-swish written out: Mul(Mul(x, 1/6), Relu6(Add(x, 3))).
     for (int first = 0; first < 2; ++first) {
-      const std::string& a = in.at(first);
-      const std::string& b = in.at(1 - first);
+      const std::string& a = arg(in, first, name, r_.file());
+      const std::string& b = arg(in, 1 - first, name, r_.file());
       if (op(a) != "Mul") continue;
       const auto sixth = with_scalar(a);
       const auto plus3 = relu6_of_plus3(b);
@@ -433,14 +506,15 @@ class Translator {
       return id;
     }
     // Channel scaling (squeeze-excite): one operand is a 1x1xC gate.
-    const int a = emit(in.at(0)), b = emit(in.at(1));
+    const int a = emit(arg(in, 0, name, r_.file())), b = emit(arg(in, 1, name, r_.file()));
     if (global_.count(a) && !global_.count(b)) return graph.add_mul(name, b, a);
     if (global_.count(b) && !global_.count(a)) return graph.add_mul(name, a, b);
     unsupported(name, "elementwise product of two feature maps");
   }
 
+  static constexpr std::size_t kMaxDepth = 2000;
   const TfjsReader& r_;
-  std::set<std::string> needed_, protected_;
+  std::set<std::string> needed_, protected_, in_progress_;
   std::map<std::string, int> consumers_;
   std::map<std::string, int> emitted_;
   std::set<int> global_;  // nodes whose output is 1x1 spatially
@@ -448,7 +522,7 @@ class Translator {
 
 }  // namespace
 
-ImportedGraph import_tfjs(const fs::path& model_json, const std::vector<std::string>& outputs) {
+static ImportedGraph import_tfjs_graph(const fs::path& model_json, const std::vector<std::string>& outputs) {
   const TfjsReader reader(model_json);
   std::vector<std::string> full;
   for (const auto& suffix : outputs) {
@@ -467,6 +541,22 @@ ImportedGraph import_tfjs(const fs::path& model_json, const std::vector<std::str
   for (const auto& name : full) out.outputs.push_back(t.emit(name));
   out.graph = std::move(t.graph);
   return out;
+}
+
+
+ImportedGraph import_tfjs(const fs::path& model_json, const std::vector<std::string>& outputs) {
+  // A field of the wrong JSON type, and the graph's own checks, become errors
+  // naming the model file.
+  try {
+    return import_tfjs_graph(model_json, outputs);
+  } catch (const json::exception& e) {
+    fail(model_json, std::string("unexpected model.json content: ") + e.what());
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    const fs::path folder = model_json.parent_path();
+    if (msg.rfind((folder.empty() ? model_json : folder).string(), 0) == 0) throw;
+    fail(model_json, msg);
+  }
 }
 
 }  // namespace ilnet::nn
