@@ -13,6 +13,8 @@
 #                         fuzz_matconvnet
 #   FUZZ_KEEP=DIR keeps what the fuzzers add (DIR/<target>/) instead of
 #   throwing it away; add what you want kept to tests/fuzz/corpus/.
+#   ILNET_FUZZ_NO_BUILD=1 runs the targets already in build-fuzz/.
+#   ILNET_FUZZ_BUILD_DIR=DIR builds in DIR instead of build-fuzz/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-10}"
@@ -26,11 +28,13 @@ if ! command -v clang++-14 >/dev/null; then
   exit 1
 fi
 [ -f /root/.ccache_env ] && . /root/.ccache_env
-cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 \
-  -DILNET_FUZZ=ON -DILNET_BUILD_TESTS=OFF -DILNET_BUILD_BENCHMARKS=OFF >/tmp/ilnet-fuzz-configure.$$.log 2>&1 ||
-  { cat /tmp/ilnet-fuzz-configure.$$.log >&2; echo "fuzz.sh: configuring $build_dir failed" >&2; exit 1; }
-rm -f /tmp/ilnet-fuzz-configure.$$.log
-cmake --build "$build_dir" --target "${targets[@]}" -j"$(nproc)"
+if [ -z "${ILNET_FUZZ_NO_BUILD:-}" ]; then
+  cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 \
+    -DILNET_FUZZ=ON -DILNET_BUILD_TESTS=OFF -DILNET_BUILD_BENCHMARKS=OFF >/tmp/ilnet-fuzz-configure.$$.log 2>&1 ||
+    { cat /tmp/ilnet-fuzz-configure.$$.log >&2; echo "fuzz.sh: configuring $build_dir failed" >&2; exit 1; }
+  rm -f /tmp/ilnet-fuzz-configure.$$.log
+  cmake --build "$build_dir" --target "${targets[@]}" -j"$(nproc)"
+fi
 
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=0:handle_abort=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
@@ -60,7 +64,11 @@ for t in "${targets[@]}"; do
     echo "fuzz.sh: $t ok ($(ls "$seeds" | wc -l) seeds; $(grep -E '^(stat::number_of_executed_units|#[0-9]+.*DONE)' "$log" | tail -1))"
   else
     crash="$(grep -oE "Test unit written to [^ ]+" "$log" | tail -1 | sed 's/Test unit written to //')"
-    echo "fuzz.sh: $t FAILED on input ${crash:-(see log)}; log $log; reproduce: $build_dir/tests/fuzz/$t ${crash:-$seeds}" >&2
+    same=""
+    if [ -n "$crash" ]; then  # a committed input that fails again: name it
+      for f in "$seeds"/*; do cmp -s "$f" "$crash" && same=" (= $f)" && break; done
+    fi
+    echo "fuzz.sh: $t FAILED on input ${crash:-(see log)}$same; log $log; reproduce: $build_dir/tests/fuzz/$t ${crash:-$seeds}" >&2
     grep -E "ERROR: |SUMMARY: |runtime error|fuzz harness|uncaught exception|terminate called" "$log" | head -5 >&2 || true
     failed+=("$t")
   fi

@@ -241,7 +241,7 @@ TEST(TfjsImport, CorruptGraphsAreErrorsNamingTheFile) {
       {"regression-shape-product-wraps", "shards end before weight 'w'"},  // was a write far past the weights
       {"regression-cycle", "has a cycle"},                                  // was a stack overflow
       {"regression-stride-zero", "window or stride 0"},                     // was a division by zero later
-      {"regression-stride-not-a-number", "holds 'x', not an integer"},      // was std::invalid_argument
+      {"regression-stride-not-a-number", "holds \"x\", not an integer"},      // was std::invalid_argument
       {"regression-scale-beyond-float", "beyond float range"},              // were infinite weights
       {"regression-missing-input", "has 1 inputs, needs more"},            // was std::out_of_range
   };
@@ -312,4 +312,17 @@ TEST(MatConvNetImport, CorruptFilesAreErrorsNotHugeAllocations) {
   const auto w = nn::read_matconvnet_vggm(fs::path(ILNET_SOURCE_DIR) /
                                           "tests/fuzz/corpus/fuzz_matconvnet/vggm_zero_weights.mat");
   EXPECT_EQ(w.conv3.weights.size(), 512u * 256 * 3 * 3);
+}
+
+TEST(TfjsImport, DeeplyNestedValuesAndControlCharactersStayOneLine) {
+  TempDir dir;
+  const int depth = 200000;
+  write_file(dir / "model.json", R"({"modelTopology":{"node":[]},"weightsManifest":[{"paths":[)" +
+                                     std::string(depth, '[') + std::string(depth, ']') + R"(],"weights":[]}]})");
+  EXPECT_NE(error_of([&] { nn::import_tfjs(dir / "model.json", {"out"}); }).find("paths must be strings, got a list"),
+            std::string::npos);
+  write_file(dir / "model.json", R"({"modelTopology":{"node":[{"name":"in","op":"Placeholder"},)"
+                                 R"({"name":"out","op":"Evil\nOp","input":["in"]}]},"weightsManifest":[]})");
+  const std::string msg = error_of([&] { nn::import_tfjs(dir / "model.json", {"out"}); });
+  EXPECT_NE(msg.find("op Evil?Op is not supported"), std::string::npos) << msg;
 }

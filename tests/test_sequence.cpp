@@ -261,3 +261,16 @@ TEST(SharedData, LoadsTheThreeOtbSequences) {
   for (const auto& a : ann)
     if (a.name == "Tiger1") EXPECT_EQ(a.groundtruth.size(), 349u);
 }
+
+TEST(OtbSequence, DeeplyNestedMetaValuesAreNamedNotPrinted) {
+  // Printing the offending value recursed once per level: a stack overflow.
+  TempDir dir;
+  SyntheticScene scene;
+  scene.frames = 2;
+  scene.write_otb(dir / "S");
+  const int depth = 200000;
+  write_file(dir / "S" / "otb_meta.json",
+             "{\"startFrame\": " + std::string(depth, '[') + std::string(depth, ']') + "}");
+  const std::string msg = error_of([&] { load_otb_sequence(dir / "S"); });
+  EXPECT_NE(msg.find("startFrame must be an integer from 1 to 10000000, got a list"), std::string::npos) << msg;
+}

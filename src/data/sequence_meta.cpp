@@ -13,8 +13,11 @@ namespace {
 
 std::string prefix(const std::string& where) { return where.empty() ? std::string() : where + ": "; }
 
-// The value as the file wrote it, shortened for a one-line message.
+// The value as the file wrote it, shortened for a one-line message. Lists and
+// objects are only named: dump() recurses, and a file may nest them deeply.
 std::string shown(const nlohmann::json& v) {
+  if (v.is_array()) return "a list";
+  if (v.is_object()) return "an object";
   std::string s = v.dump(-1, ' ', true, nlohmann::json::error_handler_t::replace);
   if (s.size() > 40) s = s.substr(0, 37) + "...";
   return s;

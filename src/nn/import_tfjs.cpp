@@ -28,6 +28,15 @@ struct Constant {
   std::vector<float> values;
 };
 
+// A JSON value for a one-line message; lists and objects only named (dump()
+// recurses, and a file may nest them deeply).
+std::string shown(const json& v) {
+  if (v.is_array()) return "a list";
+  if (v.is_object()) return "an object";
+  const std::string s = v.dump(-1, ' ', true, json::error_handler_t::replace);
+  return s.size() > 40 ? s.substr(0, 37) + "..." : s;
+}
+
 float half_to_float(std::uint16_t h) {
   const std::uint32_t sign = std::uint32_t(h & 0x8000) << 16;
   std::uint32_t exp = (h >> 10) & 0x1f, mant = h & 0x3ff, bits;
@@ -113,7 +122,7 @@ class TfjsReader {
  private:
   // A shard named in the manifest: a plain relative path beside model.json.
   fs::path shard_path(const json& entry) const {
-    if (!entry.is_string()) fail(file_, "weightsManifest paths must be strings, got " + entry.dump());
+    if (!entry.is_string()) fail(file_, "weightsManifest paths must be strings, got " + shown(entry));
     const fs::path rel = entry.get<std::string>();
     bool ok = !rel.empty() && rel.is_relative();
     for (const auto& part : rel) ok = ok && part != "..";
@@ -145,7 +154,7 @@ class TfjsReader {
         std::size_t count = 1;
         for (const auto& d : w.at("shape")) {
           const auto dim = d.is_number_integer() ? d.get<std::int64_t>() : -1;
-          if (dim < 1) fail(file_, "weight '" + name + "' has a bad dimension " + d.dump());
+          if (dim < 1) fail(file_, "weight '" + name + "' has a bad dimension " + shown(d));
           if (std::uint64_t(dim) > bytes.size() || (count *= std::size_t(dim)) > bytes.size())
             fail(file_, "weight shards end before weight '" + name + "' (corrupt or truncated shard)");
           c.shape.push_back(int(dim));
@@ -233,12 +242,12 @@ std::vector<int> attr_ints(const json& node, const char* key) {
       node["attr"][key]["list"].contains("i"))
     for (const auto& v : node["attr"][key]["list"]["i"]) {
       // tfjs writes int64 attributes as decimal strings.
-      const std::string text = v.is_string() ? v.get<std::string>() : v.dump();
+      const std::string text = v.is_string() ? v.get<std::string>() : shown(v);
       char* end = nullptr;
       errno = 0;
       const long long value = std::strtoll(text.c_str(), &end, 10);
       if (text.empty() || *end || errno == ERANGE || value < INT_MIN || value > INT_MAX)
-        throw Error("attribute " + std::string(key) + " holds '" + text + "', not an integer");
+        throw Error("attribute " + std::string(key) + " holds " + shown(v) + ", not an integer");
       out.push_back(int(value));
     }
   return out;
@@ -552,9 +561,12 @@ ImportedGraph import_tfjs(const fs::path& model_json, const std::vector<std::str
   } catch (const json::exception& e) {
     fail(model_json, std::string("unexpected model.json content: ") + e.what());
   } catch (const Error& e) {
-    const std::string msg = e.what();
+    // Node, op and dtype names come from the file: keep the message one line.
+    std::string msg = e.what();
+    for (char& c : msg)
+      if ((unsigned char)c < 0x20 || c == 0x7f) c = '?';
     const fs::path folder = model_json.parent_path();
-    if (msg.rfind((folder.empty() ? model_json : folder).string(), 0) == 0) throw;
+    if (msg.rfind((folder.empty() ? model_json : folder).string(), 0) == 0) throw Error(msg);
     fail(model_json, msg);
   }
 }

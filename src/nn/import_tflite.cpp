@@ -234,9 +234,12 @@ ImportedGraph import_tflite(const std::filesystem::path& file, const std::vector
   try {
     return import_tflite_graph(file, outputs);
   } catch (const Error& e) {
-    // The graph's own checks ("layer X: ...") get the file's name.
-    const std::string msg = e.what();
-    if (msg.rfind(file.string(), 0) == 0) throw;
+    // The graph's own checks ("layer X: ...") get the file's name; tensor
+    // names come from the file: keep the message one line.
+    std::string msg = e.what();
+    for (char& c : msg)
+      if ((unsigned char)c < 0x20 || c == 0x7f) c = '?';
+    if (msg.rfind(file.string(), 0) == 0) throw Error(msg);
     throw Error(file.string() + ": " + msg);
   }
 }
