@@ -19,9 +19,10 @@ namespace fs = std::filesystem;
 
 // Reads a box file: one box a line, numbers separated by commas, tabs or
 // spaces; 4 numbers are x,y,w,h and 8 numbers a VOT polygon, which becomes its
-// axis-aligned bounding box. "NaN" is accepted (results of lost trackers).
-// Boxes are returned as written (OTB files are 1-based). Trailing blank lines
-// are ignored. Throws ilnet::Error "file:line: ..." on anything else, and on a
+// axis-aligned bounding box. Numbers are decimal (no hex, no infinity) of
+// at most 1e7 in magnitude; "NaN" is accepted (results of lost trackers). A
+// leading UTF-8 byte order mark is skipped. Boxes are returned as written
+// (OTB files are 1-based). Trailing blank lines are ignored. Throws ilnet::Error "file:line: ..." on anything else, and on a
 // missing, unreadable or empty file.
 std::vector<Box> read_box_file(const fs::path& file);
 

@@ -98,7 +98,7 @@ static std::string parse_box_tokens(const std::vector<std::string>& tokens, Box&
   return {};
 }
 
-std::vector<Box> read_boxes(std::istream& in, const fs::path& file) {
+static std::vector<Box> read_boxes(std::istream& in, const fs::path& file) {
   std::vector<Box> boxes;
   std::string line;
   std::size_t line_no = 0, first_blank = 0;

@@ -1,7 +1,4 @@
 // Box files (ground truth, results, VOT polygons) and --init text.
-#include <sstream>
-
-#include "data/text.hpp"
 #include "fuzz_util.hpp"
 #include "ilnet/data.hpp"
 
