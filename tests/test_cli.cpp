@@ -210,13 +210,13 @@ TEST(Cli, EvalExternalFolderMissingASequence) {
   expect_clean_error(run_ilnet("eval --dataset " + q(dir / "data") + " --trackers kcf --out " + q(dir / "o") +
                                " --external P=" + q(dir / "pub")),
                      {(dir / "pub" / "Alpha.txt").string(), "missing result file"});
-  EXPECT_FALSE(fs::exists(dir / "o/kcf"));  // checked before any tracking
+  EXPECT_FALSE(fs::exists(dir / "o/kcf/Alpha.txt"));  // checked before any tracking
   // A published result longer than its ground truth is found before tracking too.
   write_file(dir / "pub/Alpha.txt", "1,1,5,5\n1,1,5,5\n1,1,5,5\n1,1,5,5\n1,1,5,5\n1,1,5,5\n");
   expect_clean_error(run_ilnet("eval --dataset " + q(dir / "data") + " --trackers kcf --out " + q(dir / "o") +
                                " --external P=" + q(dir / "pub")),
                      {(dir / "pub" / "Alpha.txt").string(), "longer than its ground truth"});
-  EXPECT_FALSE(fs::exists(dir / "o/kcf"));
+  EXPECT_FALSE(fs::exists(dir / "o/kcf/Alpha.txt"));
   expect_clean_error(run_ilnet("eval --dataset " + q(dir / "data") + " --trackers kcf --external nodir"),
                      {"--external", "NAME=DIR"});
 }

@@ -80,11 +80,11 @@ TEST(CliFaults, SignalsKeepBoxesStatsAndAPlayableVideo) {
   scene.frames = 400;
   scene.dx = 0.2;
   scene.dy = 0.1;
-  scene.write_otb(dir / "S");
+  scene.write_otb(dir / "data/S");
   for (const auto& [sig, code, name] : {std::tuple{SIGINT, 130, "SIGINT"}, std::tuple{SIGTERM, 143, "SIGTERM"}}) {
     const fs::path boxes = dir / (std::string(name) + ".txt"), stats = dir / (std::string(name) + ".json"),
                    video = dir / (std::string(name) + ".mp4");
-    const int exit_code = interrupt_when({"track", (dir / "S").string(), "-t", "csrt", "-o", boxes.string(), "--stats",
+    const int exit_code = interrupt_when({"track", (dir / "data/S").string(), "-t", "csrt", "-o", boxes.string(), "--stats",
                                           stats.string(), "--video-out", video.string(), "--no-progress"},
                                          boxes, 20, sig, dir / "log.txt");
     EXPECT_EQ(exit_code, code) << read_file(dir / "log.txt");
@@ -101,7 +101,7 @@ TEST(CliFaults, SignalsKeepBoxesStatsAndAPlayableVideo) {
     EXPECT_EQ(std::size_t(back.get(cv::CAP_PROP_FRAME_COUNT)), n);
   }
   // eval: the run in progress keeps its stats, no summary is written.
-  const int exit_code = interrupt_when({"eval", "-d", dir.path().string(), "--trackers", "csrt", "--out",
+  const int exit_code = interrupt_when({"eval", "-d", (dir / "data").string(), "--trackers", "csrt", "--out",
                                         (dir / "out").string()},
                                        dir / "out/csrt/S.txt", 20, SIGINT, dir / "log.txt");
   EXPECT_EQ(exit_code, 130) << read_file(dir / "log.txt");

@@ -207,7 +207,7 @@ TEST(CliOutputs, HardLinksAndOutputFoldersHoldingInputsAreRefused) {
   fs::rename(dir / "data", dir / "E/kcf");
   write_file(dir / "E/kcf/seed2/S/keep.txt", "mine\n");
   expect_clean_error(run_ilnet("eval -d " + q(dir / "E/kcf") + " --trackers kcf --seeds 1 --out " + q(dir / "E")),
-                     {"lies inside the output folder"});
+                     {"--out would overwrite an input (--dataset)"});
   EXPECT_TRUE(fs::exists(dir / "E/kcf/seed2/S/keep.txt"));
   EXPECT_FALSE(fs::exists(dir / "E/kcf/S.txt"));
   // Published results in what would be the tracker's own result folder.
@@ -215,7 +215,7 @@ TEST(CliOutputs, HardLinksAndOutputFoldersHoldingInputsAreRefused) {
   fs::copy_file(dir / "E/kcf/S/groundtruth_rect.txt", dir / "F/kcf/S.txt");
   expect_clean_error(run_ilnet("eval -d " + q(dir / "E/kcf") + " --trackers kcf --out " + q(dir / "F") +
                                " --external P=" + q(dir / "F/kcf")),
-                     {"--external P", "output folder"});
+                     {"--out would overwrite an input (--external P)"});
   EXPECT_EQ(read_file(dir / "F/kcf/S.txt"), gt_text);
   fs::create_directories(dir / "pub");
   fs::copy_file(dir / "E/kcf/S/groundtruth_rect.txt", dir / "pub/S.txt");
