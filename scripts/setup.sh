@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs every system package ilnet needs (Debian bookworm, apt-get) and
+# Installs every system package ilnet needs (Debian bookworm, apt-get; the list
+# is scripts/apt-packages.txt, installed by scripts/install_packages.sh) and
 # builds it in build/ (Release). Idempotent and non-interactive: packages
 # already installed are not touched, and the build is incremental.
 #
@@ -8,28 +9,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-# The package list is one file, one package a line ('#' starts a comment).
-mapfile -t packages < <(sed -e 's/#.*//' -e 's/[[:space:]]//g' -e '/^$/d' scripts/apt-packages.txt)
-
-# A node with npm installed outside Debian (nvm, NodeSource) is used as it is.
-if command -v npm >/dev/null 2>&1 && ! dpkg-query -W -f='${Status}' npm 2>/dev/null | grep -q "install ok installed"; then
-  filtered=()
-  for p in "${packages[@]}"; do [[ $p == nodejs || $p == npm ]] || filtered+=("$p"); done
-  packages=("${filtered[@]}")
-fi
-
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if ((${#missing[@]})); then
-  echo "setup: installing ${missing[*]}"
-  sudo_cmd=()
-  if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
-  "${sudo_cmd[@]}" apt-get update -q
-  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
-fi
-
+bash scripts/install_packages.sh
 bash scripts/fetch_models.sh
 
 # The independent reference for the imported models: TensorFlow.js (pure JS).
