@@ -56,7 +56,7 @@ head=$(git -C "$repo" rev-parse --short HEAD) || die "$repo is not a git checkou
 command -v mmdebstrap >/dev/null || bash "$repo/scripts/install_packages.sh" mmdebstrap
 
 suite=bookworm
-debstrap_args=(--variant=apt --mode=root "$suite")
+debstrap_args=(--variant=apt --mode=root --format=tar "$suite")
 work=$(realpath "$(mktemp -d /var/tmp/ilnet-fresh.XXXXXX)")
 root="$work/root"
 logs="$work/logs"
@@ -124,13 +124,13 @@ if [ "$use_cache" = 1 ]; then
   key=$( { mmdebstrap --version; printf '%s\n' "${debstrap_args[@]}"; } | sha256sum | cut -c1-12)
   tarball="$cache/$suite-apt-$key.tar"
   mkdir -p "$cache"
-  if [ -s "$tarball" ] && [ -z "$(find "$tarball" -mmin +1440)" ]; then
+  if [ -f "$tarball" ] && [ -s "$tarball" ] && [ -z "$(find "$tarball" -mmin +1440)" ]; then
     say "using the cached bootstrap $tarball (from $(date -r "$tarball" '+%F %T'))"
   else
     rm -f "$tarball"
   fi
 fi
-if [ ! -s "$tarball" ]; then
+if [ ! -f "$tarball" ]; then
   mmdebstrap "${debstrap_args[@]}" "$tarball.tmp.$$" >"$logs/bootstrap.log" 2>&1 || {
     rm -f "$tarball.tmp.$$"; tail -n 40 "$logs/bootstrap.log" >&2; die "bootstrap (mmdebstrap) failed"; }
   mv "$tarball.tmp.$$" "$tarball"
