@@ -31,7 +31,9 @@
 # logs/ stay and their tail is printed. /proc and /dev are always unmounted
 # before anything is removed, also on failure or interrupt.
 set -euo pipefail
-
+# One { } block: bash reads all of it before running, so editing this file
+# during a run (it takes long) cannot change that run.
+{
 usage() { sed -n '2,/^set -euo/p' "$0" | sed -e '$d' -e 's/^# \{0,1\}//'; }
 use_cache=1
 keep_root=0
@@ -127,7 +129,7 @@ if [ "$use_cache" = 1 ]; then
   if [ -f "$tarball" ] && [ -s "$tarball" ] && [ -z "$(find "$tarball" -mmin +1440)" ]; then
     say "using the cached bootstrap $tarball (from $(date -r "$tarball" '+%F %T'))"
   else
-    rm -f "$tarball"
+    rm -rf "$tarball"
   fi
 fi
 if [ ! -f "$tarball" ]; then
@@ -141,8 +143,10 @@ section_done bootstrap
 
 # --- 2. what a fresh machine here has and a bare root lacks ----------------
 section "network and CA trust store from the host"
+declare -A carried=()
 carry() {  # carry FILE: copy a host file into the root at the same path
-  [ -f "$1" ] || return 0
+  [ -f "$1" ] && [ -z "${carried[$1]:-}" ] || return 0
+  carried[$1]=1
   mkdir -p "$root$(dirname "$1")"
   cp -L "$1" "$root$1"
   say "carried $1"
@@ -205,9 +209,10 @@ done
 step() {  # step NAME COMMAND: run COMMAND in the root's /work/ilnet, log to logs/NAME.log
   local name=$1 cmd=$2
   section "$name: $cmd"
-  # In the background, so that a TERM reaches the trap at once, not after the step.
-  chroot "$root" /usr/bin/env -i "${root_env[@]}" /bin/bash -c "cd /work/ilnet && $cmd" \
-    </dev/null >"$logs/$name.log" 2>&1 &
+  # In the background, so that a TERM reaches the trap at once, not after the
+  # step; each log line gets the time it was written.
+  (chroot "$root" /usr/bin/env -i "${root_env[@]}" /bin/bash -c "cd /work/ilnet && $cmd" </dev/null 2>&1 |
+     while IFS= read -r line; do printf '%(%T)T %s\n' -1 "$line"; done >"$logs/$name.log") &
   if ! wait $!; then
     echo "--- last 60 lines of $logs/$name.log ---" >&2
     tail -n 60 "$logs/$name.log" >&2
@@ -230,3 +235,5 @@ grep -E 'tests passed|tests failed|Total Test time' "$logs/test.log" || true
 status=ok
 echo
 say "PASSED on a bare $suite root (HEAD $head) in $((SECONDS - t_start)) s"
+exit 0
+}
