@@ -109,13 +109,15 @@ cleanup() {
   exit $((rc ? rc : 0))
 }
 trap cleanup EXIT
-trap 'exit 130' INT
-trap 'exit 143' TERM
-trap 'exit 129' HUP
+current="start"
+interrupted() { echo "check_fresh_install: FAILED: interrupted by SIG$1 during $current" >&2; exit "$2"; }
+trap 'interrupted INT 130' INT
+trap 'interrupted TERM 143' TERM
+trap 'interrupted HUP 129' HUP
 
 t_start=$SECONDS
 section_start=$SECONDS
-section() { section_start=$SECONDS; echo; echo "=== fresh root: $* ==="; }
+section() { section_start=$SECONDS; current=$*; echo; echo "=== fresh root: $* ==="; }
 section_done() { say "$1 done in $((SECONDS - section_start)) s"; }
 
 # --- 1. the bare root ------------------------------------------------------
