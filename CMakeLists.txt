@@ -35,6 +35,7 @@ pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 add_library(ilnet
   src/util/error.cpp
   src/util/box.cpp
+  src/util/threads.cpp
   src/data/box_file.cpp
   src/data/sequence.cpp
   src/data/frame_source.cpp

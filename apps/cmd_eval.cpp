@@ -5,6 +5,7 @@
 #include "commands.hpp"
 #include "ilnet/error.hpp"
 #include "ilnet/evaluate.hpp"
+#include "ilnet/threads.hpp"
 #include "ilnet/tracker.hpp"
 #include "output.hpp"
 
@@ -28,8 +29,11 @@ Command add_eval_command(CLI::App& app) {
   app.add_option("--backbone", o->backbone, "CNN trackers: backbone (see `ilnet models`)");
   app.add_option("--backbone-model", o->backbone_model, "CNN trackers: the backbone's model file");
   app.add_option("--external", *external, "NAME=DIR of published <Seq>.txt results to compare; repeatable");
+  o->threads = available_cpus();
+  add_threads_option(app, o->threads);  // divided among the jobs
   app.add_flag("--strict", o->strict, "An external result shorter than its ground truth is an error");
   return [o, trackers, sequences, external, out] {
+    use_threads(o->threads);
     o->trackers = split_list(*trackers);
     o->sequences = split_list(*sequences);
     o->out = *out;

@@ -4,6 +4,7 @@
 
 #include "commands.hpp"
 #include "ilnet/ilnet.hpp"
+#include "ilnet/threads.hpp"
 #include "progress.hpp"
 
 namespace ilnet::app {
@@ -22,6 +23,16 @@ std::vector<std::string> split_list(const std::string& text) {
   return out;
 }
 
+void add_threads_option(CLI::App& app, int& threads) {
+  app.add_option("--threads", threads, "Threads to compute with (default: the CPUs this process may use)")
+      ->capture_default_str();
+}
+
+void use_threads(int threads) {
+  if (threads < 1) throw Error("--threads: must be at least 1, got " + std::to_string(threads));
+  cv::setNumThreads(threads);  // OpenCV's own pool (CSRT, KCF, image functions); CNN trackers: TrackerOptions
+}
+
 namespace {
 
 struct TrackArgs {
@@ -35,6 +46,7 @@ struct TrackArgs {
   std::uint64_t seed = 0;
   std::size_t max_frames = 0;
   bool no_progress = false;
+  int threads = available_cpus();
 };
 
 void add_common_options(CLI::App& app, TrackArgs& a) {
@@ -47,9 +59,11 @@ void add_common_options(CLI::App& app, TrackArgs& a) {
   app.add_option("--seed", a.seed, "Seed of every random choice")->capture_default_str();
   app.add_option("--max-frames", a.max_frames, "Stop after this many frames (0: all)");
   app.add_flag("--no-progress", a.no_progress, "No progress bar");
+  add_threads_option(app, a.threads);
 }
 
 int run_track(const TrackArgs& a, const std::string& default_out) {
+  use_threads(a.threads);
   Sequence seq;
   std::unique_ptr<FrameSource> frames;
   std::string input;
@@ -75,7 +89,7 @@ int run_track(const TrackArgs& a, const std::string& default_out) {
   const std::string what = a.init.empty() ? seq.groundtruth_file.string() + ":1" : std::string("--init");
   if (!init.valid()) check_init_box(init, 1, 1, what);  // throws with the box and where it came from
 
-  auto tracker = create_tracker(a.tracker, TrackerOptions{a.seed, a.backbone, a.backbone_model});
+  auto tracker = create_tracker(a.tracker, TrackerOptions{a.seed, a.backbone, a.backbone_model, a.threads});
   RunOptions options;
   options.boxes_out = !a.out.empty() ? a.out : !default_out.empty() ? default_out : std::string("/dev/stdout");
   options.init_source = what;

@@ -16,6 +16,11 @@ Command add_eval_command(CLI::App& app);
 Command add_trackers_command(CLI::App& app);
 Command add_models_command(CLI::App& app);
 
+// --threads N, defaulting to the CPUs in the process's affinity mask.
+void add_threads_option(CLI::App& app, int& threads);
+// Checks a --threads value (clear error below 1) and sizes OpenCV's pool to it.
+void use_threads(int threads);
+
 // Splits "a,b,c" into its non-empty parts.
 std::vector<std::string> split_list(const std::string& text);
 

@@ -264,3 +264,37 @@ TEST(Cli, EvalOnSharedOtbSequences) {
   EXPECT_GT(j.at("trackers").at("csrt").at("auc").get<double>(), 0.4);
   EXPECT_EQ(j.at("trackers").at("csrt").at("sequences").size(), 3u);
 }
+
+TEST(Cli, ThreadsBelowOneAreRejected) {
+  TempDir dir;
+  const fs::path seq = make_sequence(dir, "S", 5);
+  for (const char* n : {"0", "-1"}) {
+    expect_clean_error(run_ilnet("track " + q(seq) + " --tracker kcf --threads " + n + " --out " + q(dir / "b.txt")),
+                       {"--threads", "at least 1", n});
+    expect_clean_error(run_ilnet("eval --dataset " + q(dir.path()) + " --trackers kcf --threads " + n + " --out " +
+                                 q(dir / "o")),
+                       {"--threads", "at least 1", n});
+  }
+  expect_clean_error(run_ilnet("demo --threads 0 --out-dir " + q(dir / "demo")), {"--threads", "at least 1"});
+}
+
+// ILNET's boxes and scores do not depend on the thread count (bitwise: the
+// scores are written with all their digits).
+TEST(Cli, IlnetTracksTheSameWithOneAndTwoThreads) {
+  TempDir dir;
+  const fs::path seq = make_sequence(dir, "S", 8);
+  std::vector<std::string> boxes, scores;
+  for (const char* n : {"1", "2"}) {
+    const std::string out = (dir / (std::string("b") + n + ".txt")).string();
+    const std::string stats = (dir / (std::string("s") + n + ".json")).string();
+    const auto r = run_ilnet("track " + q(seq) + " --threads " + n + " --seed 5 --out " + q(out) + " --stats " + q(stats));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    boxes.push_back(read_file(out));
+    std::string s;
+    for (const auto& f : nlohmann::json::parse(read_file(stats)).at("per_frame")) s += f.at("score").dump() + " ";
+    scores.push_back(s);
+  }
+  EXPECT_EQ(boxes[0], boxes[1]);
+  EXPECT_EQ(scores[0], scores[1]);
+  EXPECT_EQ(count_lines(dir / "b1.txt"), 8u);
+}

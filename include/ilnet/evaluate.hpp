@@ -17,6 +17,7 @@ struct EvalOptions {
   std::vector<std::string> sequences;  // empty: all
   std::filesystem::path out;           // output folder
   int jobs = 1;                        // sequences tracked at once
+  int threads = 0;                     // OpenMP threads in all, divided among the jobs (0: available_cpus())
   int seeds = 1;                       // runs of each randomised tracker
   std::uint64_t first_seed = 0;        // seeds first_seed .. first_seed + seeds - 1
   std::string backbone, backbone_model;  // CNN trackers' backbone (empty: their default)
@@ -34,8 +35,9 @@ struct EvalReport {
 // <out>/<tracker>/seed<k> for the k-th (k >= 2).
 std::filesystem::path result_dir(const std::filesystem::path& out, const std::string& tracker, int seed_index);
 
-// Requires: at least one tracker, jobs >= 1, seeds >= 1. Checks every tracker
-// name and external spec before any work. Writes <Seq>.txt and
+// Requires: at least one tracker, jobs >= 1, seeds >= 1, threads >= 0. Each
+// job's tracker runs with max(1, threads / jobs) OpenMP threads (jobs: those
+// actually run at once, at most one per run). Checks every tracker name and external spec before any work. Writes <Seq>.txt and
 // <Seq>.stats.json per run, then summary.json, summary.md and plots/ under
 // `out`. Throws ilnet::Error on bad input; results written before it are kept.
 EvalReport run_evaluation(const EvalOptions& options);

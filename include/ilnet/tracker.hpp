@@ -53,11 +53,16 @@ class Tracker {
 
 // Options every tracker of the factory understands.
 struct TrackerOptions {
-  TrackerOptions(std::uint64_t seed_ = 0, std::string backbone_ = {}, std::string backbone_model_ = {})
-      : seed(seed_), backbone(std::move(backbone_)), backbone_model(std::move(backbone_model_)) {}
+  TrackerOptions(std::uint64_t seed_ = 0, std::string backbone_ = {}, std::string backbone_model_ = {},
+                 int threads_ = 0)
+      : seed(seed_), backbone(std::move(backbone_)), backbone_model(std::move(backbone_model_)), threads(threads_) {}
   std::uint64_t seed = 0;      // fixes every random choice of a randomised tracker
   std::string backbone;        // CNN trackers: backbone name (empty: their default)
   std::string backbone_model;  // CNN trackers: model file (empty: the backbone's default)
+  // OpenMP threads (oneDNN and the CNN heads) the tracker is built and run
+  // with, on the thread that calls it; 0: that thread's current setting.
+  // OpenCV's own threads (cv::setNumThreads) are the application's to set.
+  int threads = 0;
 };
 
 using TrackerMaker = std::function<std::unique_ptr<Tracker>(const TrackerOptions&)>;
@@ -73,7 +78,7 @@ std::vector<std::string> tracker_names();
 std::string default_tracker_name();
 
 // Builds a tracker by name. Throws ilnet::Error naming the unknown name and
-// the available ones.
+// the available ones, or on options.threads < 0.
 std::unique_ptr<Tracker> create_tracker(const std::string& name, const TrackerOptions& options = {});
 
 // Whether the named tracker is randomised, without building it (building a

@@ -12,6 +12,7 @@
 
 #include "ilnet/error.hpp"
 #include "ilnet/run.hpp"
+#include "ilnet/threads.hpp"
 #include "ilnet/tracker.hpp"
 
 namespace ilnet {
@@ -35,6 +36,7 @@ fs::path result_dir(const fs::path& out, const std::string& tracker, int seed_in
 EvalReport run_evaluation(const EvalOptions& o) {
   if (o.trackers.empty()) throw Error("--trackers: no tracker named");
   if (o.jobs < 1 || o.seeds < 1) throw Error("jobs and seeds must be at least 1");
+  if (o.threads < 0) throw Error("threads must be 0 (all available CPUs) or more");
   std::map<std::string, int> seeds_of;
   for (const auto& name : o.trackers) seeds_of[name] = is_randomised(name) ? o.seeds : 1;
   for (const auto& [name, dir] : o.external) {
@@ -47,6 +49,8 @@ EvalReport run_evaluation(const EvalOptions& o) {
   for (const auto& name : o.trackers)
     for (int s = 0; s < seeds_of.at(name); ++s)
       for (const auto& seq : sequences) jobs.push_back({name, &seq, s, o.first_seed + s, {}});
+  const int workers = std::min<int>(o.jobs, int(jobs.size()));
+  const int job_threads = std::max(1, (o.threads > 0 ? o.threads : available_cpus()) / std::max(workers, 1));
 
   const int previous_threads = cv::getNumThreads();
   if (o.jobs > 1) cv::setNumThreads(1);  // parallel over sequences, not inside a tracker
@@ -62,7 +66,7 @@ EvalReport run_evaluation(const EvalOptions& o) {
       }
       Job& job = jobs[i];
       try {
-        auto tracker = create_tracker(job.tracker, TrackerOptions{job.seed, o.backbone, o.backbone_model});
+        auto tracker = create_tracker(job.tracker, TrackerOptions{job.seed, o.backbone, o.backbone_model, job_threads});
         auto frames = open_frames(*job.sequence);
         const fs::path dir = result_dir(o.out, job.tracker, job.seed_index);
         RunOptions run;
@@ -87,7 +91,7 @@ EvalReport run_evaluation(const EvalOptions& o) {
     }
   };
   std::vector<std::thread> threads;
-  for (int t = 0; t < std::min<int>(o.jobs, int(jobs.size())); ++t) threads.emplace_back(worker);
+  for (int t = 0; t < workers; ++t) threads.emplace_back(worker);
   for (auto& t : threads) t.join();
   cv::setNumThreads(previous_threads);
   if (!first_error.empty()) throw Error(first_error);

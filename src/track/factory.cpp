@@ -6,6 +6,7 @@
 #include "ilnet/tracker.hpp"
 #include "cnn_trackers.hpp"
 #include "opencv_trackers.hpp"
+#include "util/threads.hpp"
 
 namespace ilnet {
 
@@ -24,6 +25,30 @@ P with_backbone(const TrackerOptions& o) {
   p.backbone_model = o.backbone_model;
   return p;
 }
+
+// Runs every call of the tracker it wraps, and its construction, with a fixed
+// OpenMP team size on the calling thread (TrackerOptions::threads).
+class ThreadCountTracker : public Tracker {
+ public:
+  ThreadCountTracker(std::unique_ptr<Tracker> inner, int threads) : inner_(std::move(inner)), threads_(threads) {}
+  void init(const cv::Mat& frame, const Box& box) override {
+    OmpThreadScope scope(threads_);
+    inner_->init(frame, box);
+  }
+  TrackResult update(const cv::Mat& frame) override {
+    OmpThreadScope scope(threads_);
+    return inner_->update(frame);
+  }
+  std::string name() const override { return inner_->name(); }
+  bool provides_score() const override { return inner_->provides_score(); }
+  bool randomised() const override { return inner_->randomised(); }
+  std::string score_note() const override { return inner_->score_note(); }
+  StageTimes stage_times() const override { return inner_->stage_times(); }
+
+ private:
+  std::unique_ptr<Tracker> inner_;
+  int threads_;
+};
 
 std::mutex& registry_mutex() {
   static std::mutex m;
@@ -81,8 +106,15 @@ std::unique_ptr<Tracker> create_tracker(const std::string& name, const TrackerOp
       available += (available.empty() ? "" : ", ") + e.name;
     }
   }
-  if (make) return make(options);
-  throw Error("unknown tracker '" + name + "' (available: " + available + ")");
+  if (!make) throw Error("unknown tracker '" + name + "' (available: " + available + ")");
+  if (options.threads < 0) throw Error("threads must be 0 (keep the current setting) or more, got " + std::to_string(options.threads));
+  if (options.threads == 0) return make(options);
+  std::unique_ptr<Tracker> inner;
+  {
+    OmpThreadScope scope(options.threads);  // CNN trackers build their primitives here
+    inner = make(options);
+  }
+  return std::make_unique<ThreadCountTracker>(std::move(inner), options.threads);
 }
 
 void check_init_box(const Box& box, int width, int height, const std::string& what) {

@@ -1,0 +1,146 @@
+// Thread counts: TrackerOptions::threads reaches the OpenMP runtime on the
+// thread that builds and runs the tracker, and eval divides its threads among
+// its jobs.
+#include <mutex>
+#include <set>
+
+#include <omp.h>
+
+#include "ilnet/error.hpp"
+#include "ilnet/evaluate.hpp"
+#include "ilnet/threads.hpp"
+#include "ilnet/tracker.hpp"
+#include "test_util.hpp"
+
+using namespace ilnet;
+using namespace ilnet::test;
+
+namespace {
+
+// What probes saw: for each construction, init and update, the threads
+// option the probe was built with and omp_get_max_threads() then.
+struct Seen {
+  std::mutex mutex;
+  std::vector<std::pair<int, int>> calls;  // (option, team size)
+  void add(int option, int team) {
+    std::lock_guard<std::mutex> lock(mutex);
+    calls.push_back({option, team});
+  }
+  // Team sizes seen by probes built with a non-zero option (eval also builds
+  // one with the default options to ask whether the tracker is randomised).
+  std::multiset<int> teams(bool with_option = true) {
+    std::multiset<int> out;
+    for (auto [option, team] : calls)
+      if (!with_option || option != 0) out.insert(team);
+    return out;
+  }
+};
+Seen seen;
+
+class ProbeTracker : public Tracker {
+ public:
+  explicit ProbeTracker(int option) : option_(option) { seen.add(option_, omp_get_max_threads()); }
+  void init(const cv::Mat&, const Box& box) override {
+    seen.add(option_, omp_get_max_threads());
+    box_ = box;
+  }
+  TrackResult update(const cv::Mat&) override {
+    seen.add(option_, omp_get_max_threads());
+    return {box_, std::nullopt, true};
+  }
+  std::string name() const override { return "probe"; }
+  bool provides_score() const override { return false; }
+  bool randomised() const override { return false; }
+
+ private:
+  int option_;
+  Box box_;
+};
+
+const bool kRegistered = [] {
+  register_tracker("omp_probe", [](const TrackerOptions& o) { return std::make_unique<ProbeTracker>(o.threads); });
+  return true;
+}();
+
+// Builds the probe with `threads` and runs init and two updates.
+void run_probe(int threads) {
+  auto t = create_tracker("omp_probe", TrackerOptions{0, "", "", threads});
+  const cv::Mat frame(8, 8, CV_8UC3, cv::Scalar::all(0));
+  t->init(frame, {1, 1, 4, 4});
+  t->update(frame);
+  t->update(frame);
+}
+
+}  // namespace
+
+TEST(Threads, AvailableCpusIsTheAffinityMask) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  ASSERT_EQ(sched_getaffinity(0, sizeof set, &set), 0);
+  EXPECT_EQ(available_cpus(), CPU_COUNT(&set));
+}
+
+TEST(Threads, TrackerRunsWithItsThreadCountAndRestoresTheCaller) {
+  const int before = omp_get_max_threads();
+  for (int threads : {1, 3, 5}) {
+    seen.calls.clear();
+    run_probe(threads);
+    EXPECT_EQ(seen.teams(), (std::multiset<int>{threads, threads, threads, threads})) << threads;
+    EXPECT_EQ(omp_get_max_threads(), before) << "the calling thread's setting must be left as it was";
+  }
+  // 0: the calling thread's own setting, untouched.
+  omp_set_num_threads(2);
+  seen.calls.clear();
+  run_probe(0);
+  EXPECT_EQ(seen.teams(false), (std::multiset<int>{2, 2, 2, 2}));
+  omp_set_num_threads(before);
+  EXPECT_THROW(run_probe(-1), Error);
+}
+
+TEST(Threads, EvalDividesItsThreadsAmongItsJobs) {
+  TempDir dir;
+  SyntheticScene scene;
+  scene.frames = 4;
+  for (const char* name : {"A", "B", "C"}) scene.write_otb(dir / "data" / name);
+  struct Case {
+    int threads, jobs, per_job;
+  };
+  // 3 sequences: --jobs 8 runs 3 at once.
+  for (const Case c : {Case{4, 1, 4}, Case{4, 2, 2}, Case{5, 2, 2}, Case{2, 3, 1}, Case{6, 8, 2}}) {
+    seen.calls.clear();
+    EvalOptions o;
+    o.dataset = dir / "data";
+    o.trackers = {"omp_probe"};
+    o.out = dir / ("out" + std::to_string(c.threads) + "_" + std::to_string(c.jobs));
+    o.jobs = c.jobs;
+    o.threads = c.threads;
+    run_evaluation(o);
+    // Construction, init and 3 updates per sequence, all with the job's share.
+    const std::vector<int> expected(3 * 5, c.per_job);
+    EXPECT_EQ(seen.teams(), std::multiset<int>(expected.begin(), expected.end()))
+        << c.threads << " threads, " << c.jobs << " jobs";
+    for (auto [option, team] : seen.calls) EXPECT_TRUE(option == 0 || option == c.per_job) << option;
+  }
+}
+
+// A CNN tracker's results do not depend on its thread count (checked here for
+// 1 vs 2 vs 3 threads; oneDNN splits these shapes' reductions the same way).
+TEST(Threads, IlnetGivesTheSameResultsWithOneTwoAndThreeThreads) {
+  SyntheticScene scene;
+  scene.frames = 6;
+  std::vector<std::vector<std::pair<Box, double>>> runs;
+  for (int threads : {1, 2, 3}) {
+    auto t = create_tracker("ilnet", TrackerOptions{4, "", "", threads});
+    t->init(scene.frame(0), scene.box(0));
+    runs.emplace_back();
+    for (int i = 1; i < scene.frames; ++i) {
+      const TrackResult r = t->update(scene.frame(i));
+      runs.back().push_back({r.box, r.score.value_or(-1)});
+    }
+  }
+  for (std::size_t k = 1; k < runs.size(); ++k)
+    for (std::size_t i = 0; i < runs[0].size(); ++i) {
+      EXPECT_EQ(runs[k][i].first, runs[0][i].first) << "threads " << k + 1 << ", frame " << i + 2;
+      EXPECT_EQ(runs[k][i].second, runs[0][i].second) << "threads " << k + 1 << ", frame " << i + 2;
+    }
+}
