@@ -67,8 +67,13 @@ target_compile_definitions(ilnet PRIVATE ILNET_DEFAULT_MODELS_DIR="${CMAKE_SOURC
 target_link_libraries(ilnet PUBLIC ${OpenCV_LIBS} PRIVATE nlohmann_json::nlohmann_json Threads::Threads DNNL::dnnl OpenMP::OpenMP_CXX PkgConfig::MATIO)
 
 add_executable(ilnet_cli apps/main.cpp apps/cmd_track.cpp apps/cmd_score.cpp apps/cmd_eval.cpp apps/cmd_models.cpp)
-set_target_properties(ilnet_cli PROPERTIES OUTPUT_NAME ilnet RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+set_target_properties(ilnet_cli PROPERTIES OUTPUT_NAME ilnet-core RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_link_libraries(ilnet_cli PRIVATE ilnet CLI11::CLI11 Threads::Threads)
+# build/ilnet sets the OpenMP wait policy before ilnet-core (and libgomp, which
+# reads it only at load time) starts: apps/launcher.cpp.
+add_executable(ilnet_launcher apps/launcher.cpp)
+set_target_properties(ilnet_launcher PROPERTIES OUTPUT_NAME ilnet RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+add_dependencies(ilnet_launcher ilnet_cli)
 
 if(ILNET_BUILD_TESTS)
   enable_testing()

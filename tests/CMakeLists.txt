@@ -21,7 +21,7 @@ add_executable(ilnet_tests
 target_link_libraries(ilnet_tests PRIVATE ilnet GTest::gtest_main OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json PkgConfig::MATIO ${OpenCV_LIBS})
 target_include_directories(ilnet_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(ilnet_tests PRIVATE
-  ILNET_CLI="$<TARGET_FILE:ilnet_cli>"
+  ILNET_CLI="$<TARGET_FILE:ilnet_launcher>"
   ILNET_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-add_dependencies(ilnet_tests ilnet_cli)
+add_dependencies(ilnet_tests ilnet_cli ilnet_launcher)
 gtest_discover_tests(ilnet_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
