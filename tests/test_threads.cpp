@@ -103,10 +103,12 @@ TEST(Threads, EvalDividesItsThreadsAmongItsJobs) {
   scene.frames = 4;
   for (const char* name : {"A", "B", "C"}) scene.write_otb(dir / "data" / name);
   struct Case {
-    int threads, jobs, per_job;
+    int threads, jobs;
+    std::vector<int> per_run;  // the third run, started after the first two, takes the share of a finished job
   };
-  // 3 sequences: --jobs 8 runs 3 at once.
-  for (const Case c : {Case{4, 1, 4}, Case{4, 2, 2}, Case{5, 2, 2}, Case{2, 3, 1}, Case{6, 8, 2}}) {
+  // 3 sequences: with --jobs 3 or more all start at once.
+  for (const Case& c : {Case{4, 1, {4, 4, 4}}, Case{4, 2, {2, 2, 4}}, Case{5, 2, {2, 2, 5}}, Case{2, 3, {1, 1, 1}},
+                        Case{6, 8, {2, 2, 2}}, Case{1, 2, {1, 1, 1}}}) {
     seen.calls.clear();
     EvalOptions o;
     o.dataset = dir / "data";
@@ -115,11 +117,16 @@ TEST(Threads, EvalDividesItsThreadsAmongItsJobs) {
     o.jobs = c.jobs;
     o.threads = c.threads;
     run_evaluation(o);
-    // Construction, init and 3 updates per sequence, all with the job's share.
-    const std::vector<int> expected(3 * 5, c.per_job);
-    EXPECT_EQ(seen.teams(), std::multiset<int>(expected.begin(), expected.end()))
-        << c.threads << " threads, " << c.jobs << " jobs";
-    for (auto [option, team] : seen.calls) EXPECT_TRUE(option == 0 || option == c.per_job) << option;
+    // Construction, init and 3 updates per sequence, each with its run's share.
+    std::multiset<int> expected, options;
+    for (int t : c.per_run)
+      for (int k = 0; k < 5; ++k) expected.insert(t);
+    EXPECT_EQ(seen.teams(), expected) << c.threads << " threads, " << c.jobs << " jobs";
+    for (auto [option, team] : seen.calls) {
+      if (option != 0) options.insert(option);
+      EXPECT_TRUE(option == 0 || option == team) << option << " " << team;
+    }
+    EXPECT_EQ(options.size(), 15u);
   }
 }
 

@@ -35,9 +35,11 @@ struct EvalReport {
 // <out>/<tracker>/seed<k> for the k-th (k >= 2).
 std::filesystem::path result_dir(const std::filesystem::path& out, const std::string& tracker, int seed_index);
 
-// Requires: at least one tracker, jobs >= 1, seeds >= 1, threads >= 0. Each
-// job's tracker runs with max(1, threads / jobs) OpenMP threads (jobs: those
-// actually run at once, at most one per run). Checks every tracker name and external spec before any work. Writes <Seq>.txt and
+// Requires: at least one tracker, jobs >= 1, seeds >= 1, threads >= 0. The
+// OpenMP threads are divided among the jobs: run k (from 0) of n gets
+// max(1, threads / J) with J = jobs for the first `jobs` runs and
+// min(jobs, n - k) after them, so that the last runs take the share of the
+// jobs that are done. Checks every tracker name and external spec before any work. Writes <Seq>.txt and
 // <Seq>.stats.json per run, then summary.json, summary.md and plots/ under
 // `out`. Throws ilnet::Error on bad input; results written before it are kept.
 EvalReport run_evaluation(const EvalOptions& options);

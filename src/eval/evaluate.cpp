@@ -50,7 +50,15 @@ EvalReport run_evaluation(const EvalOptions& o) {
     for (int s = 0; s < seeds_of.at(name); ++s)
       for (const auto& seq : sequences) jobs.push_back({name, &seq, s, o.first_seed + s, {}});
   const int workers = std::min<int>(o.jobs, int(jobs.size()));
-  const int job_threads = std::max(1, (o.threads > 0 ? o.threads : available_cpus()) / std::max(workers, 1));
+  const int total_threads = o.threads > 0 ? o.threads : available_cpus();
+  // The threads are shared by the jobs running at once. A run started after
+  // the first `workers`, with fewer runs left than workers, also takes the
+  // share of the workers that are about to idle (it shares the CPUs with the
+  // runs still going until they end).
+  auto threads_for = [&](std::size_t i) {
+    const int sharing = int(i) < workers ? workers : std::min(workers, int(jobs.size() - i));
+    return std::max(1, total_threads / std::max(1, sharing));
+  };
 
   const int previous_threads = cv::getNumThreads();
   if (o.jobs > 1) cv::setNumThreads(1);  // parallel over sequences, not inside a tracker
@@ -66,7 +74,7 @@ EvalReport run_evaluation(const EvalOptions& o) {
       }
       Job& job = jobs[i];
       try {
-        auto tracker = create_tracker(job.tracker, TrackerOptions{job.seed, o.backbone, o.backbone_model, job_threads});
+        auto tracker = create_tracker(job.tracker, TrackerOptions{job.seed, o.backbone, o.backbone_model, threads_for(i)});
         auto frames = open_frames(*job.sequence);
         const fs::path dir = result_dir(o.out, job.tracker, job.seed_index);
         RunOptions run;
