@@ -298,3 +298,32 @@ TEST(Cli, IlnetTracksTheSameWithOneAndTwoThreads) {
   EXPECT_EQ(scores[0], scores[1]);
   EXPECT_EQ(count_lines(dir / "b1.txt"), 8u);
 }
+
+// build/ilnet sets the OpenMP wait policy (unless the user chose one) and runs
+// ilnet-core beside it with the same arguments and exit code: checked with a
+// copy of the launcher next to a stand-in core that reports what it got.
+TEST(Cli, LauncherSetsTheWaitPolicyAndRunsTheCore) {
+  TempDir dir;
+  fs::copy_file(ILNET_CLI, dir / "ilnet");
+  write_file(dir / "ilnet-core", "#!/bin/sh\necho \"args=$*\"\necho \"spin=${GOMP_SPINCOUNT-unset} "
+                                 "policy=${OMP_WAIT_POLICY-unset}\"\nexit 7\n");
+  fs::permissions(dir / "ilnet-core", fs::perms::owner_all);
+  auto run = [&](const std::string& env) {
+    const std::string cmd = "env -u GOMP_SPINCOUNT -u OMP_WAIT_POLICY " + env + " " + q(dir / "ilnet") +
+                            " track 'a b' --seed 3 > " + q(dir / "out.txt") + " 2>&1";
+    const int status = std::system(cmd.c_str());
+    return std::make_pair(WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_file(dir / "out.txt"));
+  };
+  auto [code, out] = run("");
+  EXPECT_EQ(code, 7);
+  EXPECT_NE(out.find("args=track a b --seed 3"), std::string::npos) << out;
+  EXPECT_NE(out.find("spin=10000 policy=unset"), std::string::npos) << out;
+  std::tie(code, out) = run("OMP_WAIT_POLICY=active");
+  EXPECT_NE(out.find("spin=unset policy=active"), std::string::npos) << out;
+  std::tie(code, out) = run("GOMP_SPINCOUNT=5");
+  EXPECT_NE(out.find("spin=5 policy=unset"), std::string::npos) << out;
+  fs::remove(dir / "ilnet-core");
+  std::tie(code, out) = run("");
+  EXPECT_EQ(code, 1);
+  EXPECT_NE(out.find("ilnet: error: cannot run " + (dir / "ilnet-core").string()), std::string::npos) << out;
+}
