@@ -38,6 +38,7 @@ find_package(ZLIB REQUIRED)
 add_library(ilnet
   src/util/error.cpp
   src/util/box.cpp
+  src/util/threads.cpp
   src/data/box_file.cpp
   src/data/sequence.cpp
   src/data/sequence_meta.cpp
@@ -73,8 +74,13 @@ target_link_libraries(ilnet PUBLIC ${OpenCV_LIBS} PRIVATE nlohmann_json::nlohman
 pkg_check_modules(AVUTIL REQUIRED IMPORTED_TARGET libavutil)
 add_executable(ilnet_cli apps/main.cpp apps/signals.cpp apps/cmd_track.cpp apps/cmd_score.cpp apps/cmd_eval.cpp
   apps/cmd_models.cpp)
-set_target_properties(ilnet_cli PROPERTIES OUTPUT_NAME ilnet RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+set_target_properties(ilnet_cli PROPERTIES OUTPUT_NAME ilnet-core RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_link_libraries(ilnet_cli PRIVATE ilnet CLI11::CLI11 Threads::Threads PkgConfig::AVUTIL)
+# build/ilnet sets the OpenMP wait policy before ilnet-core (and libgomp, which
+# reads it only at load time) starts: apps/launcher.cpp.
+add_executable(ilnet_launcher apps/launcher.cpp)
+set_target_properties(ilnet_launcher PROPERTIES OUTPUT_NAME ilnet RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+add_dependencies(ilnet_launcher ilnet_cli)
 
 if(ILNET_BUILD_TESTS)
   enable_testing()

@@ -18,13 +18,14 @@ add_executable(ilnet_tests
   test_tflite.cpp
   test_ilnet_parts.cpp
   test_cnn_trackers.cpp
+  test_threads.cpp
 )
-target_link_libraries(ilnet_tests PRIVATE ilnet GTest::gtest_main nlohmann_json::nlohmann_json PkgConfig::MATIO ${OpenCV_LIBS})
+target_link_libraries(ilnet_tests PRIVATE ilnet GTest::gtest_main OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json PkgConfig::MATIO ${OpenCV_LIBS})
 target_include_directories(ilnet_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(ilnet_tests PRIVATE
-  ILNET_CLI="$<TARGET_FILE:ilnet_cli>"
+  ILNET_CLI="$<TARGET_FILE:ilnet_launcher>"
   ILNET_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-add_dependencies(ilnet_tests ilnet_cli)
+add_dependencies(ilnet_tests ilnet_cli ilnet_launcher)
 gtest_discover_tests(ilnet_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 # The fuzz corpora replayed through the fuzz targets' checks (tests/fuzz, built
 # here as plain functions instead of libFuzzer entry points).

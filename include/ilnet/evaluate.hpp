@@ -18,6 +18,7 @@ struct EvalOptions {
   std::vector<std::string> sequences;  // empty: all
   std::filesystem::path out;           // output folder
   int jobs = 1;                        // sequences tracked at once
+  int threads = 0;                     // OpenMP threads in all, divided among the jobs (0: available_cpus())
   int seeds = 1;                       // runs of each randomised tracker
   std::uint64_t first_seed = 0;        // seeds first_seed .. first_seed + seeds - 1
   std::string backbone, backbone_model;  // CNN trackers' backbone (empty: their default)
@@ -40,14 +41,18 @@ struct EvalReport {
 // <out>/<tracker>/seed<k> for the k-th (k >= 2).
 std::filesystem::path result_dir(const std::filesystem::path& out, const std::string& tracker, int seed_index);
 
-// Requires: at least one tracker, jobs >= 1, seeds >= 1. Checks before any
-// work: tracker names (known, none twice), external results (parsed and
-// counted against the ground truth, no name shared with a tracker), and that
-// `out` is no input. Writes <Seq>.txt and <Seq>.stats.json per run, then
-// summary.json, summary.md and plots/ under `out`. A run that fails (an
-// unreadable frame, a tracker error) is recorded in `failed` and in the
-// summary, its missing frames count as failures, and the other runs go on.
-// Throws ilnet::Error on bad input; results written before it are kept.
+// Requires: at least one tracker, jobs >= 1, seeds >= 1, threads >= 0.
+// Checks before any work: tracker names (known, none twice), external results
+// (parsed and counted against the ground truth, no name shared with a
+// tracker), and that `out` is no input. The OpenMP threads are divided among
+// the jobs: run k (from 0) of n gets max(1, threads / J) with J = jobs for the
+// first `jobs` runs and min(jobs, n - k) after them, so that the last runs
+// take the share of the jobs that are done. Writes <Seq>.txt and
+// <Seq>.stats.json per run, then summary.json, summary.md and plots/ under
+// `out`. A run that fails (an unreadable frame, a tracker error) is recorded
+// in `failed` and in the summary, its missing frames count as failures, and
+// the other runs go on. Throws ilnet::Error on bad input; results written
+// before it are kept.
 EvalReport run_evaluation(const EvalOptions& options);
 
 }  // namespace ilnet

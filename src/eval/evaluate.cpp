@@ -14,6 +14,7 @@
 
 #include "ilnet/error.hpp"
 #include "ilnet/run.hpp"
+#include "ilnet/threads.hpp"
 #include "ilnet/tracker.hpp"
 
 namespace ilnet {
@@ -45,6 +46,7 @@ void check_names(const EvalOptions& o) {
   std::set<std::string> names;
   for (const auto& name : o.trackers)
     if (!names.insert(name).second) throw Error("--trackers: '" + name + "' is named twice");
+  if (o.threads < 0) throw Error("threads must be 0 (all available CPUs) or more");
   for (const auto& [name, dir] : o.external) {
     if (!names.insert(name).second)
       throw Error("--external " + name + ": the name is already taken by a tracker or another --external");
@@ -115,6 +117,16 @@ EvalReport run_evaluation(const EvalOptions& o) {
   for (const auto& name : o.trackers)
     for (int s = 0; s < seeds_of.at(name); ++s)
       for (const auto& seq : sequences) jobs.push_back({name, &seq, s, o.first_seed + s, {}});
+  const int workers = std::min<int>(o.jobs, int(jobs.size()));
+  const int total_threads = o.threads > 0 ? o.threads : available_cpus();
+  // The threads are shared by the jobs running at once. A run started after
+  // the first `workers`, with fewer runs left than workers, also takes the
+  // share of the workers that are about to idle (it shares the CPUs with the
+  // runs still going until they end).
+  auto threads_for = [&](std::size_t i) {
+    const int sharing = int(i) < workers ? workers : std::min(workers, int(jobs.size() - i));
+    return std::max(1, total_threads / std::max(1, sharing));
+  };
 
   const int previous_threads = cv::getNumThreads();
   if (o.jobs > 1) cv::setNumThreads(1);  // parallel over sequences, not inside a tracker
@@ -128,7 +140,7 @@ EvalReport run_evaluation(const EvalOptions& o) {
       Job& job = jobs[i];
       const std::string seed_note = seeds_of.at(job.tracker) > 1 ? " seed " + std::to_string(job.seed) : "";
       try {
-        auto tracker = create_tracker(job.tracker, TrackerOptions{job.seed, o.backbone, o.backbone_model});
+        auto tracker = create_tracker(job.tracker, TrackerOptions{job.seed, o.backbone, o.backbone_model, threads_for(i)});
         auto frames = open_frames(*job.sequence);
         const fs::path dir = result_dir(o.out, job.tracker, job.seed_index);
         RunOptions run;
@@ -161,7 +173,7 @@ EvalReport run_evaluation(const EvalOptions& o) {
     }
   };
   std::vector<std::thread> threads;
-  for (int t = 0; t < std::min<int>(o.jobs, int(jobs.size())); ++t) threads.emplace_back(worker);
+  for (int t = 0; t < workers; ++t) threads.emplace_back(worker);
   for (auto& t : threads) t.join();
   cv::setNumThreads(previous_threads);
   if (stopped()) {
