@@ -4,7 +4,8 @@
 // OpenMP threads that finish their part of a parallel region early spin
 // before they sleep: libgomp's default is ~300000 spins (a few ms). Beside a
 // busy process on as many cores as threads, that spinning takes the CPU from
-// the thread everyone waits for, and ILNET on 2 cores ran 3-30x slower. A short
+// the thread everyone waits for: ILNET on 2 cores ran 3x slower beside one busy
+// process and 40x slower beside two. A short
 // spin (GOMP_SPINCOUNT below) keeps the speed alone, where oneDNN's regions
 // follow each other within microseconds, and sleeps soon under load (README,
 // "Threads and load"). libgomp reads these variables only when it is loaded,
@@ -21,7 +22,7 @@
 
 namespace {
 
-constexpr const char* kSpinCount = "10000";  // about 0.1 ms; measured in README, "Threads and load"
+constexpr const char* kSpinCount = "3000";  // a few tens of microseconds; measured in README, "Threads and load"
 
 std::string own_directory() {
   char buf[PATH_MAX];

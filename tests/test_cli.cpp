@@ -317,7 +317,7 @@ TEST(Cli, LauncherSetsTheWaitPolicyAndRunsTheCore) {
   auto [code, out] = run("");
   EXPECT_EQ(code, 7);
   EXPECT_NE(out.find("args=track a b --seed 3"), std::string::npos) << out;
-  EXPECT_NE(out.find("spin=10000 policy=unset"), std::string::npos) << out;
+  EXPECT_NE(out.find("spin=3000 policy=unset"), std::string::npos) << out;
   std::tie(code, out) = run("OMP_WAIT_POLICY=active");
   EXPECT_NE(out.find("spin=unset policy=active"), std::string::npos) << out;
   std::tie(code, out) = run("GOMP_SPINCOUNT=5");

@@ -37,24 +37,30 @@ struct Seen {
 };
 Seen seen;
 
+// Keeps the Tracker contract (the factory tests run every registered tracker).
 class ProbeTracker : public Tracker {
  public:
   explicit ProbeTracker(int option) : option_(option) { seen.add(option_, omp_get_max_threads()); }
-  void init(const cv::Mat&, const Box& box) override {
+  void init(const cv::Mat& frame, const Box& box) override {
     seen.add(option_, omp_get_max_threads());
+    check_init_box(box, frame.cols, frame.rows, "initial box");
     box_ = box;
+    initialised_ = true;
   }
   TrackResult update(const cv::Mat&) override {
     seen.add(option_, omp_get_max_threads());
+    if (!initialised_) throw Error("omp_probe: update() before init()");
     return {box_, std::nullopt, true};
   }
-  std::string name() const override { return "probe"; }
+  std::string name() const override { return "omp_probe"; }
   bool provides_score() const override { return false; }
   bool randomised() const override { return false; }
+  std::string score_note() const override { return "a test probe"; }
 
  private:
   int option_;
   Box box_;
+  bool initialised_ = false;
 };
 
 const bool kRegistered = [] {
