@@ -4,11 +4,11 @@
 // OpenMP threads that finish their part of a parallel region early spin
 // before they sleep: libgomp's default is ~300000 spins (a few ms). Beside a
 // busy process on as many cores as threads, that spinning takes the CPU from
-// the thread everyone waits for: ILNET on 2 cores ran 3x slower beside one busy
-// process and 40x slower beside two. A short
-// spin (GOMP_SPINCOUNT below) keeps the speed alone, where oneDNN's regions
-// follow each other within microseconds, and sleeps soon under load (README,
-// "Threads and load"). libgomp reads these variables only when it is loaded,
+// the thread everyone waits for: ILNET on 2 cores ran 3x slower beside one
+// busy process and 40x slower beside two. A short spin (GOMP_SPINCOUNT below)
+// keeps most of the speed alone, where oneDNN's regions follow each other
+// within microseconds, and sleeps soon under load (README, "Threads and
+// load"). libgomp reads these variables only when it is loaded,
 // before main() of any program linked with it, so they must be set before
 // that program starts: here. A policy the user set is left alone.
 #include <unistd.h>
