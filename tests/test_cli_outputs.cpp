@@ -165,6 +165,9 @@ TEST(CliOutputs, ASecondWriterOfTheSameBoxFileIsRefused) {
   ASSERT_EQ(::flock(fd, LOCK_EX), 0);
   expect_clean_error(run_ilnet("track " + q(seq) + " -t kcf -o " + q(dir / "b.txt")),
                      {"b.txt", "being written by another process"});
+  // Nor may an atomically replaced output (--stats) take its place.
+  expect_clean_error(run_ilnet("track " + q(seq) + " -t kcf -o /dev/null --stats " + q(dir / "b.txt")),
+                     {"b.txt", "being written by another process"});
   EXPECT_EQ(read_file(dir / "b.txt"), "1,2,3,4\n");  // its lines are untouched
   ::close(fd);
   const auto r = run_ilnet("track " + q(seq) + " -t kcf -o " + q(dir / "b.txt"));
@@ -223,19 +226,6 @@ TEST(CliOutputs, HardLinksAndOutputFoldersHoldingInputsAreRefused) {
   expect_clean_error(run_ilnet("score -d " + q(dir / "E/kcf") + " -r " + q(dir / "pub") + " --plots " + q(dir / "pl") +
                                " --json " + q(dir / "pl/success.dat")),
                      {"overlap"});
-}
-
-TEST(CliOutputs, StreamedBoxFileIsNotReplacedByAnotherOutput) {
-  TempDir dir;
-  const fs::path seq = make_sequence(dir, "S", 4);
-  write_file(dir / "b.txt", "1,2,3,4\n");
-  const int fd = ::open((dir / "b.txt").c_str(), O_RDWR);
-  ASSERT_GE(fd, 0);
-  ASSERT_EQ(::flock(fd, LOCK_EX), 0);
-  expect_clean_error(run_ilnet("track " + q(seq) + " -t kcf -o /dev/null --stats " + q(dir / "b.txt")),
-                     {"b.txt", "being written by another process"});
-  ::close(fd);
-  EXPECT_EQ(read_file(dir / "b.txt"), "1,2,3,4\n");
 }
 
 TEST(CliOutputs, StdoutAliasesWriteThroughTheDescriptor) {
