@@ -23,13 +23,24 @@ EXTRA=("$@")
 
 work=$(mktemp -d)
 busy=()
+child=
+# Runs a command in the background and waits for it, so that a signal stops
+# the benchmark at once (bash runs traps only between foreground commands).
+run_waiting() {
+  "$@" &
+  child=$!
+  local rc=0
+  wait "$child" || rc=$?
+  child=
+  return "$rc"
+}
 stop_busy() {
   local pid
   for pid in "${busy[@]+"${busy[@]}"}"; do kill "$pid" 2>/dev/null || true; done
   for pid in "${busy[@]+"${busy[@]}"}"; do wait "$pid" 2>/dev/null || true; done
   busy=()
 }
-trap 'stop_busy; rm -rf "$work"' EXIT
+trap '[[ -n $child ]] && kill "$child" 2>/dev/null; stop_busy; rm -rf "$work"' EXIT
 trap 'exit 130' INT TERM
 
 start_busy() {  # n busy processes
@@ -54,7 +65,7 @@ track_runs() {
   for ((r = 0; r < REPEAT; r++)); do
     start_busy "$n"
     t0=$(now)
-    "$ILNET" track "$DATA/$SEQ" --seed 0 --no-progress --out "$work/boxes.txt" --stats "$work/stats.json" \
+    run_waiting "$ILNET" track "$DATA/$SEQ" --seed 0 --no-progress --out "$work/boxes.txt" --stats "$work/stats.json" \
       "${EXTRA[@]+"${EXTRA[@]}"}" > /dev/null
     t1=$(now)
     stop_busy
@@ -73,7 +84,7 @@ eval_runs() {
   for ((r = 0; r < REPEAT; r++)); do
     rm -rf "$work/eval"
     t0=$(now)
-    "$ILNET" eval --dataset "$DATA" --trackers "$EVAL_TRACKER" --jobs "$jobs" --out "$work/eval" \
+    run_waiting "$ILNET" eval --dataset "$DATA" --trackers "$EVAL_TRACKER" --jobs "$jobs" --out "$work/eval" \
       "${EXTRA[@]+"${EXTRA[@]}"}" > /dev/null 2>&1
     t1=$(now)
     wall+=("$(awk -v a="$t0" -v b="$t1" 'BEGIN {print b - a}')")
