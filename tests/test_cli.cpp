@@ -279,7 +279,8 @@ TEST(Cli, IlnetTracksTheSameWithOneAndTwoThreads) {
     ASSERT_EQ(r.exit_code, 0) << r.err;
     boxes.push_back(read_file(out));
     std::string s;
-    for (const auto& f : nlohmann::json::parse(read_file(stats)).at("per_frame")) s += f.at("score").dump() + " ";
+    const auto j = nlohmann::json::parse(read_file(stats));  // kept alive: the loop iterates into it
+    for (const auto& f : j.at("per_frame")) s += f.at("score").dump() + " ";
     scores.push_back(s);
   }
   EXPECT_EQ(boxes[0], boxes[1]);
