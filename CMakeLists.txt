@@ -39,6 +39,7 @@ add_library(ilnet
   src/util/error.cpp
   src/util/box.cpp
   src/util/threads.cpp
+  src/util/deep_stack.cpp
   src/data/box_file.cpp
   src/data/sequence.cpp
   src/data/sequence_meta.cpp

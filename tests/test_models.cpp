@@ -287,7 +287,7 @@ TEST(TfjsImport, DeepChainsAreBoundedNotAStackOverflow) {
     return nlohmann::json{{"modelTopology", {{"node", nodes}}}, {"weightsManifest", nlohmann::json::array()}}.dump();
   };
   TempDir dir;
-  write_file(dir / "model.json", chain(1000));
+  write_file(dir / "model.json", chain(1999));  // 2000 nodes deep: the limit
   EXPECT_NO_THROW(nn::import_tfjs(dir / "model.json", {"out"}));
   write_file(dir / "model.json", chain(100000));
   EXPECT_NE(error_of([&] { nn::import_tfjs(dir / "model.json", {"out"}); }).find("deeper than 2000"), std::string::npos);

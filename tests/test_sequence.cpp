@@ -100,6 +100,9 @@ TEST(OtbSequence, MetaFrameNumbersMustBeSaneIntegers) {
   EXPECT_NE(error_for(R"({"endFrame": 2.5})").find("endFrame must be an integer"), std::string::npos);
   EXPECT_NE(error_for(R"({"startFrame": 3, "endFrame": 2})").find("endFrame 2 is before startFrame 3"),
             std::string::npos);
+  // Found by fuzz_otb_meta: a start beyond the frames loaded zero frames.
+  EXPECT_EQ(error_for(R"({"startFrame": 4})"),
+            meta.string() + ": startFrame 4 is after the last frame 3 in " + (dir / "S" / "img").string());
   EXPECT_NE(error_for(R"({"gt_skip": -1})").find("gt_skip must be an integer from 0"), std::string::npos);
   EXPECT_NE(error_for(R"({"gt_skip": 0.5})").find("gt_skip must be an integer from 0"), std::string::npos);
   EXPECT_NE(error_for(R"([1, 2])").find("expected a JSON object"), std::string::npos);
@@ -258,8 +261,9 @@ TEST(SharedData, LoadsTheThreeOtbSequences) {
   for (const auto& s : seqs) EXPECT_EQ(s.groundtruth.size(), s.frames.size());
   const auto ann = load_annotations(shared_dir() / "data" / "otb100");
   ASSERT_EQ(ann.size(), 100u);
-  for (const auto& a : ann)
+  for (const auto& a : ann) {
     if (a.name == "Tiger1") EXPECT_EQ(a.groundtruth.size(), 349u);
+  }
 }
 
 TEST(OtbSequence, DeeplyNestedMetaValuesAreNamedNotPrinted) {

@@ -133,6 +133,11 @@ Sequence load_otb_sequence(const fs::path& dir, const std::string& groundtruth_n
   if (numbered.empty()) fail(img_dir, "contains no images");
   const long start = meta.start_frame.value_or(numbered.begin()->first);
   const long end = meta.end_frame.value_or(numbered.rbegin()->first);
+  if (end < start)  // only one of startFrame / endFrame given, beyond the frames
+    fail(dir / "otb_meta.json", (meta.start_frame ? "startFrame " + std::to_string(start) + " is after the last frame "
+                                                  : "endFrame " + std::to_string(end) + " is before the first frame ") +
+                                    std::to_string(meta.start_frame ? numbered.rbegin()->first : numbered.begin()->first) +
+                                    " in " + img_dir.string());
 
   Sequence seq;
   seq.name = name.empty() ? dir.filename().string() : name;

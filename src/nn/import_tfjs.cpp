@@ -15,6 +15,7 @@
 
 #include "ilnet/error.hpp"
 #include "models.hpp"
+#include "util/deep_stack.hpp"
 
 namespace ilnet::nn {
 
@@ -266,6 +267,12 @@ bool near(float a, float b) { return std::abs(a - b) <= 1e-3f * std::max(1.f, st
 
 // Kernel sizes and strides beyond this are refused as corrupt.
 constexpr int kMaxWindow = 1024;
+
+// Graphs deeper than this are refused (the deepest real backbones have a few
+// hundred layers); translation recurses once per layer, on a thread with a
+// stack of kTranslationStackBytes (reserved, touched only as deep as used).
+constexpr std::size_t kMaxDepth = 2000;
+constexpr std::size_t kTranslationStackBytes = std::size_t(256) << 20;
 
 // in[k], or an error naming the node when it has fewer inputs.
 const std::string& arg(const std::vector<std::string>& in, std::size_t k, const std::string& name, const fs::path& file) {
@@ -521,7 +528,6 @@ class Translator {
     unsupported(name, "elementwise product of two feature maps");
   }
 
-  static constexpr std::size_t kMaxDepth = 2000;
   const TfjsReader& r_;
   std::set<std::string> needed_, protected_, in_progress_;
   std::map<std::string, int> consumers_;
@@ -547,7 +553,11 @@ static ImportedGraph import_tfjs_graph(const fs::path& model_json, const std::ve
   }
   Translator t(reader, full);
   ImportedGraph out;
-  for (const auto& name : full) out.outputs.push_back(t.emit(name));
+  // Translation recurses once per layer along the inputs, up to kMaxDepth
+  // levels: give it a stack that holds them in any build.
+  call_with_stack(kTranslationStackBytes, [&] {
+    for (const auto& name : full) out.outputs.push_back(t.emit(name));
+  });
   out.graph = std::move(t.graph);
   return out;
 }

@@ -12,6 +12,7 @@ set(ILNET_FUZZ_FLAGS -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g)
 add_library(ilnet_fuzz_parsers STATIC
   ${PROJECT_SOURCE_DIR}/src/util/error.cpp
   ${PROJECT_SOURCE_DIR}/src/util/box.cpp
+  ${PROJECT_SOURCE_DIR}/src/util/deep_stack.cpp
   ${PROJECT_SOURCE_DIR}/src/data/box_file.cpp
   ${PROJECT_SOURCE_DIR}/src/data/sequence_meta.cpp
   ${PROJECT_SOURCE_DIR}/src/data/sequence.cpp
