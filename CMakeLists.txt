@@ -51,7 +51,12 @@ add_library(ilnet
   src/track/heads.cpp
   src/track/samples.cpp
   src/track/feature_region.cpp
-  src/track/cnn_trackers.cpp
+  src/track/box_ops.cpp
+  src/track/patch_features.cpp
+  src/track/learner.cpp
+  src/track/online_tracker.cpp
+  src/track/ilnet_tracker.cpp
+  src/track/mdnet_tracker.cpp
   src/eval/otb_eval.cpp
   src/eval/report.cpp
   src/eval/plots.cpp

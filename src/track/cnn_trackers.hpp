@@ -3,9 +3,11 @@
 // samplers. Parameters default to the paper's (and py-MDNet's) values.
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "ilnet/tracker.hpp"
 #include "heads.hpp"
+#include "learner.hpp"
 #include "samples.hpp"
 
 namespace ilnet::track {
@@ -17,25 +19,37 @@ struct OnlineParams {
   std::string backbone_model;            // model file; empty: the backbone's default
   SgdParams init_sgd{5e-4f};             // first frame
   SgdParams update_sgd{1e-3f};           // online updates
-  int batch_positives = 32;              // mini-batch: 32 positives + 96 mined negatives = 128
-  int batch_negatives = 96;
-  int negative_candidates = 1024;        // hard negative mining pool per iteration
-  int batch_localisation = 65;           // fc7-9 mini-batch (13 per class)
+  LearnerParams learner;                 // mini-batches and hard negative mining
   int update_iterations = 10;
   int long_term_interval = 10;           // frames between long-term updates
   int long_term_frames = 100;            // positives kept
   int short_term_frames = 20;            // negatives kept; positives of a short-term update
   double success_threshold = 0.5;        // object probability
+  // Positives, first frame and online: IoU >= 0.7 around the target.
+  SampleRule positives{{SampleKind::kGaussian, 0.1, 1.3}, 0.7, 1.0};
+  // Of the first frame's samples, these many are kept in the memory the
+  // online updates draw from (py-MDNet: as many as a later frame adds).
+  int first_frame_positives_kept = 50;
+  int first_frame_negatives_kept = 200;
 };
 
 // Paper IV.B-D.
 struct IlnetParams : OnlineParams {
   int init_iterations = 90;
-  std::vector<double> init_scales = {1.0, 1.2, 1.0 / 1.2};  // 139x139 maps of the first frame
+  std::vector<double> init_scales = {1.0, 1.2, 1.0 / 1.2};  // maps of the first frame, one per scale
+  int map_input = 139;                   // first-frame and fine-step maps: 139x139 inputs
   int init_positives = 500;
   int init_localisation_per_class = 100;
   int init_close_negatives = 3000;       // interpolated from the first frame's search-region map
   int init_far_negatives = 96;           // forwarded 107x107 patches
+  int first_frame_localisation_kept = 50;
+  // Close negatives of the search map; a sixth as many again at other
+  // scales from the 139x139 maps; far ones anywhere outside the search map.
+  SampleRule close_negatives{{SampleKind::kUniform, 1.3, 0.0}, 0.0, 0.5};
+  SampleRule scaled_close_negatives{{SampleKind::kUniform, 0.4, 3.7}, 0.0, 0.5};
+  SampleRule far_negatives{{SampleKind::kWhole, 0.0, 1.2}, 0.0, 0.5};
+  SampleRule update_negative_rule{{SampleKind::kUniform, 1.3, 0.0}, 0.0, 0.3};
+  int far_negative_batch = 8;            // patches per forward pass
   double localisation_shift = 0.1;       // fraction of (w, h) a patch is moved for each class
   double localisation_sigma = 0.03;      // spread of each class's Gaussian, fraction of the size
   double search_factor = 299.0 / 75.0;   // search region (w, h) multiples: 299 px when the target spans 75
@@ -53,9 +67,13 @@ struct IlnetParams : OnlineParams {
 // MDNet without offline training and bounding-box regression (MDNet_N).
 struct MdnetParams : OnlineParams {
   int init_iterations = 30;
-  int init_positives = 500, init_negatives = 5000;
+  int init_positives = 500, init_negatives = 5000;  // negatives: half near the target, half anywhere
+  SampleRule near_negatives{{SampleKind::kUniform, 1.0, 1.6}, 0.0, 0.5};
+  SampleRule whole_negatives{{SampleKind::kWhole, 0.0, 1.2}, 0.0, 0.5};
+  SampleRule update_negative_rule{{SampleKind::kUniform, 1.5, 1.2}, 0.0, 0.3};
   int candidates = 256;                  // Gaussian, trans 0.6, scale 1.05
   double candidate_trans = 0.6, candidate_trans_limit = 1.5;
+  double candidate_scale = 1.05;         // sizes vary by 1.05^(candidate_scale * N(0, 0.5))
   int top = 5;
   int update_positives = 50, update_negatives = 200;
   int batch_forward = 8;                 // patches per forward pass (bounds memory)

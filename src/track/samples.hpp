@@ -23,6 +23,13 @@ struct SamplerParams {
   double scale = 1.3;
 };
 
+// A sampler and the IoU range with the box it samples around that a sample
+// must fall in.
+struct SampleRule {
+  SamplerParams sampler;
+  double iou_min = 0.0, iou_max = 1.0;
+};
+
 // Up to n boxes with iou_min <= IoU(box, center) <= iou_max, inside the image
 // (centre inside, size at least 10 px) and accepted by `accept` (e.g. within
 // an interpolation range). Gives up after 100 * n draws and returns what it
@@ -30,5 +37,9 @@ struct SamplerParams {
 std::vector<Box> draw_samples(const Box& center, std::size_t n, const SamplerParams& params, cv::Size image,
                               double iou_min, double iou_max, std::mt19937_64& rng,
                               const std::function<bool(const Box&)>& accept = {});
+inline std::vector<Box> draw_samples(const Box& center, std::size_t n, const SampleRule& rule, cv::Size image,
+                                     std::mt19937_64& rng, const std::function<bool(const Box&)>& accept = {}) {
+  return draw_samples(center, n, rule.sampler, image, rule.iou_min, rule.iou_max, rng, accept);
+}
 
 }  // namespace ilnet::track

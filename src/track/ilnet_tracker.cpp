@@ -1,0 +1,237 @@
+// ILNET (paper Sections III-IV): the search region forwarded once, 169
+// fixed-spacing candidates moved by the localisation head, a fine step and
+// every training sample by feature-map interpolation.
+#include <algorithm>
+#include <cmath>
+
+#include "box_ops.hpp"
+#include "feature_region.hpp"
+#include "ilnet/error.hpp"
+#include "online_tracker.hpp"
+
+namespace ilnet::track {
+
+namespace {
+
+// Localisation classes: where the target sits in the patch.
+enum LocClass { kUp = 0, kDown, kLeft, kRight, kMiddle };
+
+class IlnetTracker : public OnlineTracker {
+ public:
+  IlnetTracker(const IlnetParams& p, std::uint64_t seed)
+      : OnlineTracker(p, seed, true,
+                      {{p.search_input, 1},
+                       {p.map_input, int(p.init_scales.size())},
+                       {p.map_input, 2},
+                       {kPatchInput, p.far_negative_batch}}),
+        p_(p) {
+    init_loc_.dim = dim_;
+    init_pos_.reserve_touched(p_.init_positives);
+    init_loc_.reserve_touched(5 * p_.init_localisation_per_class);
+    init_neg_.reserve_touched(p_.init_close_negatives + scaled_close_negatives() + p_.init_far_negatives);
+  }
+  std::string name() const override { return "ilnet"; }
+
+  void init(const cv::Mat& frame, const Box& box) override {
+    times_.clear();
+    StageTimer total(times_, kFirstFrame);
+    begin(frame, box);
+    search_input_ = p_.search_input;
+    const cv::Point2d c(box_.center_x(), box_.center_y());
+    // IV.B: maps at three fixed scales, and the search-region map.
+    ScaleSpace near(box_.w, box_.h), wide(box_.w, box_.h);
+    for (auto& r : forward_regions(*net_, frame, c, box_.w, box_.h, p_.init_scales, {p_.map_input, p_.map_input}))
+      near.add(std::move(r));
+    wide.add(forward_regions(*net_, frame, c, box_.w, box_.h, {1.0}, {search_input_, search_input_})[0]);
+    auto in_near = [&](const Box& b) { return near.covers(b); };
+    auto in_wide = [&](const Box& b) { return wide.covers(b); };
+
+    const auto pos_boxes = draw_samples(box_, p_.init_positives, online_.positives, image_, rng_, in_near);
+    Samples &pos = init_pos_, &loc = init_loc_, &neg = init_neg_;
+    pos.clear(), loc.clear(), neg.clear();
+    features_->interpolate(near, pos_boxes, pos);  // sets the feature scale
+    localisation_samples(near, box_, p_.init_localisation_per_class, loc);
+    const auto close = draw_samples(box_, p_.init_close_negatives, p_.close_negatives, image_, rng_, in_wide);
+    const auto close_scaled =
+        draw_samples(box_, scaled_close_negatives(), p_.scaled_close_negatives, image_, rng_, in_near);
+    features_->interpolate(wide, close, neg);
+    features_->interpolate(near, close_scaled, neg);
+    // Far negatives lie outside every map: forwarded as patches.
+    const auto far = draw_samples(box_, p_.init_far_negatives, p_.far_negatives, image_, rng_,
+                                  [&](const Box& b) { return !in_wide(b); });
+    features_->forward(frame, far, p_.far_negative_batch, neg);
+
+    RowSet pos_rows, neg_rows, loc_rows;
+    pos_rows.add(pos), neg_rows.add(neg), loc_rows.add(loc);
+    learner_->train_object(pos_rows, neg_rows, p_.init_iterations, online_.init_sgd, rng_);
+    learner_->train_localisation(loc_rows, p_.init_iterations, online_.init_sgd, rng_);
+    FrameMemory m(dim_);
+    m.positives.append(pos, online_.first_frame_positives_kept);
+    m.localisation.append(loc, p_.first_frame_localisation_kept);
+    m.negatives.append(neg, online_.first_frame_negatives_kept);  // close negatives come first, in random order
+    remember(std::move(m));
+  }
+
+  TrackResult update(const cv::Mat& frame) override {
+    if (!initialised_) throw Error("ilnet: update() called before init()");
+    StageTimer total(times_, kFrames);
+    ++frame_index_;
+    ScaleSpace space(box_.w, box_.h);
+    const std::vector<Box> moved = coarse_candidates(frame, space);
+    TrackResult result;
+    if (moved.empty()) {  // lost: keep the box, widen the search, short-term update
+      search_input_ = std::min(p_.max_search_input, search_input_ + 64);
+      result.box = box_;
+      result.score = 0.0;
+      result.located = false;
+      schedule_update(0.0);
+      return result;
+    }
+    search_input_ = p_.search_input;
+    const auto [box, score] = fine_step(frame, coarse_location(moved), space);
+    box_ = box;
+    result.box = box_;
+    result.score = score;
+    result.located = true;
+    if (score > online_.success_threshold) collect(space);
+    schedule_update(score);
+    return result;
+  }
+
+ private:
+  // Close negatives at other scales, from the smaller maps: a sixth as many.
+  int scaled_close_negatives() const { return p_.init_close_negatives / 6; }
+
+  // IV.C: the whole search region forwarded once (its map added to `space`);
+  // of the 13 x 13 fixed-spacing candidates, the best object ones (at most
+  // coarse_top), each moved as the localisation head says.
+  std::vector<Box> coarse_candidates(const cv::Mat& frame, ScaleSpace& space) {
+    StageTimer t(times_, kCandidates);
+    const cv::Point2d prev(box_.center_x(), box_.center_y());
+    Region region = forward_regions(*net_, frame, prev, box_.w, box_.h, {1.0}, {search_input_, search_input_})[0];
+    const cv::Point2d c0 = region.cell_of(prev.x, prev.y);
+    cell_jump_ = region.jump;
+    const int radius = p_.grid_radius + (search_input_ - p_.search_input) / 32;
+    std::vector<Box> grid;
+    for (int dy = -radius; dy <= radius; ++dy)
+      for (int dx = -radius; dx <= radius; ++dx) {
+        const cv::Point2d at = region.image_of(c0.x + dx, c0.y + dy);
+        const Box candidate = box_at_centre(at.x, at.y, box_.w, box_.h);
+        if (region.covers(at.x, at.y) && inside_image(candidate, image_)) grid.push_back(candidate);
+      }
+    space.add(std::move(region));
+    const Samples& feats = interpolated(space, grid);
+    const auto obj = learner_->object_margin(feats);
+    std::vector<float> loc_logits(feats.count() * 5);
+    learner_->localisation()->logits(feats.rows.data(), int(feats.count()), loc_logits.data());
+    // Object candidates (probability > 0.5), at most the coarse_top best.
+    std::vector<std::size_t> order;
+    for (std::size_t i = 0; i < grid.size(); ++i)
+      if (probability_of(obj[i]) > online_.success_threshold) order.push_back(i);
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return obj[a] > obj[b]; });
+    if (p_.coarse_top > 0 && order.size() > std::size_t(p_.coarse_top)) order.resize(p_.coarse_top);
+    std::vector<Box> moved;
+    for (std::size_t i : order) {
+      const float* z = &loc_logits[i * 5];
+      moved.push_back(move_by_class(grid[i], int(std::max_element(z, z + 5) - z)));
+    }
+    return moved;
+  }
+
+  // The moved object patch that overlaps the others most: the coarse location.
+  static Box coarse_location(const std::vector<Box>& moved) {
+    std::size_t best = 0;
+    double best_overlap = -1;
+    for (std::size_t i = 0; i < moved.size(); ++i) {
+      double o = 0;
+      for (std::size_t j = 0; j < moved.size(); ++j) o += iou(moved[i], moved[j]);
+      if (o > best_overlap) best_overlap = o, best = i;
+    }
+    return moved[best];
+  }
+
+  // IV.C fine step: maps at 1/fine_scale and fine_scale around the coarse
+  // location (added to `space`), fine_grid^2 displaced and rescaled boxes;
+  // the mean of the fine_top best and their confidence.
+  std::pair<Box, double> fine_step(const cv::Mat& frame, const Box& coarse, ScaleSpace& space) {
+    StageTimer t(times_, kCandidates);
+    for (auto& r : forward_regions(*net_, frame, {coarse.center_x(), coarse.center_y()}, box_.w, box_.h,
+                                   {1.0 / p_.fine_scale, p_.fine_scale}, {p_.map_input, p_.map_input}))
+      space.add(std::move(r));
+    // One cell of the scale-1 maps in image pixels: (16/75) (w, h).
+    const double step_x = cell_jump_ * box_.w / kTargetPixels, step_y = cell_jump_ * box_.h / kTargetPixels;
+    std::normal_distribution<double> normal(0.0, 0.5);
+    std::vector<Box> fine;
+    for (int i = 0; i < p_.fine_grid; ++i)
+      for (int j = 0; j < p_.fine_grid; ++j) {
+        const double fx = -p_.fine_extent + 2 * p_.fine_extent * (j + 0.5) / p_.fine_grid;
+        const double fy = -p_.fine_extent + 2 * p_.fine_extent * (i + 0.5) / p_.fine_grid;
+        const double s = std::pow(p_.fine_scale, std::clamp(normal(rng_), -1.0, 1.0));
+        const Box b =
+            box_at_centre(coarse.center_x() + fx * step_x, coarse.center_y() + fy * step_y, box_.w * s, box_.h * s);
+        if (space.covers(b) && inside_image(b, image_)) fine.push_back(b);
+      }
+    if (fine.empty()) fine.push_back(coarse);
+    const auto [mean, confidence] =
+        mean_of_best(fine, learner_->object_margin(interpolated(space, fine)), p_.fine_top);
+    return {keep_inside(mean, image_), confidence};
+  }
+
+  Box move_by_class(const Box& b, int cls) const {
+    const double dx = p_.localisation_shift * b.w, dy = p_.localisation_shift * b.h;
+    switch (cls) {
+      case kUp:  // the target is in the upper part: move the patch up
+        return {b.x, b.y - dy, b.w, b.h};
+      case kDown:
+        return {b.x, b.y + dy, b.w, b.h};
+      case kLeft:
+        return {b.x - dx, b.y, b.w, b.h};
+      case kRight:
+        return {b.x + dx, b.y, b.w, b.h};
+      default:
+        return b;
+    }
+  }
+
+  // Patches whose target sits up / down / left / right / in the middle:
+  // five Gaussians around shifted centres, IoU >= 0.7 with the target.
+  void localisation_samples(const ScaleSpace& space, const Box& target, int per_class, Samples& out) {
+    for (int cls = 0; cls < 5; ++cls) {
+      // A patch holding the target in its upper part lies lower than the target.
+      const Box centre = move_by_class(target, cls == kUp ? kDown : cls == kDown ? kUp : cls == kLeft ? kRight
+                                                                  : cls == kRight ? kLeft : kMiddle);
+      const auto boxes = draw_samples(centre, per_class, {SampleKind::kGaussian, 2 * p_.localisation_sigma, 0.5},
+                                      image_, 0.0, 1.0, rng_, [&](const Box& b) {
+                                        return iou(b, target) >= 0.7 && space.covers(b);
+                                      });
+      features_->interpolate(space, boxes, out);
+      out.labels.insert(out.labels.end(), boxes.size(), cls);
+    }
+  }
+
+  // IV.D: training samples of this frame, all by interpolation.
+  void collect(const ScaleSpace& space) {
+    StageTimer t(times_, kTrainingData);
+    auto covered = [&](const Box& b) { return space.covers(b); };
+    FrameMemory m(dim_);
+    features_->interpolate(space, draw_samples(box_, p_.update_positives, online_.positives, image_, rng_, covered),
+                           m.positives);
+    localisation_samples(space, box_, std::max(1, p_.update_localisation / 5), m.localisation);
+    features_->interpolate(
+        space, draw_samples(box_, p_.update_negatives, p_.update_negative_rule, image_, rng_, covered), m.negatives);
+    remember(std::move(m));
+  }
+
+  IlnetParams p_;
+  Samples init_loc_;  // the first frame's localisation samples
+  int search_input_ = 299;
+  double cell_jump_ = 16;  // network pixels between cells of the backbone
+};
+
+}  // namespace
+
+std::unique_ptr<Tracker> make_ilnet(const IlnetParams& params, std::uint64_t seed) {
+  return std::make_unique<IlnetTracker>(params, seed);
+}
+
+}  // namespace ilnet::track

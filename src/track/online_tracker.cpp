@@ -1,0 +1,62 @@
+#include "online_tracker.hpp"
+
+#include "box_ops.hpp"
+
+namespace ilnet::track {
+
+OnlineTracker::OnlineTracker(const OnlineParams& p, std::uint64_t seed, bool localisation,
+                             const std::vector<std::pair<int, int>>& warm)
+    : online_(p), seed_(seed) {
+  net_ = load_backbone(online_.backbone, online_.backbone_model);
+  for (auto [size, batch] : warm)
+    net_->forward(std::vector<cv::Mat>(batch, cv::Mat(size, size, CV_8UC3, cv::Scalar::all(0))));
+  features_ = std::make_unique<PatchFeatures>(*net_);
+  dim_ = features_->dim();
+  scratch_.dim = init_pos_.dim = init_neg_.dim = dim_;
+  learner_ = std::make_unique<HeadLearner>(online_.learner, dim_, seed_, localisation, online_.init_sgd);
+}
+
+void OnlineTracker::begin(const cv::Mat& frame, const Box& box) {
+  check_init_box(box, frame.cols, frame.rows, "initial box");
+  rng_.seed(seed_);
+  memory_.clear();
+  frame_index_ = 0;
+  features_->reset();
+  image_ = frame.size();
+  box_ = clamp_box(box, image_);
+  learner_->reset(seed_);
+  initialised_ = true;
+}
+
+const Samples& OnlineTracker::interpolated(const ScaleSpace& space, const std::vector<Box>& boxes) {
+  scratch_.clear();
+  features_->interpolate(space, boxes, scratch_);
+  return scratch_;
+}
+
+void OnlineTracker::remember(FrameMemory m) {
+  m.frame = frame_index_;
+  memory_.push_back(std::move(m));
+  while (memory_.size() > std::size_t(online_.long_term_frames)) memory_.pop_front();
+  // Negatives are only ever drawn from the short-term window: free older ones.
+  const std::size_t newest = memory_.back().frame;
+  for (auto& f : memory_)
+    if (newest - f.frame >= std::size_t(online_.short_term_frames)) f.negatives = Samples(dim_);
+}
+
+void OnlineTracker::schedule_update(double score) {
+  const bool short_term = score < online_.success_threshold;
+  if (!short_term && frame_index_ % online_.long_term_interval != 0) return;
+  StageTimer t(times_, kUpdate);
+  RowSet pos, neg, loc;
+  const std::size_t newest = memory_.empty() ? 0 : memory_.back().frame;
+  for (const auto& m : memory_) {
+    const std::size_t age = newest - m.frame;
+    if (!short_term || age < std::size_t(online_.short_term_frames)) pos.add(m.positives), loc.add(m.localisation);
+    if (age < std::size_t(online_.short_term_frames)) neg.add(m.negatives);
+  }
+  learner_->train_object(pos, neg, online_.update_iterations, online_.update_sgd, rng_);
+  learner_->train_localisation(loc, online_.update_iterations, online_.update_sgd, rng_);
+}
+
+}  // namespace ilnet::track

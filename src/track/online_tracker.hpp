@@ -1,0 +1,65 @@
+#pragma once
+// What ILNET and MDNet_N share (paper IV.A, IV.D): a backbone, the two heads
+// and their learner, and the frame memory with MDNet's update schedule.
+#include <deque>
+#include <memory>
+#include <random>
+#include <utility>
+#include <vector>
+
+#include "cnn_trackers.hpp"
+#include "ilnet/backbone.hpp"
+#include "learner.hpp"
+#include "patch_features.hpp"
+#include "sample_store.hpp"
+#include "stage_timer.hpp"
+
+namespace ilnet::track {
+
+class OnlineTracker : public Tracker {
+ public:
+  // Loads the backbone and builds its plans for the (input size, batch)
+  // pairs in `warm`, so that the first frame pays for tracking, not for
+  // model loading.
+  OnlineTracker(const OnlineParams& p, std::uint64_t seed, bool localisation,
+                const std::vector<std::pair<int, int>>& warm);
+
+  bool provides_score() const override { return true; }
+  bool randomised() const override { return true; }
+  StageTimes stage_times() const override { return times_; }
+
+ protected:
+  // Checks the box and resets everything but the backbone and the stage
+  // times (the caller clears those before timing the first frame).
+  void begin(const cv::Mat& frame, const Box& box);
+
+  // Adds a frame's samples to the memory, dropping the oldest beyond
+  // long_term_frames (and negatives beyond short_term_frames).
+  void remember(FrameMemory m);
+
+  // Paper IV.D / MDNet: short-term update when the score drops below the
+  // threshold (positives of the last 20 frames), long-term every 10 frames
+  // (positives of the last 100); negatives always of the last 20.
+  void schedule_update(double score);
+
+  // The features of `boxes` in the per-frame scratch buffer.
+  const Samples& interpolated(const ScaleSpace& space, const std::vector<Box>& boxes);
+
+  OnlineParams online_;
+  std::uint64_t seed_;
+  std::unique_ptr<Backbone> net_;
+  int dim_ = 0;  // 9C: a patch's feature
+  std::unique_ptr<PatchFeatures> features_;
+  std::unique_ptr<HeadLearner> learner_;
+  bool initialised_ = false;
+  Samples scratch_;              // per-frame features
+  Samples init_pos_, init_neg_;  // the first frame's training sets
+  std::deque<FrameMemory> memory_;
+  std::mt19937_64 rng_;
+  std::size_t frame_index_ = 0;
+  StageTimes times_;
+  cv::Size image_;
+  Box box_;
+};
+
+}  // namespace ilnet::track

@@ -1,0 +1,30 @@
+#pragma once
+// Per-stage wall time of the CNN trackers (the rows of the paper's Table I).
+#include <chrono>
+
+#include "ilnet/tracker.hpp"
+
+namespace ilnet::track {
+
+constexpr const char* kCandidates = "candidate_processing";
+constexpr const char* kTrainingData = "training_data_processing";
+constexpr const char* kUpdate = "network_update";
+constexpr const char* kFirstFrame = "first_frame_training";
+constexpr const char* kFrames = "frame_processing";
+
+// Adds the wall time of its scope to one stage.
+class StageTimer {
+ public:
+  using Clock = std::chrono::steady_clock;
+  StageTimer(StageTimes& times, const char* stage) : times_(times), stage_(stage), start_(Clock::now()) {}
+  ~StageTimer() { times_[stage_] += std::chrono::duration<double>(Clock::now() - start_).count(); }
+  StageTimer(const StageTimer&) = delete;
+  StageTimer& operator=(const StageTimer&) = delete;
+
+ private:
+  StageTimes& times_;
+  const char* stage_;
+  Clock::time_point start_;
+};
+
+}  // namespace ilnet::track
