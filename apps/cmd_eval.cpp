@@ -30,11 +30,13 @@ Command add_eval_command(CLI::App& app) {
   app.add_option("--backbone", o->backbone, "CNN trackers: backbone (see `ilnet models`)");
   app.add_option("--backbone-model", o->backbone_model, "CNN trackers: the backbone's model file");
   app.add_option("--external", *external, "NAME=DIR of published <Seq>.txt results to compare; repeatable");
-  o->threads = available_cpus();
-  add_threads_option(app, o->threads);  // divided among the jobs
+  auto threads = std::make_shared<ThreadSetting>();
+  add_threads_option(app, *threads);  // divided among the jobs
   app.add_flag("--strict", o->strict, "An external result shorter than its ground truth is an error");
-  return [o, trackers, sequences, external, out] {
-    use_threads(o->threads);
+  return [o, trackers, sequences, external, out, threads] {
+    use_threads(*threads);
+    o->threads = threads->threads;
+    o->adaptive_threads = threads->adaptive;
     o->trackers = split_list(*trackers, "--trackers");
     o->sequences = split_list(*sequences, "--sequences");
     o->out = *out;

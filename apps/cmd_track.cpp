@@ -39,14 +39,24 @@ std::vector<std::string> split_list(const std::string& text, const std::string& 
   return out;
 }
 
-void add_threads_option(CLI::App& app, int& threads) {
-  app.add_option("--threads", threads, "Threads to compute with (default: the CPUs this process may use)")
+void add_threads_option(CLI::App& app, ThreadSetting& setting) {
+  app.add_option("--threads", setting.text,
+                 "Threads to compute with: auto (up to the CPUs this process may use, fewer while other work "
+                 "competes for them) or a fixed number")
       ->capture_default_str();
 }
 
-void use_threads(int threads) {
-  if (threads < 1) throw Error("--threads: must be at least 1, got " + std::to_string(threads));
-  cv::setNumThreads(threads);  // OpenCV's own pool (CSRT, KCF, image functions); CNN trackers: TrackerOptions
+void use_threads(ThreadSetting& s) {
+  s.adaptive = s.text == "auto";
+  if (s.adaptive) {
+    s.threads = available_cpus();
+  } else {
+    const bool digits = !s.text.empty() && s.text.size() <= 6 && s.text.find_first_not_of("0123456789") == std::string::npos;
+    s.threads = digits ? std::stoi(s.text) : 0;
+    if (s.threads < 1)
+      throw Error("--threads: must be auto or a whole number at least 1 (up to 999999), got '" + s.text + "'");
+  }
+  cv::setNumThreads(s.threads);  // OpenCV's own pool (CSRT, KCF, image functions); CNN trackers: TrackerOptions
 }
 
 namespace {
@@ -87,7 +97,7 @@ struct TrackArgs {
   std::uint64_t seed = 0;
   std::size_t max_frames = 0;
   bool no_progress = false;
-  int threads = available_cpus();
+  ThreadSetting threads;
 };
 
 void add_common_options(CLI::App& app, TrackArgs& a) {
@@ -104,7 +114,8 @@ void add_common_options(CLI::App& app, TrackArgs& a) {
 }
 
 int run_track(const TrackArgs& a, const std::string& default_out) {
-  use_threads(a.threads);
+  ThreadSetting threads = a.threads;
+  use_threads(threads);
   Sequence seq;
   std::unique_ptr<FrameSource> frames;
   std::string input;
@@ -134,7 +145,8 @@ int run_track(const TrackArgs& a, const std::string& default_out) {
   const std::string what = a.init.empty() ? seq.groundtruth_file.string() + ":1" : std::string("--init");
   if (!init.valid()) check_file_box(init, 1, 1, what);  // throws with the box and where it came from
 
-  auto tracker = create_tracker(a.tracker, TrackerOptions{a.seed, a.backbone, a.backbone_model, a.threads});
+  auto tracker = create_tracker(
+      a.tracker, TrackerOptions{a.seed, a.backbone, a.backbone_model, threads.threads, threads.adaptive});
   RunOptions options;
   options.boxes_out = boxes_out;
   options.init_source = what;

@@ -2,6 +2,7 @@
 // The `ilnet` subcommands. Each registers its options on the CLI11 app and
 // returns the callback that runs it (exit code).
 #include <functional>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
@@ -16,10 +17,17 @@ Command add_eval_command(CLI::App& app);
 Command add_trackers_command(CLI::App& app);
 Command add_models_command(CLI::App& app);
 
-// --threads N, defaulting to the CPUs in the process's affinity mask.
-void add_threads_option(CLI::App& app, int& threads);
-// Checks a --threads value (clear error below 1) and sizes OpenCV's pool to it.
-void use_threads(int threads);
+// --threads: "auto" (the default: up to the CPUs in the process's affinity
+// mask, fewer while other tasks compete for them) or a fixed N >= 1.
+struct ThreadSetting {
+  std::string text = "auto";
+  int threads = 0;        // the most (auto) or the fixed count; set by use_threads()
+  bool adaptive = false;  // set by use_threads()
+};
+void add_threads_option(CLI::App& app, ThreadSetting& setting);
+// Parses the setting (a clear error for anything but "auto" or N >= 1) and
+// sizes OpenCV's pool to its most threads.
+void use_threads(ThreadSetting& setting);
 
 // Splits "a,b,c" into its parts. Throws ilnet::Error naming `option` for an
 // empty part or a part given twice.

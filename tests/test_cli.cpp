@@ -256,13 +256,14 @@ TEST(Cli, EvalOnSharedOtbSequences) {
 TEST(Cli, ThreadsBelowOneAreRejected) {
   TempDir dir;
   const fs::path seq = make_sequence(dir, "S", 5);
-  for (const char* n : {"0", "-1"}) {
+  for (const char* n : {"0", "-1", "1.5", "two", "0x2", "99999999999"}) {
     expect_clean_error(run_ilnet("track " + q(seq) + " --tracker kcf --threads " + n + " --out " + q(dir / "b.txt")),
-                       {"--threads", "at least 1", n});
+                       {"--threads", "auto or a whole number at least 1", n});
     expect_clean_error(run_ilnet("eval --dataset " + q(dir.path()) + " --trackers kcf --threads " + n + " --out " +
                                  q(dir / "o")),
-                       {"--threads", "at least 1", n});
+                       {"--threads", "auto or a whole number at least 1", n});
   }
+  EXPECT_EQ(run_ilnet("track " + q(seq) + " --tracker kcf --threads auto --out " + q(dir / "b.txt")).exit_code, 0);
   expect_clean_error(run_ilnet("demo --threads 0 --out-dir " + q(dir / "demo")), {"--threads", "at least 1"});
 }
 

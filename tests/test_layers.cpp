@@ -2,6 +2,8 @@
 // random data over a table of shapes (ncnn-style: one test per layer).
 #include <random>
 
+#include <omp.h>
+
 #include "nn/engine.hpp"
 #include "nn/reference.hpp"
 #include "test_util.hpp"
@@ -179,6 +181,13 @@ TEST(Engine, CachesOnePlanPerShapeAndReusesBuffers) {
     EXPECT_LT(max_relative_error(engine.forward(b, {tap2})[0], reference::forward(g, b, tap2)), 1e-5);
   }
   EXPECT_EQ(engine.plans(), 2u);
+  // Another OpenMP team size gets plans of its own (oneDNN sizes a
+  // primitive's work split for its team), with the same results.
+  const int team = omp_get_max_threads();
+  omp_set_num_threads(team == 1 ? 2 : 1);
+  EXPECT_LT(max_relative_error(engine.forward(a, {tap1, tap2})[1], reference::forward(g, a, tap2)), 1e-5);
+  omp_set_num_threads(team);
+  EXPECT_EQ(engine.plans(), 3u);
   EXPECT_THROW(engine.forward(random_tensor({1, 16, 16, 4}, 3), {tap2}), Error);  // wrong channel count
   Graph valid;
   valid.add_conv("c", valid.add_input("in", 3), random_conv(3, 4, 1, window(3, 1, 0), true, Activation::kNone, 5));

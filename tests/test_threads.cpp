@@ -1,8 +1,13 @@
 // Thread counts: TrackerOptions::threads reaches the OpenMP runtime on the
 // thread that builds and runs the tracker, and eval divides its threads among
 // its jobs.
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
 #include <mutex>
 #include <set>
+#include <thread>
 
 #include <omp.h>
 
@@ -11,6 +16,7 @@
 #include "ilnet/threads.hpp"
 #include "ilnet/tracker.hpp"
 #include "test_util.hpp"
+#include "util/threads.hpp"
 
 using namespace ilnet;
 using namespace ilnet::test;
@@ -101,6 +107,56 @@ TEST(Threads, TrackerRunsWithItsThreadCountAndRestoresTheCaller) {
   EXPECT_EQ(seen.teams(false), (std::multiset<int>{2, 2, 2, 2}));
   omp_set_num_threads(before);
   EXPECT_THROW(run_probe(-1), Error);
+}
+
+// Threads that keep `n` CPUs busy for their lifetime.
+class Spinners {
+ public:
+  explicit Spinners(int n) {
+    for (int i = 0; i < n; ++i)
+      threads_.emplace_back([this] {
+        while (!stop_.load(std::memory_order_relaxed)) {
+        }
+      });
+  }
+  ~Spinners() {
+    stop_ = true;
+    for (auto& t : threads_) t.join();
+  }
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::vector<std::thread> threads_;
+};
+
+bool affinity_is_every_cpu() { return available_cpus() == int(sysconf(_SC_NPROCESSORS_ONLN)); }
+
+TEST(Threads, AdaptiveTeamStaysWithinItsBoundsAndYieldsToBusyThreads) {
+  for (int most : {1, 2, 7}) {
+    AdaptiveTeam team(most);
+    for (int i = 0; i < 8; ++i) {
+      const int n = team.next();
+      EXPECT_GE(n, 1);
+      EXPECT_LE(n, most);
+    }
+  }
+  if (!affinity_is_every_cpu()) GTEST_SKIP() << "contention is counted only where the process may use every CPU";
+  // As many busy threads as CPUs: every one of them contends.
+  const int cpus = available_cpus();
+  Spinners busy(cpus);
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_GE(contending_tasks(), cpus - 1);  // a spinner may be off its CPU at the moment of the count
+  AdaptiveTeam team(cpus);
+  int n = 0;
+  for (int i = 0; i < 5; ++i) n = team.next();
+  EXPECT_EQ(n, 1);
+  // A tracker built with adaptive threads runs with that team.
+  seen.calls.clear();
+  auto t = create_tracker("omp_probe", TrackerOptions{0, "", "", cpus, true});
+  const cv::Mat frame(8, 8, CV_8UC3, cv::Scalar::all(0));
+  t->init(frame, {1, 1, 4, 4});
+  for (int i = 0; i < 5; ++i) t->update(frame);
+  EXPECT_EQ(seen.calls.back().second, 1) << "beside " << cpus << " busy threads";
 }
 
 TEST(Threads, EvalDividesItsThreadsAmongItsJobs) {

@@ -19,6 +19,7 @@ struct EvalOptions {
   std::filesystem::path out;           // output folder
   int jobs = 1;                        // sequences tracked at once
   int threads = 0;                     // OpenMP threads in all, divided among the jobs (0: available_cpus())
+  bool adaptive_threads = false;       // each job's share is its most (TrackerOptions::adaptive_threads)
   int seeds = 1;                       // runs of each randomised tracker
   std::uint64_t first_seed = 0;        // seeds first_seed .. first_seed + seeds - 1
   std::string backbone, backbone_model;  // CNN trackers' backbone (empty: their default)

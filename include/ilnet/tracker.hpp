@@ -54,8 +54,12 @@ class Tracker {
 // Options every tracker of the factory understands.
 struct TrackerOptions {
   TrackerOptions(std::uint64_t seed_ = 0, std::string backbone_ = {}, std::string backbone_model_ = {},
-                 int threads_ = 0)
-      : seed(seed_), backbone(std::move(backbone_)), backbone_model(std::move(backbone_model_)), threads(threads_) {}
+                 int threads_ = 0, bool adaptive_threads_ = false)
+      : seed(seed_),
+        backbone(std::move(backbone_)),
+        backbone_model(std::move(backbone_model_)),
+        threads(threads_),
+        adaptive_threads(adaptive_threads_) {}
   std::uint64_t seed = 0;      // fixes every random choice of a randomised tracker
   std::string backbone;        // CNN trackers: backbone name (empty: their default)
   std::string backbone_model;  // CNN trackers: model file (empty: the backbone's default)
@@ -63,6 +67,11 @@ struct TrackerOptions {
   // with, on the thread that calls it; 0: that thread's current setting.
   // OpenCV's own threads (cv::setNumThreads) are the application's to set.
   int threads = 0;
+  // With threads > 0: threads is the most, and each init() / update() uses
+  // fewer while other tasks on the machine compete for this process's CPUs
+  // (one fewer per such task, at least 1; see the README, Threads and load).
+  // Results do not depend on the team size.
+  bool adaptive_threads = false;
 };
 
 using TrackerMaker = std::function<std::unique_ptr<Tracker>(const TrackerOptions&)>;

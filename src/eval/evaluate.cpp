@@ -140,7 +140,7 @@ EvalReport run_evaluation(const EvalOptions& o) {
       Job& job = jobs[i];
       const std::string seed_note = seeds_of.at(job.tracker) > 1 ? " seed " + std::to_string(job.seed) : "";
       try {
-        auto tracker = create_tracker(job.tracker, TrackerOptions{job.seed, o.backbone, o.backbone_model, threads_for(i)});
+        auto tracker = create_tracker(job.tracker, TrackerOptions{job.seed, o.backbone, o.backbone_model, threads_for(i), o.adaptive_threads});
         auto frames = open_frames(*job.sequence);
         const fs::path dir = result_dir(o.out, job.tracker, job.seed_index);
         RunOptions run;

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <functional>
 
+#include <omp.h>
 #include <oneapi/dnnl/dnnl.hpp>
 
 #include "ilnet/error.hpp"
@@ -64,7 +65,7 @@ Engine::Engine(const Graph& graph) : graph_(graph), context_(std::make_unique<Co
 Engine::~Engine() = default;
 
 Engine::Plan& Engine::plan_for(const Shape& input, const std::vector<int>& taps) {
-  const auto key = std::make_pair(std::vector<int>{input.n, input.h, input.w, input.c}, taps);
+  const auto key = std::make_pair(std::vector<int>{input.n, input.h, input.w, input.c, omp_get_max_threads()}, taps);
   auto it = plans_.find(key);
   if (it != plans_.end()) return *it->second;
 

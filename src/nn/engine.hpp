@@ -1,7 +1,9 @@
 #pragma once
 // Runs a Graph with oneDNN primitives (CPU, NHWC float32). Primitives are
-// built once per input shape and set of taps and then cached; intermediate
-// buffers are reused as soon as no later layer reads them.
+// built once per input shape, set of taps and OpenMP team size (oneDNN sizes
+// a primitive's work split for the team it is created under) and then
+// cached; intermediate buffers are reused as soon as no later layer reads
+// them.
 #include <map>
 #include <memory>
 #include <vector>
@@ -18,11 +20,12 @@ class Engine {
   Engine(const Engine&) = delete;
   Engine& operator=(const Engine&) = delete;
 
-  // Runs the graph on `input` (NHWC, its shape picks the cached plan) and
-  // returns the outputs of `taps`, NHWC. Throws ilnet::Error on a bad shape.
+  // Runs the graph on `input` (NHWC; its shape, the taps and the calling
+  // thread's omp_get_max_threads() pick the cached plan) and returns the
+  // outputs of `taps`, NHWC. Throws ilnet::Error on a bad shape.
   std::vector<Tensor> forward(const Tensor& input, const std::vector<int>& taps);
 
-  // Number of cached plans (one per input shape and taps).
+  // Number of cached plans (one per input shape, taps and team size).
   std::size_t plans() const { return plans_.size(); }
 
  private:
@@ -31,7 +34,7 @@ class Engine {
   const Graph& graph_;
   struct Context;
   std::unique_ptr<Context> context_;
-  std::map<std::pair<std::vector<int>, std::vector<int>>, std::unique_ptr<Plan>> plans_;
+  std::map<std::pair<std::vector<int>, std::vector<int>>, std::unique_ptr<Plan>> plans_;  // (n, h, w, c, team), taps
 };
 
 }  // namespace ilnet::nn

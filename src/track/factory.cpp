@@ -26,17 +26,19 @@ P with_backbone(const TrackerOptions& o) {
   return p;
 }
 
-// Runs every call of the tracker it wraps, and its construction, with a fixed
-// OpenMP team size on the calling thread (TrackerOptions::threads).
+// Runs every call of the tracker it wraps, and its construction, with an
+// OpenMP team size on the calling thread: TrackerOptions::threads, or with
+// adaptive_threads up to that many.
 class ThreadCountTracker : public Tracker {
  public:
-  ThreadCountTracker(std::unique_ptr<Tracker> inner, int threads) : inner_(std::move(inner)), threads_(threads) {}
+  ThreadCountTracker(std::unique_ptr<Tracker> inner, int threads, bool adaptive)
+      : inner_(std::move(inner)), threads_(threads), adaptive_(adaptive), team_(threads) {}
   void init(const cv::Mat& frame, const Box& box) override {
-    OmpThreadScope scope(threads_);
+    OmpThreadScope scope(team());
     inner_->init(frame, box);
   }
   TrackResult update(const cv::Mat& frame) override {
-    OmpThreadScope scope(threads_);
+    OmpThreadScope scope(team());
     return inner_->update(frame);
   }
   std::string name() const override { return inner_->name(); }
@@ -46,8 +48,11 @@ class ThreadCountTracker : public Tracker {
   StageTimes stage_times() const override { return inner_->stage_times(); }
 
  private:
+  int team() { return adaptive_ ? team_.next() : threads_; }
   std::unique_ptr<Tracker> inner_;
   int threads_;
+  bool adaptive_;
+  AdaptiveTeam team_;
 };
 
 std::mutex& registry_mutex() {
@@ -114,7 +119,7 @@ std::unique_ptr<Tracker> create_tracker(const std::string& name, const TrackerOp
     OmpThreadScope scope(options.threads);  // CNN trackers build their primitives here
     inner = make(options);
   }
-  return std::make_unique<ThreadCountTracker>(std::move(inner), options.threads);
+  return std::make_unique<ThreadCountTracker>(std::move(inner), options.threads, options.adaptive_threads);
 }
 
 void check_init_box(const Box& box, int width, int height, const std::string& what) {

@@ -8,6 +8,7 @@
 #include <tuple>
 #include <unordered_map>
 
+#include <omp.h>
 #include <oneapi/dnnl/dnnl.hpp>
 
 #include "ilnet/error.hpp"
@@ -48,11 +49,14 @@ double sum_of_squares(const std::vector<float>& v) {
 struct Mlp::Kernels {
   dnnl::engine engine{dnnl::engine::kind::cpu, 0};
   dnnl::stream stream{engine};
-  using Key = std::tuple<int, int, int, bool, bool, bool, bool, DataType, DataType>;
+  // (m, n, k, at, bt, bias, relu, in, out types, OpenMP team size: oneDNN
+  // sizes a primitive's work split for the team it is created under)
+  using Key = std::tuple<int, int, int, bool, bool, bool, bool, DataType, DataType, int>;
   std::map<Key, std::pair<dnnl::matmul, dnnl::matmul::primitive_desc>> cache;
 
   static dnnl::matmul::primitive_desc describe(const dnnl::engine& engine, const Key& key) {
-    const auto [m, n, k, at, bt, bias, relu, in_type, out_type] = key;
+    const auto [m, n, k, at, bt, bias, relu, in_type, out_type, team] = key;
+    (void)team;
     using tag = memory::format_tag;
     const memory::desc a({m, k}, in_type, at ? tag::ba : tag::ab);
     const memory::desc b({k, n}, in_type, bt ? tag::ba : tag::ab);
@@ -69,7 +73,7 @@ struct Mlp::Kernels {
 
   void run(int m, int n, int k, const void* a, bool at, const void* b, bool bt, const float* bias, bool relu,
            DataType in_type, DataType out_type, void* c) {
-    const Key key{m, n, k, at, bt, bias != nullptr, relu, in_type, out_type};
+    const Key key{m, n, k, at, bt, bias != nullptr, relu, in_type, out_type, omp_get_max_threads()};
     auto it = cache.find(key);
     if (it == cache.end()) {
       if (cache.size() > 256) cache.clear();  // batch sizes vary with the frame; bound the cache
@@ -92,7 +96,7 @@ bool Mlp::bf16_ranking() {
     try {
       dnnl::engine engine(dnnl::engine::kind::cpu, 0);
       const auto pd = Kernels::describe(engine, {1024, 512, 512, false, true, true, true, DataType::bf16,
-                                                 DataType::bf16});
+                                                 DataType::bf16, 1});
       // Native kernels only: oneDNN also emulates bfloat16 on plain AVX-512, more slowly than float.
       const std::string impl = pd.impl_info_str();
       return impl.find("avx512_core_bf16") != std::string::npos || impl.find("amx") != std::string::npos;

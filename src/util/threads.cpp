@@ -1,8 +1,10 @@
 #include "threads.hpp"
 
 #include <sched.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <thread>
 
 #include <omp.h>
@@ -16,6 +18,32 @@ int available_cpus() {
   CPU_ZERO(&set);
   if (sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
   return std::max(1, int(std::thread::hardware_concurrency()));
+}
+
+int contending_tasks() {
+  // "0.84 1.57 1.87 2/345 12345": the fourth field is runnable/total tasks,
+  // the caller included.
+  std::FILE* f = std::fopen("/proc/loadavg", "r");
+  if (!f) return 0;
+  double a, b, c;
+  int runnable = 0, total = 0;
+  const int fields = std::fscanf(f, "%lf %lf %lf %d/%d", &a, &b, &c, &runnable, &total);
+  std::fclose(f);
+  if (fields != 5 || runnable < 1) return 0;
+  const long online = sysconf(_SC_NPROCESSORS_ONLN);
+  const int elsewhere = online > 0 ? std::max(0, int(online) - available_cpus()) : 0;
+  return std::max(0, runnable - 1 - elsewhere);
+}
+
+AdaptiveTeam::AdaptiveTeam(int most) : most_(std::max(1, most)) {}
+
+int AdaptiveTeam::next() {
+  samples_[taken_++ % 5] = contending_tasks();
+  const int n = int(std::min<std::size_t>(taken_, 5));
+  int sorted[5];
+  std::copy(samples_, samples_ + n, sorted);
+  std::sort(sorted, sorted + n);
+  return std::clamp(most_ - sorted[n / 2], 1, most_);
 }
 
 OmpThreadScope::OmpThreadScope(int threads) {
