@@ -287,7 +287,9 @@ TEST(CliOutputs, IncompletePlotsAndOddFolderNames) {
   r = run_ilnet("score -d data -r res --plots cut", cd + file_size_limit(16));
   expect_clean_error(r, {".png", "did not write the complete figure"});
   for (const auto& e : fs::directory_iterator(dir / "cut"))
-    if (e.path().extension() == ".png") EXPECT_GT(fs::file_size(e.path()), 100u) << e.path();
+    if (e.path().extension() == ".png") {
+      EXPECT_GT(fs::file_size(e.path()), 100u) << e.path();
+    }
 }
 
 TEST(CliOutputs, SmallVideoOnAFullDiskIsCaught) {

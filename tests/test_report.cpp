@@ -51,8 +51,8 @@ TEST(Report, SeedsGiveMeanAndStdAttributesAverageTheirSequences) {
     SeedResults s;
     s.scores["A"] = score_sequence(ann[0].groundtruth, std::vector<Box>(4, a_box));
     s.scores["B"] = score_sequence(ann[1].groundtruth, ann[1].groundtruth);
-    s.timing["A"] = {4, 0.3, 0.1};
-    s.timing["B"] = {2, 0.1, 0.1};
+    s.timing["A"] = {4, 0.3, 0.1, {}};
+    s.timing["B"] = {2, 0.1, 0.1, {}};
     return s;
   };
   TrackerResults r{"t", false, {seed_with({1, 1, 10, 10}), seed_with({6, 1, 10, 10})}};

@@ -249,6 +249,39 @@ TEST(Annotations, ToolkitMetaIsCheckedPerSequence) {
   EXPECT_EQ(msg.rfind(meta.string() + ": expected a JSON object", 0), 0u) << msg;
 }
 
+// A link stored as a file holding its target (git without symlinks; the
+// development set's Couple, Crossing and DragonBaby) is followed, under its
+// own name; a file that names no folder is no sequence.
+TEST(Dataset, FollowsLinksStoredAsFiles) {
+  TempDir dir;
+  SyntheticScene scene;
+  scene.frames = 4;
+  scene.write_otb(dir / "data" / "A");
+  scene.write_otb(dir / "elsewhere" / "Real");
+  write_file(dir / "data" / "Linked", "../elsewhere/Real\n");
+  write_file(dir / "data" / "notes.txt", "some notes\n");
+  write_file(dir / "data" / "Dangling", "../elsewhere/Nothing");
+  fs::create_directory_symlink(dir / "elsewhere" / "Real", dir / "data" / "Symlinked");
+  const auto all = load_dataset(dir / "data");
+  ASSERT_EQ(all.size(), 3u);
+  EXPECT_EQ(all[0].name, "A");
+  EXPECT_EQ(all[1].name, "Linked");
+  EXPECT_EQ(all[1].frames.size(), 4u);
+  EXPECT_EQ(all[1].frames[0].parent_path().parent_path().filename(), "Real");
+  EXPECT_EQ(all[2].name, "Symlinked");
+}
+
+TEST(SharedData, LoadsTheDevelopmentSet) {
+  ILNET_REQUIRE_SHARED();
+  const fs::path dev = shared_dir() / "data" / "dev";
+  if (!fs::is_directory(dev)) GTEST_SKIP() << dev << " is absent";
+  const auto seqs = load_dataset(dev);
+  EXPECT_EQ(seqs.size(), 18u);
+  std::size_t frames = 0;
+  for (const auto& s : seqs) frames += s.frames.size();
+  EXPECT_EQ(frames, 6367u);
+}
+
 TEST(SharedData, LoadsTheThreeOtbSequences) {
   ILNET_REQUIRE_SHARED();
   const auto seqs = load_dataset(shared_dir() / "data" / "otb");
@@ -262,7 +295,9 @@ TEST(SharedData, LoadsTheThreeOtbSequences) {
   const auto ann = load_annotations(shared_dir() / "data" / "otb100");
   ASSERT_EQ(ann.size(), 100u);
   for (const auto& a : ann) {
-    if (a.name == "Tiger1") EXPECT_EQ(a.groundtruth.size(), 349u);
+    if (a.name == "Tiger1") {
+      EXPECT_EQ(a.groundtruth.size(), 349u);
+    }
   }
 }
 

@@ -75,7 +75,9 @@ Sequence load_video(const fs::path& file);
 Sequence load_input(const fs::path& path);
 
 // Every OTB sequence below `dir` (one level), sorted by name. A folder with
-// groundtruth_rect.1.txt and .2.txt gives NAME-1 and NAME-2. `only`, when not
+// groundtruth_rect.1.txt and .2.txt gives NAME-1 and NAME-2. Links to folders
+// count, and so do links stored as small files holding the target's path (as
+// git checks links out without symlink support). `only`, when not
 // empty, keeps those names (each must exist). Throws ilnet::Error if none.
 std::vector<Sequence> load_dataset(const fs::path& dir, const std::vector<std::string>& only = {});
 

@@ -2,7 +2,9 @@
 #include <algorithm>
 #include <cctype>
 #include <fstream>
+#include <iterator>
 #include <map>
+#include <optional>
 #include <regex>
 
 #include <nlohmann/json.hpp>
@@ -205,6 +207,23 @@ Sequence load_input(const fs::path& path) {
   return load_video(path);
 }
 
+// A symbolic link stored as a small file holding its target's path, as git
+// checks links out where it may not make them (core.symlinks false, archives
+// unpacked without links): the folder it names, if it names one.
+static std::optional<fs::path> link_file_target(const fs::path& file) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec) || fs::file_size(file, ec) > 1024 || ec) return std::nullopt;
+  std::ifstream in(file, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) text.pop_back();
+  if (text.empty()) return std::nullopt;
+  for (unsigned char c : text)
+    if (c < 0x20 || c == 0x7f) return std::nullopt;
+  const fs::path target = fs::path(text).is_absolute() ? fs::path(text) : file.parent_path() / text;
+  if (!fs::is_directory(target, ec)) return std::nullopt;
+  return target;
+}
+
 std::vector<Sequence> load_dataset(const fs::path& dir, const std::vector<std::string>& only) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) fail(dir, "no such dataset folder");
@@ -217,13 +236,16 @@ std::vector<Sequence> load_dataset(const fs::path& dir, const std::vector<std::s
       found[names.back()] = {dir, file};
     }
   } else {
-    std::vector<fs::path> subdirs;
-    for (const auto& entry : fs::directory_iterator(dir, ec))
-      if (entry.is_directory()) subdirs.push_back(entry.path());
+    // (entry name, folder): folders, links to folders and link files.
+    std::vector<std::pair<std::string, fs::path>> subdirs;
+    for (const auto& entry : fs::directory_iterator(dir, ec)) {
+      if (entry.is_directory()) subdirs.push_back({entry.path().filename().string(), entry.path()});
+      else if (auto target = link_file_target(entry.path())) subdirs.push_back({entry.path().filename().string(), *target});
+    }
     std::sort(subdirs.begin(), subdirs.end());
-    for (const auto& sub : subdirs)
+    for (const auto& [entry_name, sub] : subdirs)
       for (const auto& [suffix, file] : groundtruth_files(sub)) {
-        names.push_back(sub.filename().string() + suffix);
+        names.push_back(entry_name + suffix);
         found[names.back()] = {sub, file};
       }
   }
