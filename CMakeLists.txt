@@ -59,6 +59,7 @@ add_library(ilnet
   src/track/mdnet_tracker.cpp
   src/eval/otb_eval.cpp
   src/eval/report.cpp
+  src/eval/summarize.cpp
   src/eval/plots.cpp
   src/eval/evaluate.cpp
   src/nn/graph.cpp

@@ -32,7 +32,7 @@ Command add_eval_command(CLI::App& app) {
   app.add_option("--external", *external, "NAME=DIR of published <Seq>.txt results to compare; repeatable");
   auto threads = std::make_shared<ThreadSetting>();
   add_threads_option(app, *threads);  // divided among the jobs
-  app.add_flag("--strict", o->strict, "An external result shorter than its ground truth is an error");
+  app.add_flag("--strict", o->strict, "An external result shorter than its ground truth, or missing a sequence, is an error");
   return [o, trackers, sequences, external, out, threads] {
     use_threads(*threads);
     o->threads = threads->threads;

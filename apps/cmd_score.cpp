@@ -53,7 +53,7 @@ Command add_score_command(CLI::App& app) {
   app.add_option("--json", a->json, "Write the scores as JSON (summary.json's format)");
   app.add_option("--markdown", a->markdown, "Write the scores as a Markdown report");
   app.add_option("--plots", a->plots, "Write success/precision plots (PNG) into this folder");
-  app.add_flag("--strict", a->strict, "A result shorter than its ground truth is an error, not failures");
+  app.add_flag("--strict", a->strict, "A result shorter than its ground truth, or missing a sequence, is an error");
   app.add_flag("--details", a->details, "Print per-sequence and per-attribute tables");
   return [a] {
     std::vector<Annotation> annotations;

@@ -1,3 +1,5 @@
+#include <cmath>
+
 #include <nlohmann/json.hpp>
 
 #include "ilnet/error.hpp"
@@ -38,8 +40,20 @@ TEST(Report, ScoresResultFolderAndReportsLengthMismatch) {
   const std::string longer = error_of([&] { score_result_files(dir.path(), ann, false, warnings); });
   EXPECT_NE(longer.find("A.txt: result longer than its ground truth: 5 boxes"), std::string::npos) << longer;
 
+  // A missing sequence is left out (published results often lack one), or
+  // an error when strict or when every sequence is missing.
   fs::remove(dir / "A.txt");
-  EXPECT_NE(error_of([&] { score_result_files(dir.path(), ann, false, warnings); }).find("A.txt: missing result file"),
+  warnings.clear();
+  const SeedResults partial = score_result_files(dir.path(), ann, false, warnings);
+  EXPECT_EQ(partial.scores.count("A"), 0u);
+  EXPECT_EQ(partial.scores.count("B"), 1u);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("A.txt: missing; these results are scored on the sequences they have"), std::string::npos)
+      << warnings[0];
+  EXPECT_NE(error_of([&] { score_result_files(dir.path(), ann, true, warnings); }).find("A.txt: missing result file"),
+            std::string::npos);
+  TempDir empty;
+  EXPECT_NE(error_of([&] { score_result_files(empty.path(), ann, false, warnings); }).find("missing result file"),
             std::string::npos);
   write_file(dir / "A.txt", "1,1,10,10\n1,1,ten,10\n");
   EXPECT_NE(error_of([&] { score_result_files(dir.path(), ann, false, warnings); }).find("A.txt:2:"), std::string::npos);
@@ -51,8 +65,8 @@ TEST(Report, SeedsGiveMeanAndStdAttributesAverageTheirSequences) {
     SeedResults s;
     s.scores["A"] = score_sequence(ann[0].groundtruth, std::vector<Box>(4, a_box));
     s.scores["B"] = score_sequence(ann[1].groundtruth, ann[1].groundtruth);
-    s.timing["A"] = {4, 0.3, 0.1, {}};
-    s.timing["B"] = {2, 0.1, 0.1, {}};
+    s.runs["A"] = {4, 0.3, 0.1, {}, {}, {}};
+    s.runs["B"] = {2, 0.1, 0.1, {}, {}, {}};
     return s;
   };
   TrackerResults r{"t", false, {seed_with({1, 1, 10, 10}), seed_with({6, 1, 10, 10})}};
@@ -70,6 +84,78 @@ TEST(Report, SeedsGiveMeanAndStdAttributesAverageTheirSequences) {
   // (3 + 1) frames after the first, per seed, over 0.4 s per seed.
   ASSERT_TRUE(s.fps.has_value());
   EXPECT_NEAR(*s.fps, 4.0 / 0.4, 1e-9);
+}
+
+TEST(Report, RocAucRanksScoresWithTiesCountingHalf) {
+  EXPECT_FALSE(roc_auc({}).has_value());
+  EXPECT_FALSE(roc_auc({{0.9, true}, {0.8, true}}).has_value());  // no negatives
+  EXPECT_DOUBLE_EQ(*roc_auc({{0.9, true}, {0.1, false}}), 1.0);
+  EXPECT_DOUBLE_EQ(*roc_auc({{0.1, true}, {0.9, false}}), 0.0);
+  EXPECT_DOUBLE_EQ(*roc_auc({{0.5, true}, {0.5, false}}), 0.5);
+  // Positives 0.9, 0.4; negatives 0.6, 0.4, 0.1: pairs won 1 + 1 + 1 + 0 + 0.5 + 1 = 4.5 of 6.
+  EXPECT_DOUBLE_EQ(*roc_auc({{0.9, true}, {0.4, true}, {0.6, false}, {0.4, false}, {0.1, false}}), 4.5 / 6);
+}
+
+// A run that stays on the target for two frames and then drifts off: where
+// it was lost, what its flags and scores said, and the seed spread.
+TEST(Report, RunsReportFirstFailureLostFramesAndConfidence) {
+  const auto ann = two_sequences();
+  auto seed_with = [&](const Box& last, double last_score, bool last_located) {
+    SeedResults s;
+    s.scores["A"] = score_sequence(ann[0].groundtruth, {{1, 1, 10, 10}, {1, 1, 10, 10}, {2, 1, 10, 10}, last});
+    s.scores["B"] = score_sequence(ann[1].groundtruth, ann[1].groundtruth);
+    const double nan = std::nan("");
+    s.runs["A"] = {4, 0.3, 0.1, {}, {nan, 0.9, 0.8, last_score}, {true, true, true, last_located}};
+    s.runs["B"] = {2, 0.1, 0.1, {}, {nan, 0.7}, {true, true}};
+    return s;
+  };
+  // Seed 0 drifts off at frame 4 believing it (0.95, located); seed 1 says it lost it.
+  const TrackerSummary s =
+      summarize({"t", false, {seed_with({50, 50, 10, 10}, 0.95, true), seed_with({50, 50, 10, 10}, 0.1, false)}}, ann);
+  const auto& a = s.sequences.at("A");
+  ASSERT_EQ(a.first_failure.size(), 2u);
+  EXPECT_EQ(a.first_failure[0].frame, 4u);
+  EXPECT_DOUBLE_EQ(*a.first_failure[0].score, 0.95);
+  EXPECT_DOUBLE_EQ(*a.first_failure[1].score, 0.1);
+  EXPECT_EQ(s.sequences.at("B").first_failure[0].frame, 0u);  // never lost
+  EXPECT_DOUBLE_EQ(*a.lost_frames, 0.5);
+  EXPECT_DOUBLE_EQ(*s.lost_frames, 0.5);
+  // On target: 0.9, 0.8, 0.7 in both seeds; off: 0.95 and 0.1.
+  EXPECT_DOUBLE_EQ(*s.confidence_roc_auc, 0.5);
+  EXPECT_DOUBLE_EQ(*s.located_on_target, 1.0);
+  EXPECT_DOUBLE_EQ(*s.lost_off_target, 0.5);
+  EXPECT_DOUBLE_EQ(a.auc_seed_std, 0.0);  // the same boxes in both seeds
+  EXPECT_DOUBLE_EQ(s.sequence_seed_std, 0.0);
+  const std::string md = summary_markdown({s}, ann);
+  EXPECT_NE(md.find("| A | 4 | 4 (0.95), 4 (0.10) |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| B | 2 | -, - |"), std::string::npos) << md;
+  const auto j = nlohmann::json::parse(summary_json({s}, ann));
+  EXPECT_EQ(j.at("trackers").at("t").at("sequences").at("A").at("first_failure")[0].at("frame"), 4);
+  EXPECT_DOUBLE_EQ(j.at("trackers").at("t").at("confidence_roc_auc").get<double>(), 0.5);
+}
+
+// Published results without a sequence are scored on the others, say so, and
+// are compared with the rest on the sequences all have.
+TEST(Report, ResultsWithoutASequenceAreScoredOnTheOthers) {
+  const auto ann = two_sequences();
+  SeedResults full, partial;
+  for (const auto& a : ann) full.scores[a.name] = score_sequence(a.groundtruth, a.groundtruth);
+  partial.scores["B"] = full.scores["B"];
+  const TrackerSummary ours = summarize({"ours", false, {full}}, ann);
+  const TrackerSummary published = summarize({"pub", true, {partial}}, ann);
+  EXPECT_EQ(published.missing_sequences, std::vector<std::string>{"A"});
+  EXPECT_EQ(published.sequences.count("A"), 0u);
+  EXPECT_EQ(published.attributes.count("OCC"), 0u);  // only A has it
+  EXPECT_NEAR(published.auc, 20.0 / 21.0, 1e-12);
+  const std::string md = summary_markdown({ours, published}, ann);
+  EXPECT_NE(md.find("pub (published; 1 of 2 sequences)"), std::string::npos) << md;
+  EXPECT_NE(md.find("On the 1 sequences every tracker has"), std::string::npos) << md;
+  EXPECT_NE(md.find("| A | 4 | 0.952 / 1.000 | - |"), std::string::npos) << md;
+  const auto j = nlohmann::json::parse(summary_json({ours, published}, ann));
+  EXPECT_EQ(j.at("trackers").at("pub").at("missing_sequences"), nlohmann::json::array({"A"}));
+  TempDir dir;
+  write_plots(dir.path(), {ours, published}, ann);
+  EXPECT_TRUE(fs::exists(dir / "success_OCC.png"));
 }
 
 TEST(Report, SummaryJsonHasTheDocumentedFields) {

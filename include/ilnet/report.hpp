@@ -13,19 +13,22 @@
 
 namespace ilnet {
 
-// Timing of one tracker run over one sequence.
-struct RunTiming {
+// One tracker run over one sequence: its timing and what the tracker said of
+// each frame.
+struct RunRecord {
   std::size_t frames = 0;
   double tracking_s = 0;     // frames 2..N
   double first_frame_s = 0;
   std::map<std::string, double> stage_s;  // the tracker's per-stage seconds (StageTimes)
+  std::vector<double> scores;  // per frame (frame k at k - 1); NaN where the tracker gave none
+  std::vector<bool> located;   // per frame; empty when not recorded
 };
 
 // One seed's results of one tracker: per sequence, its score and (for our own
-// runs) its timing.
+// runs) its run record. External results may lack sequences.
 struct SeedResults {
   std::map<std::string, SequenceScore> scores;
-  std::map<std::string, RunTiming> timing;
+  std::map<std::string, RunRecord> runs;
 };
 
 struct TrackerResults {
@@ -41,17 +44,37 @@ struct FailedRun {
   std::string error;
 };
 
+// Where a run first lost the target: the first frame (1-based index in the
+// sequence, frames 2..N with a valid ground truth) whose overlap is 0, and
+// the tracker's score there.
+struct FirstFailure {
+  std::size_t frame = 0;  // 0: the overlap never fell to 0
+  std::optional<double> score;
+};
+
 struct SequenceSummary {
   double auc = 0, precision20 = 0;  // mean over seeds
+  double auc_seed_std = 0;          // sample std of this sequence's AUC over the seeds (0 for one seed)
   std::size_t frames = 0;
   std::optional<double> fps;
+  std::optional<double> lost_frames;       // frames the tracker flagged lost, mean over seeds (own runs)
+  std::vector<FirstFailure> first_failure;  // per seed (own runs)
 };
 
 struct TrackerSummary {
   std::string name;
   bool external = false;
   Curves curves;                    // dataset curves, mean over seeds
-  double auc = 0, auc_std = 0, precision20 = 0;
+  double auc = 0, auc_std = 0, precision20 = 0;  // auc_std: over the seeds' dataset AUCs
+  double sequence_seed_std = 0;     // mean over the sequences of their AUC's seed std
+  std::optional<double> lost_frames;  // frames flagged lost over the dataset, mean over seeds (own runs)
+  // How well the per-frame score separates frames on the target (overlap > 0)
+  // from frames off it (overlap 0), over frames 2..N with a valid ground
+  // truth: the ROC AUC (0.5: no better than chance), and the fractions of
+  // each kind the `located` flag gets right. Empty without scores or without
+  // frames of both kinds.
+  std::optional<double> confidence_roc_auc, located_on_target, lost_off_target;
+  std::vector<std::string> missing_sequences;  // external results without these (scored on the others)
   std::optional<double> fps;        // frames 2..N over their time, all sequences and seeds
   std::size_t seeds = 1;
   std::map<std::string, SequenceSummary> sequences;
@@ -63,13 +86,24 @@ struct TrackerSummary {
 
 // Reads `<dir>/<Seq>.txt` for each annotation (or `dir` itself when it is a
 // file and there is one annotation). Throws ilnet::Error naming the file for a
-// missing file, a malformed line, or a result longer than its ground truth; a
-// shorter one is scored with failures (OTB rule) and reported in `warnings`,
-// or is an error when `strict`.
+// malformed line or a result longer than its ground truth; a shorter one is
+// scored with failures (OTB rule) and reported in `warnings`, or is an error
+// when `strict`. A missing file is an error when `strict` or when no
+// sequence has one; otherwise the sequence is left out (and named in
+// `warnings`): published results often lack a sequence or two.
 SeedResults score_result_files(const std::filesystem::path& dir, const std::vector<Annotation>& annotations,
                                bool strict, std::vector<std::string>& warnings);
 
+// Requires: every seed scores the same sequences, each one of `annotations`.
 TrackerSummary summarize(const TrackerResults& results, const std::vector<Annotation>& annotations);
+
+// The ROC AUC of scores separating positives (second = true) from negatives:
+// the probability that a random positive scores above a random negative,
+// ties counting half. Empty without both kinds.
+std::optional<double> roc_auc(std::vector<std::pair<double, bool>> samples);
+
+// The attribute codes of the annotations, sorted, each once.
+std::vector<std::string> attribute_codes(const std::vector<Annotation>& annotations);
 
 // OTB attribute code -> its name ("SV" -> "Scale Variation").
 std::string attribute_name(const std::string& code);

@@ -2,6 +2,7 @@
 #include "ilnet/evaluate.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <atomic>
 #include <cstdio>
 #include <map>
@@ -26,7 +27,7 @@ struct Job {
   const Sequence* sequence;
   int seed_index;
   std::uint64_t seed;
-  RunTiming timing;
+  RunRecord record;
 };
 
 }  // namespace
@@ -80,6 +81,15 @@ SequenceScore score_partial_run(const fs::path& file, const Annotation& a) {
   }
   if (boxes.size() > a.groundtruth.size()) boxes.resize(a.groundtruth.size());
   return score_sequence(a.groundtruth, boxes);
+}
+
+RunRecord record_of(const RunSummary& s) {
+  RunRecord r{s.frames.size(), s.tracking_s, s.first_frame_s, s.stage_times, {}, {}};
+  for (const auto& f : s.frames) {
+    r.scores.push_back(f.score ? *f.score : std::nan(""));
+    r.located.push_back(f.located);
+  }
+  return r;
 }
 
 }  // namespace
@@ -155,7 +165,7 @@ EvalReport run_evaluation(const EvalOptions& o) {
           if (o.log) o.log("warning: " + line);
         };
         const RunSummary s = run_tracker(*tracker, *frames, job.sequence->groundtruth.front(), run);
-        job.timing = {s.frames.size(), s.tracking_s, s.first_frame_s, s.stage_times};
+        job.record = record_of(s);
         std::lock_guard<std::mutex> lock(mutex);
         if (s.interrupted_by) return;
         const std::string fps = s.fps ? cv::format("%.1f fps", *s.fps) : std::string("fps n/a");
@@ -196,7 +206,7 @@ EvalReport run_evaluation(const EvalOptions& o) {
         const Annotation& a = report.annotations[std::size_t(job.sequence - sequences.data())];
         if (failed_jobs.count(i)) seed.scores[a.name] = score_partial_run(result_dir(o.out, name, s) / (a.name + ".txt"), a);
         else finished.push_back(a);
-        seed.timing[job.sequence->name] = job.timing;
+        if (!failed_jobs.count(i)) seed.runs[job.sequence->name] = job.record;
       }
       if (!finished.empty()) {
         std::vector<std::string> warnings;

@@ -172,9 +172,14 @@ void write_plots(const fs::path& dir, const std::vector<TrackerSummary>& tracker
     return order;
   };
 
+  // Results for fewer sequences say so in their legend.
+  auto name_of = [&](const TrackerSummary* t) {
+    return t->missing_sequences.empty() ? t->name
+                                        : t->name + " (" + std::to_string(t->sequences.size()) + " seq.)";
+  };
   std::vector<Series> success;
   for (const auto* t : sorted([](const TrackerSummary& t) { return t.auc; }))
-    success.push_back({legend(t->name, t->auc), &t->curves.success, style_of(t)});
+    success.push_back({legend(name_of(t), t->auc), &t->curves.success, style_of(t)});
   plot(dir, "success", "Success plots of OPE" + n, "Overlap threshold", "Success rate", success_axis(), success,
        "left bottom");
 
@@ -182,21 +187,25 @@ void write_plots(const fs::path& dir, const std::vector<TrackerSummary>& tracker
   for (int i = 0; i < kPrecisionThresholds; ++i) px.push_back(i);
   std::vector<Series> precision;
   for (const auto* t : sorted([](const TrackerSummary& t) { return t.precision20; }))
-    precision.push_back({legend(t->name, t->precision20), &t->curves.precision, style_of(t)});
+    precision.push_back({legend(name_of(t), t->precision20), &t->curves.precision, style_of(t)});
   plot(dir, "precision", "Precision plots of OPE" + n, "Location error threshold", "Precision", px, precision,
        "right bottom");
 
-  std::set<std::string> codes, stems;
-  for (const auto& a : annotations) codes.insert(a.attributes.begin(), a.attributes.end());
-  for (const auto& code : codes) {
+  std::set<std::string> stems;
+  for (const auto& code : attribute_codes(annotations)) {
     std::string stem = "success_" + file_stem_part(code);
     while (!stems.insert(stem).second) stem += "_";  // two codes that differ only in unsafe characters
     const auto count = std::count_if(annotations.begin(), annotations.end(), [&](const Annotation& a) {
       return std::count(a.attributes.begin(), a.attributes.end(), code) > 0;
     });
     std::vector<Series> series;
-    for (const auto* t : sorted([&](const TrackerSummary& t) { return t.attributes.at(code).auc(); }))
-      series.push_back({legend(t->name, t->attributes.at(code).auc()), &t->attributes.at(code).success, style_of(t)});
+    auto auc_of = [&](const TrackerSummary& t) {
+      const auto it = t.attributes.find(code);
+      return it == t.attributes.end() ? -1.0 : it->second.auc();
+    };
+    for (const auto* t : sorted(auc_of))  // a tracker without results for such sequences is left out
+      if (t->attributes.count(code))
+        series.push_back({legend(name_of(t), auc_of(*t)), &t->attributes.at(code).success, style_of(t)});
     plot(dir, stem, "Success plots of OPE - " + attribute_name(code) + " (" + std::to_string(count) + ")",
          "Overlap threshold", "Success rate", success_axis(), series, "left bottom");
   }

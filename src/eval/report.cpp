@@ -54,17 +54,15 @@ std::string fixed(double v, int digits) {
   return s.str();
 }
 
+nlohmann::json number_or_null(const std::optional<double>& v, int digits) {
+  return v ? nlohmann::json(round_to(*v, digits)) : nlohmann::json(nullptr);
+}
+
 std::vector<const TrackerSummary*> by_auc(const std::vector<TrackerSummary>& trackers) {
   std::vector<const TrackerSummary*> order;
   for (const auto& t : trackers) order.push_back(&t);
   std::stable_sort(order.begin(), order.end(), [](auto a, auto b) { return a->auc > b->auc; });
   return order;
-}
-
-std::vector<std::string> attribute_codes(const std::vector<Annotation>& annotations) {
-  std::set<std::string> codes;
-  for (const auto& a : annotations) codes.insert(a.attributes.begin(), a.attributes.end());
-  return {codes.begin(), codes.end()};
 }
 
 // The paper's Table I: per-stage time of each tracker with stage timers, and
@@ -131,9 +129,14 @@ SeedResults score_result_files(const fs::path& dir, const std::vector<Annotation
   if (single_file && annotations.size() != 1)
     fail(dir, "is a file; give a folder of <Seq>.txt results to score " + std::to_string(annotations.size()) +
                   " sequences");
+  std::vector<std::string> missing;
   for (const auto& a : annotations) {
     const fs::path file = single_file ? dir : find_result_file(dir, a.name);
-    if (!fs::exists(file, ec)) fail(file, "missing result file for sequence " + a.name);
+    if (!fs::exists(file, ec)) {
+      if (strict || single_file) fail(file, "missing result file for sequence " + a.name);
+      missing.push_back(file.string());
+      continue;
+    }
     const auto boxes = read_box_file(file);
     const std::string counts = std::to_string(boxes.size()) + " boxes, ground truth " +
                                a.groundtruth_file.string() + " has " + std::to_string(a.groundtruth.size());
@@ -145,73 +148,10 @@ SeedResults score_result_files(const fs::path& dir, const std::vector<Annotation
     }
     out.scores[a.name] = score_sequence(a.groundtruth, boxes);
   }
+  if (out.scores.empty()) fail(missing.front(), "missing result file for sequence " + annotations.front().name);
+  for (const auto& file : missing)
+    warnings.push_back(file + ": missing; these results are scored on the sequences they have");
   return out;
-}
-
-TrackerSummary summarize(const TrackerResults& results, const std::vector<Annotation>& annotations) {
-  if (results.seeds.empty()) throw Error("summarize: no results for " + results.name);
-  TrackerSummary s;
-  s.name = results.name;
-  s.external = results.external;
-  s.seeds = results.seeds.size();
-  std::map<std::string, Curves> seq_curves;
-  std::vector<double> seed_aucs;
-  for (const auto& seed : results.seeds) {
-    std::vector<Curves> curves;
-    for (const auto& a : annotations) curves.push_back(seed.scores.at(a.name).curves);
-    seed_aucs.push_back(average_curves(curves).auc());
-  }
-  double frames_total = 0, time_total = 0;
-  for (const auto& a : annotations) {
-    std::vector<Curves> per_seed;
-    double fps_sum = 0;
-    std::size_t fps_n = 0;
-    for (const auto& seed : results.seeds) {
-      per_seed.push_back(seed.scores.at(a.name).curves);
-      const auto t = seed.timing.find(a.name);
-      if (t != seed.timing.end() && t->second.frames > 1 && t->second.tracking_s > 0) {
-        fps_sum += (t->second.frames - 1) / t->second.tracking_s;
-        ++fps_n;
-        frames_total += t->second.frames - 1;
-        time_total += t->second.tracking_s;
-      }
-    }
-    seq_curves[a.name] = average_curves(per_seed);
-    SequenceSummary ss;
-    ss.auc = seq_curves[a.name].auc();
-    ss.precision20 = seq_curves[a.name].precision20();
-    ss.frames = a.groundtruth.size();
-    if (fps_n) ss.fps = fps_sum / fps_n;
-    s.sequences[a.name] = ss;
-  }
-  std::vector<Curves> all;
-  for (const auto& a : annotations) all.push_back(seq_curves[a.name]);
-  s.curves = average_curves(all);
-  s.auc = s.curves.auc();
-  s.precision20 = s.curves.precision20();
-  if (seed_aucs.size() > 1) {
-    double mean = 0, var = 0;
-    for (double v : seed_aucs) mean += v / seed_aucs.size();
-    for (double v : seed_aucs) var += (v - mean) * (v - mean) / (seed_aucs.size() - 1);
-    s.auc_std = std::sqrt(var);
-  }
-  if (time_total > 0) s.fps = frames_total / time_total;
-  std::size_t runs = 0;
-  for (const auto& seed : results.seeds)
-    for (const auto& [name, t] : seed.timing) {
-      (void)name;
-      ++runs;
-      for (const auto& [stage, secs] : t.stage_s) s.stage_s[stage] += secs;
-    }
-  for (auto& [stage, secs] : s.stage_s)
-    secs /= stage == "first_frame_training" ? double(std::max<std::size_t>(runs, 1)) : std::max(frames_total, 1.0);
-  for (const auto& code : attribute_codes(annotations)) {
-    std::vector<Curves> with;
-    for (const auto& a : annotations)
-      if (std::count(a.attributes.begin(), a.attributes.end(), code)) with.push_back(seq_curves[a.name]);
-    s.attributes[code] = average_curves(with);
-  }
-  return s;
 }
 
 std::string summary_json(const std::vector<TrackerSummary>& trackers, const std::vector<Annotation>& annotations,
@@ -228,17 +168,31 @@ std::string summary_json(const std::vector<TrackerSummary>& trackers, const std:
     e["auc"] = round_to(t.auc, 6);
     e["precision20"] = round_to(t.precision20, 6);
     e["auc_std"] = round_to(t.auc_std, 6);
-    e["fps"] = t.fps ? nlohmann::json(round_to(*t.fps, 3)) : nlohmann::json(nullptr);
+    e["fps"] = number_or_null(t.fps, 3);
+    e["sequence_seed_std"] = round_to(t.sequence_seed_std, 6);
+    e["lost_frames"] = number_or_null(t.lost_frames, 2);
+    e["confidence_roc_auc"] = number_or_null(t.confidence_roc_auc, 6);
+    e["located_on_target"] = number_or_null(t.located_on_target, 6);
+    e["lost_off_target"] = number_or_null(t.lost_off_target, 6);
+    if (!t.missing_sequences.empty()) e["missing_sequences"] = t.missing_sequences;
     e["seeds"] = t.seeds;
     e["external"] = t.external;
     e["success_curve"] = t.curves.success;
     e["precision_curve"] = t.curves.precision;
     nlohmann::json js = nlohmann::json::object();
-    for (const auto& [name, ss] : t.sequences)
+    for (const auto& [name, ss] : t.sequences) {
+      nlohmann::json failures = nlohmann::json::array();
+      for (const auto& f : ss.first_failure)
+        failures.push_back({{"frame", f.frame ? nlohmann::json(f.frame) : nlohmann::json(nullptr)},
+                            {"score", number_or_null(f.score, 6)}});
       js[name] = {{"auc", round_to(ss.auc, 6)},
                   {"precision20", round_to(ss.precision20, 6)},
+                  {"auc_seed_std", round_to(ss.auc_seed_std, 6)},
                   {"frames", ss.frames},
-                  {"fps", ss.fps ? nlohmann::json(round_to(*ss.fps, 3)) : nlohmann::json(nullptr)}};
+                  {"fps", number_or_null(ss.fps, 3)},
+                  {"lost_frames", number_or_null(ss.lost_frames, 2)},
+                  {"first_failure", failures}};
+    }
     e["sequences"] = js;
     nlohmann::json ja = nlohmann::json::object();
     for (const auto& [code, c] : t.attributes)
@@ -262,8 +216,20 @@ std::string summary_markdown(const std::vector<TrackerSummary>& trackers, const 
                              const std::vector<FailedRun>& failed) {
   std::ostringstream md;
   const auto order = by_auc(trackers);
+  auto optional = [](const std::optional<double>& v, int digits) { return v ? fixed(*v, digits) : std::string("-"); };
+  auto header = [&](const std::string& first, const std::string& second) {
+    md << "| " << first << " | " << second << " |";
+    for (const auto* t : order) md << " " << markdown_cell(t->name) << " |";
+    md << "\n|---|---|";
+    for (std::size_t i = 0; i < order.size(); ++i) md << "---|";
+    md << "\n";
+  };
   md << "# OTB one-pass evaluation\n\n" << annotations.size() << " sequence(s). AUC: area under the success curve "
-     << "(21 overlap thresholds); P@20: precision at 20 px; fps: frames 2..N over their tracking time.\n\n";
+     << "(21 overlap thresholds); P@20: precision at 20 px; AUC std: over the seeds' dataset AUCs; seq. std: "
+     << "the sequences' AUC std over the seeds, averaged; fps: frames 2..N over their tracking time; lost: frames "
+     << "flagged lost (a seed's sum over the set, mean over seeds); ROC AUC: how well the per-frame score tells "
+     << "frames on the target (overlap > 0) from frames off it; located/lost: the fractions of each the `located` "
+     << "flag gets right.\n\n";
   if (!failed.empty()) {
     md << "**" << failed.size() << " run(s) failed**; the frames they did not track count as failures:\n\n"
        << "| tracker | sequence | seed | error |\n|---|---|---|---|\n";
@@ -272,38 +238,81 @@ std::string summary_markdown(const std::vector<TrackerSummary>& trackers, const 
          << markdown_cell(f.error) << " |\n";
     md << "\n";
   }
-  md << "| tracker | AUC | AUC std | P@20 | fps | seeds |\n|---|---|---|---|---|---|\n";
-  for (const auto* t : order)
-    md << "| " << markdown_cell(t->name) << (t->external ? " (published)" : "") << " | " << fixed(t->auc, 3) << " | "
-       << fixed(t->auc_std, 3) << " | " << fixed(t->precision20, 3) << " | "
-       << (t->fps ? fixed(*t->fps, 1) : std::string("-")) << " | " << t->seeds << " |\n";
-  md << "\n## Per sequence (AUC / P@20)\n\n| sequence | frames |";
-  for (const auto* t : order) md << " " << markdown_cell(t->name) << " |";
-  md << "\n|---|---|";
-  for (std::size_t i = 0; i < order.size(); ++i) md << "---|";
-  md << "\n";
+  md << "| tracker | AUC | P@20 | AUC std | seq. std | fps | seeds | lost | ROC AUC | located / lost |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|\n";
+  std::set<std::string> common;
+  for (const auto& a : annotations) common.insert(a.name);
+  for (const auto* t : order) {
+    for (const auto& name : t->missing_sequences) common.erase(name);
+    std::string name = markdown_cell(t->name);
+    if (t->external)
+      name += t->missing_sequences.empty() ? " (published)"
+                                           : " (published; " + std::to_string(t->sequences.size()) + " of " +
+                                                 std::to_string(annotations.size()) + " sequences)";
+    md << "| " << name << " | " << fixed(t->auc, 3) << " | " << fixed(t->precision20, 3) << " | "
+       << fixed(t->auc_std, 3) << " | " << fixed(t->sequence_seed_std, 3) << " | " << optional(t->fps, 1) << " | "
+       << t->seeds << " | " << optional(t->lost_frames, 0) << " | " << optional(t->confidence_roc_auc, 3) << " | "
+       << (t->located_on_target ? fixed(*t->located_on_target, 2) + " / " + fixed(*t->lost_off_target, 2)
+                                : std::string("-"))
+       << " |\n";
+  }
+  if (common.size() < annotations.size() && !common.empty()) {
+    // AUC and P@20 are means of the sequences' values, so a subset's are too.
+    md << "\nOn the " << common.size() << " sequences every tracker has:\n\n| tracker | AUC | P@20 |\n|---|---|---|\n";
+    for (const auto* t : order) {
+      double auc = 0, p20 = 0;
+      for (const auto& name : common) auc += t->sequences.at(name).auc, p20 += t->sequences.at(name).precision20;
+      md << "| " << markdown_cell(t->name) << " | " << fixed(auc / common.size(), 3) << " | "
+         << fixed(p20 / common.size(), 3) << " |\n";
+    }
+  }
+  md << "\n## Per sequence (AUC / P@20)\n\n";
+  header("sequence", "frames");
   for (const auto& a : annotations) {
     md << "| " << markdown_cell(a.name) << " | " << a.groundtruth.size() << " |";
     for (const auto* t : order) {
-      const auto& ss = t->sequences.at(a.name);
-      md << " " << fixed(ss.auc, 3) << " / " << fixed(ss.precision20, 3) << " |";
+      const auto it = t->sequences.find(a.name);
+      md << " " << (it == t->sequences.end() ? std::string("-") : fixed(it->second.auc, 3) + " / " +
+                                                                     fixed(it->second.precision20, 3))
+         << " |";
     }
     md << "\n";
+  }
+  bool any_failure_record = false;
+  for (const auto* t : order)
+    for (const auto& [name, ss] : t->sequences) any_failure_record |= !ss.first_failure.empty();
+  if (any_failure_record) {
+    md << "\n## Where the target was first lost\n\nPer seed: the first frame whose overlap is 0, and the score "
+       << "there (- : never).\n\n";
+    header("sequence", "frames");
+    for (const auto& a : annotations) {
+      md << "| " << markdown_cell(a.name) << " | " << a.groundtruth.size() << " |";
+      for (const auto* t : order) {
+        const auto it = t->sequences.find(a.name);
+        std::string cell;
+        if (it != t->sequences.end())
+          for (const auto& f : it->second.first_failure)
+            cell += (cell.empty() ? "" : ", ") +
+                    (f.frame ? std::to_string(f.frame) + (f.score ? " (" + fixed(*f.score, 2) + ")" : "") : "-");
+        md << " " << (cell.empty() ? "" : cell) << " |";
+      }
+      md << "\n";
+    }
   }
   md << timing_table(trackers);
   const auto codes = attribute_codes(annotations);
   if (!codes.empty()) {
-    md << "\n## Per attribute (AUC)\n\n| attribute | sequences |";
-    for (const auto* t : order) md << " " << markdown_cell(t->name) << " |";
-    md << "\n|---|---|";
-    for (std::size_t i = 0; i < order.size(); ++i) md << "---|";
-    md << "\n";
+    md << "\n## Per attribute (AUC)\n\n";
+    header("attribute", "sequences");
     for (const auto& code : codes) {
       const auto n = std::count_if(annotations.begin(), annotations.end(), [&](const Annotation& a) {
         return std::count(a.attributes.begin(), a.attributes.end(), code) > 0;
       });
       md << "| " << markdown_cell(attribute_name(code)) << " (" << markdown_cell(code) << ") | " << n << " |";
-      for (const auto* t : order) md << " " << fixed(t->attributes.at(code).auc(), 3) << " |";
+      for (const auto* t : order) {
+        const auto it = t->attributes.find(code);
+        md << " " << (it == t->attributes.end() ? std::string("-") : fixed(it->second.auc(), 3)) << " |";
+      }
       md << "\n";
     }
   }
