@@ -57,6 +57,7 @@ add_library(ilnet
   src/track/online_tracker.cpp
   src/track/ilnet_tracker.cpp
   src/track/mdnet_tracker.cpp
+  src/track/params.cpp
   src/eval/otb_eval.cpp
   src/eval/report.cpp
   src/eval/summarize.cpp

@@ -30,11 +30,14 @@ Command add_eval_command(CLI::App& app) {
   app.add_option("--backbone", o->backbone, "CNN trackers: backbone (see `ilnet models`)");
   app.add_option("--backbone-model", o->backbone_model, "CNN trackers: the backbone's model file");
   app.add_option("--external", *external, "NAME=DIR of published <Seq>.txt results to compare; repeatable");
+  auto params = std::make_shared<std::vector<std::string>>();
+  add_param_option(app, *params);
   auto threads = std::make_shared<ThreadSetting>();
   add_threads_option(app, *threads);  // divided among the jobs
   app.add_flag("--strict", o->strict, "An external result shorter than its ground truth, or missing a sequence, is an error");
-  return [o, trackers, sequences, external, out, threads] {
+  return [o, trackers, sequences, external, out, threads, params] {
     use_threads(*threads);
+    o->params = parse_params(*params);
     o->threads = threads->threads;
     o->adaptive_threads = threads->adaptive;
     o->trackers = split_list(*trackers, "--trackers");

@@ -59,6 +59,23 @@ void use_threads(ThreadSetting& s) {
   cv::setNumThreads(s.threads);  // OpenCV's own pool (CSRT, KCF, image functions); CNN trackers: TrackerOptions
 }
 
+void add_param_option(CLI::App& app, std::vector<std::string>& specs) {
+  app.add_option("--param", specs,
+                 "NAME=VALUE (or TRACKER.NAME=VALUE): a tracker parameter (see `ilnet trackers --params`); repeatable");
+}
+
+std::map<std::string, std::string> parse_params(const std::vector<std::string>& specs) {
+  std::map<std::string, std::string> out;
+  for (const auto& spec : specs) {
+    const auto eq = spec.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
+      throw Error("--param: expected NAME=VALUE, got '" + spec + "'");
+    if (!out.emplace(spec.substr(0, eq), spec.substr(eq + 1)).second)
+      throw Error("--param: " + spec.substr(0, eq) + " is given twice");
+  }
+  return out;
+}
+
 namespace {
 
 // Decimal digits only (no sign, no hex, no exponent), within 64 bits.
@@ -98,6 +115,7 @@ struct TrackArgs {
   std::size_t max_frames = 0;
   bool no_progress = false;
   ThreadSetting threads;
+  std::vector<std::string> params;
 };
 
 void add_common_options(CLI::App& app, TrackArgs& a) {
@@ -111,6 +129,7 @@ void add_common_options(CLI::App& app, TrackArgs& a) {
   app.add_option("--max-frames", a.max_frames, "Stop after this many frames (0: all)")->check(non_negative_integer());
   app.add_flag("--no-progress", a.no_progress, "No progress bar");
   add_threads_option(app, a.threads);
+  add_param_option(app, a.params);
 }
 
 int run_track(const TrackArgs& a, const std::string& default_out) {
@@ -145,8 +164,9 @@ int run_track(const TrackArgs& a, const std::string& default_out) {
   const std::string what = a.init.empty() ? seq.groundtruth_file.string() + ":1" : std::string("--init");
   if (!init.valid()) check_file_box(init, 1, 1, what);  // throws with the box and where it came from
 
-  auto tracker = create_tracker(
-      a.tracker, TrackerOptions{a.seed, a.backbone, a.backbone_model, threads.threads, threads.adaptive});
+  TrackerOptions tracker_options{a.seed, a.backbone, a.backbone_model, threads.threads, threads.adaptive};
+  tracker_options.params = parse_params(a.params);
+  auto tracker = create_tracker(a.tracker, tracker_options);
   RunOptions options;
   options.boxes_out = boxes_out;
   options.init_source = what;
@@ -221,8 +241,10 @@ Command add_demo_command(CLI::App& app) {
   };
 }
 
-Command add_trackers_command(CLI::App&) {
-  return [] {
+Command add_trackers_command(CLI::App& app) {
+  auto with_params = std::make_shared<bool>(false);
+  app.add_flag("--params", *with_params, "Also list each tracker's parameters (--param NAME=VALUE) and defaults");
+  return [with_params] {
     for (const auto& name : tracker_names()) {
       std::string what;
       try {
@@ -233,6 +255,9 @@ Command add_trackers_command(CLI::App&) {
         what = std::string("cannot be built here: ") + e.what();
       }
       std::printf("%-8s %s%s\n", name.c_str(), what.c_str(), name == default_tracker_name() ? " (default)" : "");
+      if (*with_params)
+        for (const auto& p : tracker_params(name))
+          std::printf("    %-28s %-10s %s\n", p.name.c_str(), p.default_value.c_str(), p.help.c_str());
     }
     return 0;
   };

@@ -2,6 +2,7 @@
 // The `ilnet` subcommands. Each registers its options on the CLI11 app and
 // returns the callback that runs it (exit code).
 #include <functional>
+#include <map>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -28,6 +29,12 @@ void add_threads_option(CLI::App& app, ThreadSetting& setting);
 // Parses the setting (a clear error for anything but "auto" or N >= 1) and
 // sizes OpenCV's pool to its most threads.
 void use_threads(ThreadSetting& setting);
+
+// --param NAME=VALUE (repeatable): tracker parameters (TrackerOptions::params).
+void add_param_option(CLI::App& app, std::vector<std::string>& specs);
+// The NAME=VALUE specs as a map. Throws ilnet::Error for a spec without '=',
+// an empty name or value, or a name given twice.
+std::map<std::string, std::string> parse_params(const std::vector<std::string>& specs);
 
 // Splits "a,b,c" into its parts. Throws ilnet::Error naming `option` for an
 // empty part or a part given twice.

@@ -267,6 +267,24 @@ TEST(Cli, ThreadsBelowOneAreRejected) {
   expect_clean_error(run_ilnet("demo --threads 0 --out-dir " + q(dir / "demo")), {"--threads", "at least 1"});
 }
 
+TEST(Cli, ParamsAreCheckedBeforeAnyWork) {
+  TempDir dir;
+  const fs::path seq = make_sequence(dir, "S", 5);
+  expect_clean_error(run_ilnet("eval --dataset " + q(dir.path()) + " --trackers kcf --param fine_grid=3 --out " +
+                               q(dir / "o")),
+                     {"kcf: unknown parameter 'fine_grid' (it has none)"});
+  EXPECT_FALSE(fs::exists(dir / "o"));
+  expect_clean_error(run_ilnet("track " + q(seq) + " --param fine_grid --out " + q(dir / "b.txt")),
+                     {"--param: expected NAME=VALUE, got 'fine_grid'"});
+  expect_clean_error(run_ilnet("track " + q(seq) + " --param a=1 --param a=2 --out " + q(dir / "b.txt")),
+                     {"--param: a is given twice"});
+  expect_clean_error(run_ilnet("track " + q(seq) + " --param fine_grid=0 --out " + q(dir / "b.txt")),
+                     {"ilnet: parameter fine_grid: expected a whole number from 1 to 100, got '0'"});
+  const auto listed = run_ilnet("trackers --params");
+  EXPECT_EQ(listed.exit_code, 0);
+  EXPECT_NE(listed.out.find("keep_first_frame"), std::string::npos) << listed.out;
+}
+
 // ILNET's boxes and scores do not depend on the thread count (bitwise: the
 // scores are written with all their digits).
 TEST(Cli, IlnetTracksTheSameWithOneAndTwoThreads) {

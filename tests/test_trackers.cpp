@@ -20,6 +20,42 @@ TEST(Factory, KnowsItsTrackersAndNamesTheUnknown) {
   }
 }
 
+// --param: names and values are checked, TRACKER.NAME reaches only that
+// tracker, and the trackers without parameters refuse any meant for them.
+TEST(Factory, ParametersAreCheckedByNameAndValue) {
+  auto error_with = [](const std::string& tracker, std::map<std::string, std::string> params) {
+    TrackerOptions o;
+    o.params = std::move(params);
+    return error_of([&] { check_tracker_params(tracker, o); });
+  };
+  EXPECT_EQ(error_with("ilnet", {{"fine_grid", "4"}, {"keep_first_frame", "true"}, {"fine_scale", "1.1"}}), "");
+  EXPECT_NE(error_with("ilnet", {{"bogus", "1"}}).find("ilnet: unknown parameter 'bogus' (known: "), std::string::npos);
+  EXPECT_NE(error_with("ilnet", {{"fine_grid", "0"}}).find("parameter fine_grid: expected a whole number from 1 to 100"),
+            std::string::npos);
+  EXPECT_NE(error_with("ilnet", {{"fine_grid", "4x"}}).find("got '4x'"), std::string::npos);
+  EXPECT_NE(error_with("ilnet", {{"fine_scale", "nan"}}).find("expected a number from 1 to 2"), std::string::npos);
+  EXPECT_NE(error_with("ilnet", {{"keep_first_frame", "yes"}}).find("expected true or false"), std::string::npos);
+  EXPECT_NE(error_with("mdnet", {{"fine_grid", "4"}}).find("mdnet: unknown parameter 'fine_grid'"), std::string::npos);
+  EXPECT_EQ(error_with("mdnet", {{"ilnet.fine_grid", "4"}}), "");  // meant for ilnet only
+  EXPECT_NE(error_with("csrt", {{"fine_grid", "4"}}).find("csrt: unknown parameter 'fine_grid' (it has none)"),
+            std::string::npos);
+  EXPECT_EQ(error_with("csrt", {{"ilnet.fine_grid", "4"}}), "");
+  // create_tracker() applies what check_tracker_params() checks.
+  TrackerOptions bad;
+  bad.params = {{"long_term_interval", "0"}};
+  EXPECT_THROW(create_tracker("ilnet", bad), Error);
+  // Every listed parameter takes its own default back.
+  for (const std::string tracker : {"ilnet", "mdnet"}) {
+    const auto params = tracker_params(tracker);
+    EXPECT_GT(params.size(), 10u) << tracker;
+    TrackerOptions o;
+    for (const auto& p : params) o.params[p.name] = p.default_value;
+    EXPECT_EQ(error_of([&] { check_tracker_params(tracker, o); }), "") << tracker;
+  }
+  EXPECT_TRUE(tracker_params("csrt").empty());
+  EXPECT_THROW(tracker_params("nosuch"), Error);
+}
+
 TEST(Factory, InitRejectsBadBoxes) {
   SyntheticScene scene;
   const cv::Mat frame = scene.frame(0);

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -23,6 +24,7 @@ struct EvalOptions {
   int seeds = 1;                       // runs of each randomised tracker
   std::uint64_t first_seed = 0;        // seeds first_seed .. first_seed + seeds - 1
   std::string backbone, backbone_model;  // CNN trackers' backbone (empty: their default)
+  std::map<std::string, std::string> params;  // tracker parameters (TrackerOptions::params)
   std::vector<std::pair<std::string, std::filesystem::path>> external;  // published results to compare
   bool strict = false;                 // external results shorter than the ground truth are errors
   std::function<void(const std::string&)> log;  // one line per finished run and per warning (may be empty)

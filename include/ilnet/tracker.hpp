@@ -72,7 +72,25 @@ struct TrackerOptions {
   // (one fewer per such task, at least 1; see the README, Threads and load).
   // Results do not depend on the team size.
   bool adaptive_threads = false;
+  // Tracker parameters by name (`ilnet trackers --params` lists them): NAME
+  // applies to every tracker built with these options, TRACKER.NAME to that
+  // tracker only. create_tracker() throws ilnet::Error for a name the
+  // tracker does not have or a bad value.
+  std::map<std::string, std::string> params;
 };
+
+// The parameters a tracker takes by name, with their defaults; empty for
+// trackers without any. Throws ilnet::Error for an unknown tracker.
+struct TrackerParam {
+  std::string name, default_value, help;
+};
+std::vector<TrackerParam> tracker_params(const std::string& tracker);
+
+// Throws the ilnet::Error create_tracker() would throw for options.params,
+// without building the tracker (which loads a CNN tracker's model). Checks
+// the built-in trackers; a registered one's parameters are checked when it
+// is built.
+void check_tracker_params(const std::string& tracker, const TrackerOptions& options);
 
 using TrackerMaker = std::function<std::unique_ptr<Tracker>(const TrackerOptions&)>;
 

@@ -48,6 +48,9 @@ void check_names(const EvalOptions& o) {
   for (const auto& name : o.trackers)
     if (!names.insert(name).second) throw Error("--trackers: '" + name + "' is named twice");
   if (o.threads < 0) throw Error("threads must be 0 (all available CPUs) or more");
+  TrackerOptions with_params;
+  with_params.params = o.params;
+  for (const auto& name : o.trackers) check_tracker_params(name, with_params);
   for (const auto& [name, dir] : o.external) {
     if (!names.insert(name).second)
       throw Error("--external " + name + ": the name is already taken by a tracker or another --external");
@@ -150,7 +153,9 @@ EvalReport run_evaluation(const EvalOptions& o) {
       Job& job = jobs[i];
       const std::string seed_note = seeds_of.at(job.tracker) > 1 ? " seed " + std::to_string(job.seed) : "";
       try {
-        auto tracker = create_tracker(job.tracker, TrackerOptions{job.seed, o.backbone, o.backbone_model, threads_for(i), o.adaptive_threads});
+        TrackerOptions options{job.seed, o.backbone, o.backbone_model, threads_for(i), o.adaptive_threads};
+        options.params = o.params;
+        auto tracker = create_tracker(job.tracker, options);
         auto frames = open_frames(*job.sequence);
         const fs::path dir = result_dir(o.out, job.tracker, job.seed_index);
         RunOptions run;

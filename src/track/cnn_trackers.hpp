@@ -31,6 +31,10 @@ struct OnlineParams {
   // online updates draw from (py-MDNet: as many as a later frame adds).
   int first_frame_positives_kept = 50;
   int first_frame_negatives_kept = 200;
+  // The first frame's positives (the one frame known to be right) stay in
+  // the memory for good and join every update, short-term ones included,
+  // instead of leaving it after long_term_frames (MDNet).
+  bool keep_first_frame = false;
 };
 
 // Paper IV.B-D.
@@ -61,6 +65,11 @@ struct IlnetParams : OnlineParams {
   double fine_extent = 0.6;              // fine displacements span +-0.6 cell
   int fine_top = 3;                      // mean of the 3 best
   int update_positives = 30, update_localisation = 30, update_negatives = 100;
+  // Coarse candidates the object head scored above success_threshold that
+  // overlap the frame's box by less than update_negative_rule.iou_max (a
+  // look-alike beside the target) join the frame's negatives: hard negatives
+  // the uniform draw rarely hits.
+  bool distractor_negatives = false;
   int max_search_input = 491;            // the search widens by 64 px per lost frame up to this
 };
 

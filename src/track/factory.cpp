@@ -1,10 +1,12 @@
 // The tracker factory: names -> constructors.
+#include <algorithm>
 #include <functional>
 #include <mutex>
 
 #include "ilnet/error.hpp"
 #include "ilnet/tracker.hpp"
 #include "cnn_trackers.hpp"
+#include "params.hpp"
 #include "opencv_trackers.hpp"
 #include "util/threads.hpp"
 
@@ -18,12 +20,35 @@ struct Entry {
   int randomised = -1;  // 1 / 0 when known without building one; -1: ask an instance
 };
 
+// The options' parameters meant for `tracker`: NAME, and TRACKER.NAME with
+// the prefix taken off.
+std::map<std::string, std::string> params_for(const std::string& tracker, const TrackerOptions& o) {
+  std::map<std::string, std::string> out;
+  for (const auto& [name, value] : o.params) {
+    const auto dot = name.find('.');
+    if (dot == std::string::npos) out[name] = value;
+    else if (name.substr(0, dot) == tracker) out[name.substr(dot + 1)] = value;
+  }
+  return out;
+}
+
 template <typename P>
-P with_backbone(const TrackerOptions& o) {
+P params_of(const std::string& tracker, const TrackerOptions& o) {
   P p;
   if (!o.backbone.empty()) p.backbone = o.backbone;
   p.backbone_model = o.backbone_model;
+  try {
+    track::set_params(p, params_for(tracker, o));
+  } catch (const Error& e) {
+    throw Error(tracker + ": " + e.what());
+  }
   return p;
+}
+
+// Trackers without parameters refuse any meant for them.
+void no_params(const std::string& tracker, const TrackerOptions& o) {
+  const auto mine = params_for(tracker, o);
+  if (!mine.empty()) throw Error(tracker + ": unknown parameter '" + mine.begin()->first + "' (it has none)");
 }
 
 // Runs every call of the tracker it wraps, and its construction, with an
@@ -62,10 +87,10 @@ std::mutex& registry_mutex() {
 
 std::vector<Entry>& registry() {
   static std::vector<Entry> entries = {
-      {"ilnet", [](const TrackerOptions& o) { return track::make_ilnet(with_backbone<track::IlnetParams>(o), o.seed); }, 1},
-      {"mdnet", [](const TrackerOptions& o) { return track::make_mdnet(with_backbone<track::MdnetParams>(o), o.seed); }, 1},
-      {"csrt", [](const TrackerOptions&) { return make_opencv_tracker({OpenCvTrackerKind::kCsrt, {}, {}}); }, 0},
-      {"kcf", [](const TrackerOptions&) { return make_opencv_tracker({OpenCvTrackerKind::kKcf, {}, {}}); }, 0},
+      {"ilnet", [](const TrackerOptions& o) { return track::make_ilnet(params_of<track::IlnetParams>("ilnet", o), o.seed); }, 1},
+      {"mdnet", [](const TrackerOptions& o) { return track::make_mdnet(params_of<track::MdnetParams>("mdnet", o), o.seed); }, 1},
+      {"csrt", [](const TrackerOptions& o) { no_params("csrt", o); return make_opencv_tracker({OpenCvTrackerKind::kCsrt, {}, {}}); }, 0},
+      {"kcf", [](const TrackerOptions& o) { no_params("kcf", o); return make_opencv_tracker({OpenCvTrackerKind::kKcf, {}, {}}); }, 0},
   };
   return entries;
 }
@@ -120,6 +145,23 @@ std::unique_ptr<Tracker> create_tracker(const std::string& name, const TrackerOp
     inner = make(options);
   }
   return std::make_unique<ThreadCountTracker>(std::move(inner), options.threads, options.adaptive_threads);
+}
+
+std::vector<TrackerParam> tracker_params(const std::string& tracker) {
+  std::vector<track::ParamInfo> info;
+  if (tracker == "ilnet") info = track::describe_params(track::IlnetParams{});
+  else if (tracker == "mdnet") info = track::describe_params(track::MdnetParams{});
+  else if (const auto names = tracker_names(); std::find(names.begin(), names.end(), tracker) == names.end())
+    throw Error("unknown tracker '" + tracker + "'");
+  std::vector<TrackerParam> out;
+  for (const auto& i : info) out.push_back({i.name, i.value, i.help});
+  return out;
+}
+
+void check_tracker_params(const std::string& tracker, const TrackerOptions& options) {
+  if (tracker == "ilnet") params_of<track::IlnetParams>(tracker, options);
+  else if (tracker == "mdnet") params_of<track::MdnetParams>(tracker, options);
+  else if (tracker == "csrt" || tracker == "kcf") no_params(tracker, options);
 }
 
 void check_init_box(const Box& box, int width, int height, const std::string& what) {

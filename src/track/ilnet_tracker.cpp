@@ -126,8 +126,9 @@ class IlnetTracker : public OnlineTracker {
     learner_->localisation()->logits(feats.rows.data(), int(feats.count()), loc_logits.data());
     // Object candidates (probability > 0.5), at most the coarse_top best.
     std::vector<std::size_t> order;
+    object_candidates_.clear();
     for (std::size_t i = 0; i < grid.size(); ++i)
-      if (probability_of(obj[i]) > online_.success_threshold) order.push_back(i);
+      if (probability_of(obj[i]) > online_.success_threshold) order.push_back(i), object_candidates_.push_back(grid[i]);
     std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return obj[a] > obj[b]; });
     if (p_.coarse_top > 0 && order.size() > std::size_t(p_.coarse_top)) order.resize(p_.coarse_top);
     std::vector<Box> moved;
@@ -219,10 +220,17 @@ class IlnetTracker : public OnlineTracker {
     localisation_samples(space, box_, std::max(1, p_.update_localisation / 5), m.localisation);
     features_->interpolate(
         space, draw_samples(box_, p_.update_negatives, p_.update_negative_rule, image_, rng_, covered), m.negatives);
+    if (p_.distractor_negatives) {
+      std::vector<Box> distractors;
+      for (const Box& b : object_candidates_)
+        if (iou(b, box_) < p_.update_negative_rule.iou_max && space.covers(b)) distractors.push_back(b);
+      features_->interpolate(space, distractors, m.negatives);
+    }
     remember(std::move(m));
   }
 
   IlnetParams p_;
+  std::vector<Box> object_candidates_;  // this frame's coarse candidates scored as the object
   Samples init_loc_;  // the first frame's localisation samples
   int search_input_ = 299;
   double cell_jump_ = 16;  // network pixels between cells of the backbone

@@ -37,7 +37,10 @@ const Samples& OnlineTracker::interpolated(const ScaleSpace& space, const std::v
 void OnlineTracker::remember(FrameMemory m) {
   m.frame = frame_index_;
   memory_.push_back(std::move(m));
-  while (memory_.size() > std::size_t(online_.long_term_frames)) memory_.pop_front();
+  // With keep_first_frame the first frame stays at the front, beyond the count.
+  const bool keep_front = online_.keep_first_frame && memory_.front().frame == 0;
+  while (memory_.size() > std::size_t(online_.long_term_frames) + keep_front)
+    memory_.erase(memory_.begin() + keep_front);
   // Negatives are only ever drawn from the short-term window: free older ones.
   const std::size_t newest = memory_.back().frame;
   for (auto& f : memory_)
@@ -52,7 +55,9 @@ void OnlineTracker::schedule_update(double score) {
   const std::size_t newest = memory_.empty() ? 0 : memory_.back().frame;
   for (const auto& m : memory_) {
     const std::size_t age = newest - m.frame;
-    if (!short_term || age < std::size_t(online_.short_term_frames)) pos.add(m.positives), loc.add(m.localisation);
+    const bool kept_first = online_.keep_first_frame && m.frame == 0;
+    if (!short_term || age < std::size_t(online_.short_term_frames) || kept_first)
+      pos.add(m.positives), loc.add(m.localisation);
     if (age < std::size_t(online_.short_term_frames)) neg.add(m.negatives);
   }
   learner_->train_object(pos, neg, online_.update_iterations, online_.update_sgd, rng_);

@@ -1,0 +1,160 @@
+#include "params.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <functional>
+#include <limits>
+#include <sstream>
+
+#include "ilnet/error.hpp"
+
+namespace ilnet::track {
+
+namespace {
+
+template <class P>
+struct Field {
+  const char* name;
+  const char* help;
+  std::function<std::string(const P&)> get;
+  std::function<void(P&, const std::string&)> set;  // throws Error with the reason
+};
+
+std::string show(int v) { return std::to_string(v); }
+std::string show(bool v) { return v ? "true" : "false"; }
+std::string show(double v) {
+  std::ostringstream s;
+  s.precision(10);
+  s << v;
+  return s.str();
+}
+
+// Values a parameter may take: whole numbers and reals within [lo, hi].
+struct Range {
+  double lo = 0, hi = 1e6;
+};
+
+void parse(const std::string& text, int& out, Range r) {
+  char* end = nullptr;
+  errno = 0;
+  const long v = std::strtol(text.c_str(), &end, 10);
+  if (text.empty() || *end || errno == ERANGE || v < r.lo || v > r.hi)
+    throw Error("expected a whole number from " + show(r.lo) + " to " + show(r.hi) + ", got '" + text + "'");
+  out = int(v);
+}
+void parse(const std::string& text, double& out, Range r) {
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end || errno == ERANGE || !std::isfinite(v) || v < r.lo || v > r.hi)
+    throw Error("expected a number from " + show(r.lo) + " to " + show(r.hi) + ", got '" + text + "'");
+  out = v;
+}
+void parse(const std::string& text, bool& out, Range) {
+  if (text == "true" || text == "1" || text == "on") out = true;
+  else if (text == "false" || text == "0" || text == "off") out = false;
+  else throw Error("expected true or false, got '" + text + "'");
+}
+
+template <class P, class B, class T>
+Field<P> field(const char* name, const char* help, T B::*member, Range range = {}) {
+  return {name, help, [member](const P& p) { return show(p.*member); },
+          [member, range](P& p, const std::string& text) { parse(text, p.*member, range); }};
+}
+
+template <class P>
+void online_fields(std::vector<Field<P>>& f) {
+  f.push_back(field<P>("update_iterations", "SGD iterations of an online update", &OnlineParams::update_iterations));
+  f.push_back(field<P>("long_term_interval", "frames between long-term updates", &OnlineParams::long_term_interval, {1, 1e6}));
+  f.push_back(field<P>("long_term_frames", "frames whose positives the long-term memory keeps",
+                       &OnlineParams::long_term_frames, {1, 1e6}));
+  f.push_back(field<P>("short_term_frames", "frames whose negatives are kept", &OnlineParams::short_term_frames, {1, 1e6}));
+  f.push_back(field<P>("success_threshold", "object probability above which a frame counts as located",
+                       &OnlineParams::success_threshold, {0, 1}));
+  f.push_back(field<P>("keep_first_frame", "the first frame's positives stay in the memory for good",
+                       &OnlineParams::keep_first_frame));
+  f.push_back(field<P>("first_frame_positives_kept", "first-frame positives in the memory",
+                       &OnlineParams::first_frame_positives_kept));
+  f.push_back(field<P>("first_frame_negatives_kept", "first-frame negatives in the memory",
+                       &OnlineParams::first_frame_negatives_kept));
+}
+
+const std::vector<Field<IlnetParams>>& ilnet_fields() {
+  static const auto fields = [] {
+    using P = IlnetParams;
+    std::vector<Field<P>> f;
+    online_fields(f);
+    f.push_back(field<P>("init_iterations", "first-frame SGD iterations", &P::init_iterations));
+    f.push_back(field<P>("init_positives", "first-frame positives", &P::init_positives));
+    f.push_back(field<P>("init_close_negatives", "first-frame negatives from the search map", &P::init_close_negatives));
+    f.push_back(field<P>("init_far_negatives", "first-frame negatives forwarded as patches", &P::init_far_negatives));
+    f.push_back(field<P>("localisation_shift", "fraction of the size a localisation class moves a patch",
+                         &P::localisation_shift, {0, 1}));
+    f.push_back(field<P>("grid_radius", "coarse grid radius in cells (6: 13 x 13)", &P::grid_radius, {0, 20}));
+    f.push_back(field<P>("coarse_top", "object candidates voting for the coarse location (0: all)", &P::coarse_top));
+    f.push_back(field<P>("fine_scale", "scale step of the fine maps and samples", &P::fine_scale, {1, 2}));
+    f.push_back(field<P>("fine_grid", "fine samples per side", &P::fine_grid, {1, 100}));
+    f.push_back(field<P>("fine_extent", "fine displacements span +- this many cells", &P::fine_extent, {0, 3}));
+    f.push_back(field<P>("fine_top", "fine samples averaged into the box", &P::fine_top, {1, 10000}));
+    f.push_back(field<P>("update_positives", "positives collected a frame", &P::update_positives));
+    f.push_back(field<P>("update_negatives", "negatives collected a frame", &P::update_negatives));
+    f.push_back(field<P>("distractor_negatives", "coarse candidates scored as the object but away from the box "
+                                                 "become negatives", &P::distractor_negatives));
+    f.push_back(field<P>("max_search_input", "largest search input while the target is lost", &P::max_search_input, {299, 2048}));
+    return f;
+  }();
+  return fields;
+}
+
+const std::vector<Field<MdnetParams>>& mdnet_fields() {
+  static const auto fields = [] {
+    using P = MdnetParams;
+    std::vector<Field<P>> f;
+    online_fields(f);
+    f.push_back(field<P>("init_iterations", "first-frame SGD iterations", &P::init_iterations));
+    f.push_back(field<P>("init_positives", "first-frame positives", &P::init_positives));
+    f.push_back(field<P>("init_negatives", "first-frame negatives", &P::init_negatives));
+    f.push_back(field<P>("candidates", "candidates a frame", &P::candidates, {1, 1e5}));
+    f.push_back(field<P>("candidate_trans", "candidates' spread, fraction of the mean size", &P::candidate_trans, {0, 3}));
+    f.push_back(field<P>("top", "best candidates averaged into the box", &P::top, {1, 1e5}));
+    f.push_back(field<P>("update_positives", "positives collected a frame", &P::update_positives));
+    f.push_back(field<P>("update_negatives", "negatives collected a frame", &P::update_negatives));
+    return f;
+  }();
+  return fields;
+}
+
+template <class P>
+std::vector<ParamInfo> describe(const std::vector<Field<P>>& fields, const P& p) {
+  std::vector<ParamInfo> out;
+  for (const auto& f : fields) out.push_back({f.name, f.get(p), f.help});
+  return out;
+}
+
+template <class P>
+void set(const std::vector<Field<P>>& fields, P& p, const std::map<std::string, std::string>& values) {
+  for (const auto& [name, value] : values) {
+    const Field<P>* found = nullptr;
+    std::string known;
+    for (const auto& f : fields) {
+      if (name == f.name) found = &f;
+      known += (known.empty() ? "" : ", ") + std::string(f.name);
+    }
+    if (!found) throw Error("unknown parameter '" + name + "' (known: " + known + ")");
+    try {
+      found->set(p, value);
+    } catch (const Error& e) {
+      throw Error("parameter " + name + ": " + e.what());
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<ParamInfo> describe_params(const IlnetParams& p) { return describe(ilnet_fields(), p); }
+std::vector<ParamInfo> describe_params(const MdnetParams& p) { return describe(mdnet_fields(), p); }
+void set_params(IlnetParams& p, const std::map<std::string, std::string>& v) { set(ilnet_fields(), p, v); }
+void set_params(MdnetParams& p, const std::map<std::string, std::string>& v) { set(mdnet_fields(), p, v); }
+
+}  // namespace ilnet::track
