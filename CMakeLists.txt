@@ -58,6 +58,7 @@ add_library(ilnet
   src/track/ilnet_tracker.cpp
   src/track/mdnet_tracker.cpp
   src/track/params.cpp
+  src/track/box_regressor.cpp
   src/eval/otb_eval.cpp
   src/eval/report.cpp
   src/eval/summarize.cpp

@@ -19,6 +19,7 @@ add_executable(ilnet_tests
   test_ilnet_parts.cpp
   test_cnn_trackers.cpp
   test_threads.cpp
+  test_box_regressor.cpp
 )
 target_link_libraries(ilnet_tests PRIVATE ilnet GTest::gtest_main OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json PkgConfig::MATIO ${OpenCV_LIBS})
 target_include_directories(ilnet_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})

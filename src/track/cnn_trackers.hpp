@@ -35,6 +35,16 @@ struct OnlineParams {
   // the memory for good and join every update, short-term ones included,
   // instead of leaving it after long_term_frames (MDNet).
   bool keep_first_frame = false;
+  // Bounding-box regression (MDNet's): a ridge regressor from the feature
+  // of the final box to the offsets onto the target, trained on the first
+  // frame; it moves the reported box of each located frame (the tracker's
+  // own state keeps the unregressed box, as MDNet does), within +-max_shift
+  // of the size and a factor of max_scale.
+  bool box_regression = false;
+  double box_regression_alpha = 1.0;  // ridge penalty, relative to the features' mean variance x samples
+  int box_regression_samples = 500;
+  SampleRule box_regression_rule{{SampleKind::kUniform, 0.3, 1.5}, 0.6, 1.0};  // py-MDNet's
+  double box_regression_max_shift = 0.2, box_regression_max_scale = 1.15;
 };
 
 // Paper IV.B-D.

@@ -65,6 +65,13 @@ class IlnetTracker : public OnlineTracker {
     pos_rows.add(pos), neg_rows.add(neg), loc_rows.add(loc);
     learner_->train_object(pos_rows, neg_rows, p_.init_iterations, online_.init_sgd, rng_);
     learner_->train_localisation(loc_rows, p_.init_iterations, online_.init_sgd, rng_);
+    if (online_.box_regression) {
+      const auto boxes =
+          draw_samples(box_, online_.box_regression_samples, online_.box_regression_rule, image_, rng_, in_near);
+      Samples feats(dim_);
+      features_->interpolate(near, boxes, feats);
+      regressor_.fit(feats, boxes, box_);
+    }
     FrameMemory m(dim_);
     m.positives.append(pos, online_.first_frame_positives_kept);
     m.localisation.append(loc, p_.first_frame_localisation_kept);
@@ -90,7 +97,7 @@ class IlnetTracker : public OnlineTracker {
     search_input_ = p_.search_input;
     const auto [box, score] = fine_step(frame, coarse_location(moved), space);
     box_ = box;
-    result.box = box_;
+    result.box = space.covers(box_) ? regressed(box_, interpolated(space, {box_}).row(0)) : box_;
     result.score = score;
     result.located = true;
     if (score > online_.success_threshold) collect(space);

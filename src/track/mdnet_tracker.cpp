@@ -33,6 +33,12 @@ class MdnetTracker : public OnlineTracker {
     RowSet pos_rows, neg_rows;
     pos_rows.add(pos), neg_rows.add(neg);
     learner_->train_object(pos_rows, neg_rows, p_.init_iterations, online_.init_sgd, rng_);
+    if (online_.box_regression) {
+      const auto boxes = draw_samples(box_, online_.box_regression_samples, online_.box_regression_rule, image_, rng_);
+      Samples feats(dim_);
+      features_->forward(frame, boxes, p_.batch_forward, feats);
+      regressor_.fit(feats, boxes, box_);
+    }
     FrameMemory m(dim_);
     m.positives.append(pos, online_.first_frame_positives_kept);
     m.negatives.append(neg, online_.first_frame_negatives_kept);
@@ -72,6 +78,11 @@ class MdnetTracker : public OnlineTracker {
       trans_ = std::min(trans_ * 1.1, p_.candidate_trans_limit);  // widen the search, as MDNet does
     }
     result.box = box_;
+    if (result.located && online_.box_regression) {
+      scratch_.clear();
+      features_->forward(frame, {box_}, 1, scratch_);
+      result.box = regressed(box_, scratch_.row(0));
+    }
     schedule_update(score);
     return result;
   }

@@ -1,12 +1,14 @@
 #include "online_tracker.hpp"
 
+#include <cmath>
+
 #include "box_ops.hpp"
 
 namespace ilnet::track {
 
 OnlineTracker::OnlineTracker(const OnlineParams& p, std::uint64_t seed, bool localisation,
                              const std::vector<std::pair<int, int>>& warm)
-    : online_(p), seed_(seed) {
+    : online_(p), seed_(seed), regressor_(p.box_regression_alpha) {
   net_ = load_backbone(online_.backbone, online_.backbone_model);
   for (auto [size, batch] : warm)
     net_->forward(std::vector<cv::Mat>(batch, cv::Mat(size, size, CV_8UC3, cv::Scalar::all(0))));
@@ -25,7 +27,15 @@ void OnlineTracker::begin(const cv::Mat& frame, const Box& box) {
   image_ = frame.size();
   box_ = clamp_box(box, image_);
   learner_->reset(seed_);
+  regressor_.reset();
   initialised_ = true;
+}
+
+Box OnlineTracker::regressed(const Box& box, const float* feature) const {
+  if (!online_.box_regression || !regressor_.trained()) return box;
+  const BoxOffsets o =
+      regressor_.predict(feature, online_.box_regression_max_shift, std::log(online_.box_regression_max_scale));
+  return keep_inside(apply_offsets(box, o), image_);
 }
 
 const Samples& OnlineTracker::interpolated(const ScaleSpace& space, const std::vector<Box>& boxes) {

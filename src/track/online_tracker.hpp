@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "box_regressor.hpp"
 #include "cnn_trackers.hpp"
 #include "ilnet/backbone.hpp"
 #include "learner.hpp"
@@ -42,6 +43,10 @@ class OnlineTracker : public Tracker {
   // (positives of the last 100); negatives always of the last 20.
   void schedule_update(double score);
 
+  // `box` moved by the box regressor given its feature (online_.box_regression
+  // and a trained regressor), else `box` itself; kept inside the image.
+  Box regressed(const Box& box, const float* feature) const;
+
   // The features of `boxes` in the per-frame scratch buffer.
   const Samples& interpolated(const ScaleSpace& space, const std::vector<Box>& boxes);
 
@@ -51,6 +56,7 @@ class OnlineTracker : public Tracker {
   int dim_ = 0;  // 9C: a patch's feature
   std::unique_ptr<PatchFeatures> features_;
   std::unique_ptr<HeadLearner> learner_;
+  BoxRegressor regressor_;
   bool initialised_ = false;
   Samples scratch_;              // per-frame features
   Samples init_pos_, init_neg_;  // the first frame's training sets

@@ -78,6 +78,15 @@ void online_fields(std::vector<Field<P>>& f) {
                        &OnlineParams::first_frame_positives_kept));
   f.push_back(field<P>("first_frame_negatives_kept", "first-frame negatives in the memory",
                        &OnlineParams::first_frame_negatives_kept));
+  f.push_back(field<P>("box_regression", "bounding-box regression of the reported box", &OnlineParams::box_regression));
+  f.push_back(field<P>("box_regression_alpha", "its ridge penalty (relative)", &OnlineParams::box_regression_alpha,
+                       {1e-6, 1e6}));
+  f.push_back(field<P>("box_regression_samples", "its first-frame samples", &OnlineParams::box_regression_samples,
+                       {8, 10000}));
+  f.push_back(field<P>("box_regression_max_shift", "its largest move, fraction of the size",
+                       &OnlineParams::box_regression_max_shift, {0, 1}));
+  f.push_back(field<P>("box_regression_max_scale", "its largest resize factor", &OnlineParams::box_regression_max_scale,
+                       {1, 2}));
 }
 
 const std::vector<Field<IlnetParams>>& ilnet_fields() {

@@ -1,0 +1,63 @@
+#include "box_regressor.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/core.hpp>
+
+namespace ilnet::track {
+
+BoxOffsets offsets_between(const Box& b, const Box& t) {
+  return {(t.center_x() - b.center_x()) / b.w, (t.center_y() - b.center_y()) / b.h, std::log(t.w / b.w),
+          std::log(t.h / b.h)};
+}
+
+Box apply_offsets(const Box& b, const BoxOffsets& o) {
+  const double w = b.w * std::exp(o.dw), h = b.h * std::exp(o.dh);
+  const double cx = b.center_x() + o.dx * b.w, cy = b.center_y() + o.dy * b.h;
+  return {cx - w / 2, cy - h / 2, w, h};
+}
+
+void BoxRegressor::fit(const Samples& features, const std::vector<Box>& boxes, const Box& target) {
+  weights_.clear();
+  const int n = int(boxes.size()), d = features.dim;
+  if (n < 8 || int(features.count()) != n || d < 1) return;
+  dim_ = d;
+  // Centred features and targets; the ridge solved in its dual form
+  // (n x n), as there are fewer samples than feature dimensions:
+  // W = Xc^T (Xc Xc^T + lambda I)^-1 Yc.
+  mean_.assign(d, 0.0);
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < d; ++k) mean_[k] += features.row(i)[k] / n;
+  cv::Mat x(n, d, CV_64F), y(n, 4, CV_64F);
+  double y_mean[4] = {0, 0, 0, 0};
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < d; ++k) x.at<double>(i, k) = features.row(i)[k] - mean_[k];
+    const BoxOffsets o = offsets_between(boxes[i], target);
+    const double v[4] = {o.dx, o.dy, o.dw, o.dh};
+    for (int j = 0; j < 4; ++j) y.at<double>(i, j) = v[j], y_mean[j] += v[j] / n;
+  }
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < 4; ++j) y.at<double>(i, j) -= y_mean[j];
+  cv::Mat gram = x * x.t();
+  // alpha in units of the mean diagonal of Xc^T Xc (= trace / d).
+  const double lambda = alpha_ * cv::trace(gram)[0] / d;
+  gram += cv::Mat::eye(n, n, CV_64F) * std::max(lambda, 1e-12);
+  cv::Mat dual;
+  if (!cv::solve(gram, y, dual, cv::DECOMP_CHOLESKY)) return;
+  const cv::Mat w = x.t() * dual;  // d x 4
+  weights_.assign(w.begin<double>(), w.end<double>());
+  for (int j = 0; j < 4; ++j) bias_[j] = y_mean[j];
+}
+
+BoxOffsets BoxRegressor::predict(const float* feature, double max_shift, double max_log_scale) const {
+  double v[4] = {bias_[0], bias_[1], bias_[2], bias_[3]};
+  for (int k = 0; k < dim_; ++k) {
+    const double x = feature[k] - mean_[k];
+    for (int j = 0; j < 4; ++j) v[j] += x * weights_[std::size_t(k) * 4 + j];
+  }
+  return {std::clamp(v[0], -max_shift, max_shift), std::clamp(v[1], -max_shift, max_shift),
+          std::clamp(v[2], -max_log_scale, max_log_scale), std::clamp(v[3], -max_log_scale, max_log_scale)};
+}
+
+}  // namespace ilnet::track
