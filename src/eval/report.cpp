@@ -217,11 +217,12 @@ std::string summary_markdown(const std::vector<TrackerSummary>& trackers, const 
   std::ostringstream md;
   const auto order = by_auc(trackers);
   auto optional = [](const std::optional<double>& v, int digits) { return v ? fixed(*v, digits) : std::string("-"); };
-  auto header = [&](const std::string& first, const std::string& second) {
+  auto header = [&](const std::string& first, const std::string& second,
+                    const std::vector<const TrackerSummary*>& columns) {
     md << "| " << first << " | " << second << " |";
-    for (const auto* t : order) md << " " << markdown_cell(t->name) << " |";
+    for (const auto* t : columns) md << " " << markdown_cell(t->name) << " |";
     md << "\n|---|---|";
-    for (std::size_t i = 0; i < order.size(); ++i) md << "---|";
+    for (std::size_t i = 0; i < columns.size(); ++i) md << "---|";
     md << "\n";
   };
   md << "# OTB one-pass evaluation\n\n" << annotations.size() << " sequence(s). AUC: area under the success curve "
@@ -267,7 +268,7 @@ std::string summary_markdown(const std::vector<TrackerSummary>& trackers, const 
     }
   }
   md << "\n## Per sequence (AUC / P@20)\n\n";
-  header("sequence", "frames");
+  header("sequence", "frames", order);
   for (const auto& a : annotations) {
     md << "| " << markdown_cell(a.name) << " | " << a.groundtruth.size() << " |";
     for (const auto* t : order) {
@@ -278,16 +279,17 @@ std::string summary_markdown(const std::vector<TrackerSummary>& trackers, const 
     }
     md << "\n";
   }
-  bool any_failure_record = false;
+  std::vector<const TrackerSummary*> recorded;  // trackers whose runs were recorded (not published results)
   for (const auto* t : order)
-    for (const auto& [name, ss] : t->sequences) any_failure_record |= !ss.first_failure.empty();
-  if (any_failure_record) {
+    if (std::any_of(t->sequences.begin(), t->sequences.end(), [](const auto& s) { return !s.second.first_failure.empty(); }))
+      recorded.push_back(t);
+  if (!recorded.empty()) {
     md << "\n## Where the target was first lost\n\nPer seed: the first frame whose overlap is 0, and the score "
        << "there (- : never).\n\n";
-    header("sequence", "frames");
+    header("sequence", "frames", recorded);
     for (const auto& a : annotations) {
       md << "| " << markdown_cell(a.name) << " | " << a.groundtruth.size() << " |";
-      for (const auto* t : order) {
+      for (const auto* t : recorded) {
         const auto it = t->sequences.find(a.name);
         std::string cell;
         if (it != t->sequences.end())
@@ -303,7 +305,7 @@ std::string summary_markdown(const std::vector<TrackerSummary>& trackers, const 
   const auto codes = attribute_codes(annotations);
   if (!codes.empty()) {
     md << "\n## Per attribute (AUC)\n\n";
-    header("attribute", "sequences");
+    header("attribute", "sequences", order);
     for (const auto& code : codes) {
       const auto n = std::count_if(annotations.begin(), annotations.end(), [&](const Annotation& a) {
         return std::count(a.attributes.begin(), a.attributes.end(), code) > 0;

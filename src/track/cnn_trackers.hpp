@@ -64,6 +64,13 @@ struct IlnetParams : OnlineParams {
   SampleRule far_negatives{{SampleKind::kWhole, 0.0, 1.2}, 0.0, 0.5};
   SampleRule update_negative_rule{{SampleKind::kUniform, 1.3, 0.0}, 0.0, 0.3};
   int far_negative_batch = 8;            // patches per forward pass
+  // Negatives anywhere in a larger map of the first frame (context_input
+  // pixels a side, twice the search region's side by default: four times
+  // its area) outside the search map: the look-alikes a few target sizes
+  // away that MDNet's whole-image negatives hold and ILNET's 96 forwarded
+  // patches rarely hit. 0: none.
+  int context_negatives = 0;
+  int context_input = 607;
   double localisation_shift = 0.1;       // fraction of (w, h) a patch is moved for each class
   double localisation_sigma = 0.03;      // spread of each class's Gaussian, fraction of the size
   double search_factor = 299.0 / 75.0;   // search region (w, h) multiples: 299 px when the target spans 75

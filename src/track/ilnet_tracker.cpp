@@ -21,6 +21,7 @@ class IlnetTracker : public OnlineTracker {
   IlnetTracker(const IlnetParams& p, std::uint64_t seed)
       : OnlineTracker(p, seed, true,
                       {{p.search_input, 1},
+                       {p.context_negatives > 0 ? p.context_input : p.search_input, 1},
                        {p.map_input, int(p.init_scales.size())},
                        {p.map_input, 2},
                        {kPatchInput, p.far_negative_batch}}),
@@ -28,7 +29,8 @@ class IlnetTracker : public OnlineTracker {
     init_loc_.dim = dim_;
     init_pos_.reserve_touched(p_.init_positives);
     init_loc_.reserve_touched(5 * p_.init_localisation_per_class);
-    init_neg_.reserve_touched(p_.init_close_negatives + scaled_close_negatives() + p_.init_far_negatives);
+    init_neg_.reserve_touched(p_.init_close_negatives + scaled_close_negatives() + p_.context_negatives +
+                              p_.init_far_negatives);
   }
   std::string name() const override { return "ilnet"; }
 
@@ -56,9 +58,17 @@ class IlnetTracker : public OnlineTracker {
         draw_samples(box_, scaled_close_negatives(), p_.scaled_close_negatives, image_, rng_, in_near);
     features_->interpolate(wide, close, neg);
     features_->interpolate(near, close_scaled, neg);
+    ScaleSpace context(box_.w, box_.h);
+    if (p_.context_negatives > 0) {
+      context.add(forward_regions(*net_, frame, c, box_.w, box_.h, {1.0}, {p_.context_input, p_.context_input})[0]);
+      const auto boxes = draw_samples(box_, p_.context_negatives, p_.far_negatives, image_, rng_,
+                                      [&](const Box& b) { return !in_wide(b) && context.covers(b); });
+      features_->interpolate(context, boxes, neg);
+    }
     // Far negatives lie outside every map: forwarded as patches.
-    const auto far = draw_samples(box_, p_.init_far_negatives, p_.far_negatives, image_, rng_,
-                                  [&](const Box& b) { return !in_wide(b); });
+    const auto far = draw_samples(box_, p_.init_far_negatives, p_.far_negatives, image_, rng_, [&](const Box& b) {
+      return !in_wide(b) && !(p_.context_negatives > 0 && context.covers(b));
+    });
     features_->forward(frame, far, p_.far_negative_batch, neg);
 
     RowSet pos_rows, neg_rows, loc_rows;

@@ -98,6 +98,9 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
     f.push_back(field<P>("init_positives", "first-frame positives", &P::init_positives));
     f.push_back(field<P>("init_close_negatives", "first-frame negatives from the search map", &P::init_close_negatives));
     f.push_back(field<P>("init_far_negatives", "first-frame negatives forwarded as patches", &P::init_far_negatives));
+    f.push_back(field<P>("context_negatives", "first-frame negatives from a larger map around the target",
+                         &P::context_negatives));
+    f.push_back(field<P>("context_input", "that map's input size", &P::context_input, {299, 1536}));
     f.push_back(field<P>("localisation_shift", "fraction of the size a localisation class moves a patch",
                          &P::localisation_shift, {0, 1}));
     f.push_back(field<P>("grid_radius", "coarse grid radius in cells (6: 13 x 13)", &P::grid_radius, {0, 20}));
