@@ -49,6 +49,7 @@ struct OnlineParams {
 
 // Paper IV.B-D.
 struct IlnetParams : OnlineParams {
+  IlnetParams() { box_regression = true; }  // development set, seed 0: AUC 0.592 -> 0.642 (README, Accuracy)
   int init_iterations = 90;
   std::vector<double> init_scales = {1.0, 1.2, 1.0 / 1.2};  // maps of the first frame, one per scale
   int map_input = 139;                   // first-frame and fine-step maps: 139x139 inputs
@@ -86,11 +87,12 @@ struct IlnetParams : OnlineParams {
   // overlap the frame's box by less than update_negative_rule.iou_max (a
   // look-alike beside the target) join the frame's negatives: hard negatives
   // the uniform draw rarely hits.
-  bool distractor_negatives = false;
+  bool distractor_negatives = true;     // development set, seed 0: 0.592 -> 0.624 alone, 0.642 -> 0.661 with regression
   int max_search_input = 491;            // the search widens by 64 px per lost frame up to this
 };
 
-// MDNet without offline training and bounding-box regression (MDNet_N).
+// MDNet without offline training and bounding-box regression (MDNet_N; the
+// regression is there with box_regression = true).
 struct MdnetParams : OnlineParams {
   int init_iterations = 30;
   int init_positives = 500, init_negatives = 5000;  // negatives: half near the target, half anywhere

@@ -98,7 +98,7 @@ class IlnetTracker : public OnlineTracker {
     TrackResult result;
     if (moved.empty()) {  // lost: keep the box, widen the search, short-term update
       search_input_ = std::min(p_.max_search_input, search_input_ + 64);
-      result.box = box_;
+      result.box = reported_;
       result.score = 0.0;
       result.located = false;
       schedule_update(0.0);
@@ -107,7 +107,7 @@ class IlnetTracker : public OnlineTracker {
     search_input_ = p_.search_input;
     const auto [box, score] = fine_step(frame, coarse_location(moved), space);
     box_ = box;
-    result.box = space.covers(box_) ? regressed(box_, interpolated(space, {box_}).row(0)) : box_;
+    result.box = reported_ = space.covers(box_) ? regressed(box_, interpolated(space, {box_}).row(0)) : box_;
     result.score = score;
     result.located = true;
     if (score > online_.success_threshold) collect(space);

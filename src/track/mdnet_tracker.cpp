@@ -77,12 +77,15 @@ class MdnetTracker : public OnlineTracker {
     } else {
       trans_ = std::min(trans_ * 1.1, p_.candidate_trans_limit);  // widen the search, as MDNet does
     }
-    result.box = box_;
-    if (result.located && online_.box_regression) {
-      scratch_.clear();
-      features_->forward(frame, {box_}, 1, scratch_);
-      result.box = regressed(box_, scratch_.row(0));
+    if (result.located) {
+      reported_ = box_;
+      if (online_.box_regression) {
+        scratch_.clear();
+        features_->forward(frame, {box_}, 1, scratch_);
+        reported_ = regressed(box_, scratch_.row(0));
+      }
     }
+    result.box = reported_;
     schedule_update(score);
     return result;
   }

@@ -25,7 +25,7 @@ void OnlineTracker::begin(const cv::Mat& frame, const Box& box) {
   frame_index_ = 0;
   features_->reset();
   image_ = frame.size();
-  box_ = clamp_box(box, image_);
+  box_ = reported_ = clamp_box(box, image_);
   learner_->reset(seed_);
   regressor_.reset();
   initialised_ = true;

@@ -65,7 +65,8 @@ class OnlineTracker : public Tracker {
   std::size_t frame_index_ = 0;
   StageTimes times_;
   cv::Size image_;
-  Box box_;
+  Box box_;       // the tracker's state: where it searches next, at what size
+  Box reported_;  // the last box reported as located (box_ moved by the regressor): what a lost frame repeats
 };
 
 }  // namespace ilnet::track
