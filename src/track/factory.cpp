@@ -40,7 +40,7 @@ P params_of(const std::string& tracker, const TrackerOptions& o) {
   try {
     track::set_params(p, params_for(tracker, o));
   } catch (const Error& e) {
-    throw Error(tracker + ": " + e.what());
+    throw Error("tracker " + tracker + ": " + e.what());
   }
   return p;
 }
@@ -48,7 +48,7 @@ P params_of(const std::string& tracker, const TrackerOptions& o) {
 // Trackers without parameters refuse any meant for them.
 void no_params(const std::string& tracker, const TrackerOptions& o) {
   const auto mine = params_for(tracker, o);
-  if (!mine.empty()) throw Error(tracker + ": unknown parameter '" + mine.begin()->first + "' (it has none)");
+  if (!mine.empty()) throw Error("tracker " + tracker + ": unknown parameter '" + mine.begin()->first + "' (it has none)");
 }
 
 // Runs every call of the tracker it wraps, and its construction, with an
