@@ -1,7 +1,7 @@
 // The tracker factory: names -> constructors.
-#include <algorithm>
 #include <functional>
 #include <mutex>
+#include <optional>
 
 #include "ilnet/error.hpp"
 #include "ilnet/tracker.hpp"
@@ -18,6 +18,10 @@ struct Entry {
   std::string name;
   TrackerMaker make;
   int randomised = -1;  // 1 / 0 when known without building one; -1: ask an instance
+  // The built-in trackers' parameters, and their check without building one;
+  // empty for registered trackers (their makers see TrackerOptions::params).
+  std::function<std::vector<TrackerParam>()> params;
+  std::function<void(const TrackerOptions&)> check_params;
 };
 
 // The options' parameters meant for `tracker`: NAME, and TRACKER.NAME with
@@ -49,6 +53,27 @@ P params_of(const std::string& tracker, const TrackerOptions& o) {
 void no_params(const std::string& tracker, const TrackerOptions& o) {
   const auto mine = params_for(tracker, o);
   if (!mine.empty()) throw Error("tracker " + tracker + ": unknown parameter '" + mine.begin()->first + "' (it has none)");
+}
+
+// A CNN tracker's registry entry: built from P with the options' parameters.
+template <typename P>
+Entry cnn_entry(const std::string& name, std::unique_ptr<Tracker> (*make)(const P&, std::uint64_t)) {
+  return {name, [name, make](const TrackerOptions& o) { return make(params_of<P>(name, o), o.seed); }, 1,
+          [] {
+            std::vector<TrackerParam> out;
+            for (const auto& i : track::describe_params(P{})) out.push_back({i.name, i.value, i.help});
+            return out;
+          },
+          [name](const TrackerOptions& o) { params_of<P>(name, o); }};
+}
+
+Entry opencv_entry(const std::string& name, OpenCvTrackerKind kind) {
+  return {name,
+          [name, kind](const TrackerOptions& o) {
+            no_params(name, o);
+            return make_opencv_tracker({kind, {}, {}});
+          },
+          0, [] { return std::vector<TrackerParam>(); }, [name](const TrackerOptions& o) { no_params(name, o); }};
 }
 
 // Runs every call of the tracker it wraps, and its construction, with an
@@ -87,10 +112,10 @@ std::mutex& registry_mutex() {
 
 std::vector<Entry>& registry() {
   static std::vector<Entry> entries = {
-      {"ilnet", [](const TrackerOptions& o) { return track::make_ilnet(params_of<track::IlnetParams>("ilnet", o), o.seed); }, 1},
-      {"mdnet", [](const TrackerOptions& o) { return track::make_mdnet(params_of<track::MdnetParams>("mdnet", o), o.seed); }, 1},
-      {"csrt", [](const TrackerOptions& o) { no_params("csrt", o); return make_opencv_tracker({OpenCvTrackerKind::kCsrt, {}, {}}); }, 0},
-      {"kcf", [](const TrackerOptions& o) { no_params("kcf", o); return make_opencv_tracker({OpenCvTrackerKind::kKcf, {}, {}}); }, 0},
+      cnn_entry<track::IlnetParams>("ilnet", track::make_ilnet),
+      cnn_entry<track::MdnetParams>("mdnet", track::make_mdnet),
+      opencv_entry("csrt", OpenCvTrackerKind::kCsrt),
+      opencv_entry("kcf", OpenCvTrackerKind::kKcf),
   };
   return entries;
 }
@@ -101,11 +126,10 @@ void register_tracker(const std::string& name, TrackerMaker make) {
   std::lock_guard<std::mutex> lock(registry_mutex());
   for (auto& e : registry())
     if (e.name == name) {
-      e.make = std::move(make);
-      e.randomised = -1;
+      e = {name, std::move(make), -1, {}, {}};
       return;
     }
-  registry().push_back({name, std::move(make), -1});
+  registry().push_back({name, std::move(make), -1, {}, {}});
 }
 
 std::vector<std::string> tracker_names() {
@@ -147,21 +171,27 @@ std::unique_ptr<Tracker> create_tracker(const std::string& name, const TrackerOp
   return std::make_unique<ThreadCountTracker>(std::move(inner), options.threads, options.adaptive_threads);
 }
 
+namespace {
+
+// A copy of the named entry, if there is one.
+std::optional<Entry> entry_of(const std::string& name) {
+  std::lock_guard<std::mutex> lock(registry_mutex());
+  for (const auto& e : registry())
+    if (e.name == name) return e;
+  return std::nullopt;
+}
+
+}  // namespace
+
 std::vector<TrackerParam> tracker_params(const std::string& tracker) {
-  std::vector<track::ParamInfo> info;
-  if (tracker == "ilnet") info = track::describe_params(track::IlnetParams{});
-  else if (tracker == "mdnet") info = track::describe_params(track::MdnetParams{});
-  else if (const auto names = tracker_names(); std::find(names.begin(), names.end(), tracker) == names.end())
-    throw Error("unknown tracker '" + tracker + "'");
-  std::vector<TrackerParam> out;
-  for (const auto& i : info) out.push_back({i.name, i.value, i.help});
-  return out;
+  const auto e = entry_of(tracker);
+  if (!e) throw Error("unknown tracker '" + tracker + "'");
+  return e->params ? e->params() : std::vector<TrackerParam>();
 }
 
 void check_tracker_params(const std::string& tracker, const TrackerOptions& options) {
-  if (tracker == "ilnet") params_of<track::IlnetParams>(tracker, options);
-  else if (tracker == "mdnet") params_of<track::MdnetParams>(tracker, options);
-  else if (tracker == "csrt" || tracker == "kcf") no_params(tracker, options);
+  const auto e = entry_of(tracker);
+  if (e && e->check_params) e->check_params(options);  // an unknown name is create_tracker()'s to report
 }
 
 void check_init_box(const Box& box, int width, int height, const std::string& what) {
