@@ -44,10 +44,8 @@ Command add_eval_command(CLI::App& app) {
     o->sequences = split_list(*sequences, "--sequences");
     o->out = *out;
     for (const auto& spec : *external) {
-      const auto eq = spec.find('=');
-      if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
-        throw Error("--external: expected NAME=DIR, got '" + spec + "'");
-      o->external.push_back({spec.substr(0, eq), spec.substr(eq + 1)});
+      auto [name, dir] = split_assignment(spec, "--external", "NAME=DIR");
+      o->external.push_back({std::move(name), std::move(dir)});
     }
     o->log = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
     o->stop = &stop_on_signals();

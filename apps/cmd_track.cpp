@@ -3,6 +3,7 @@
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 
 #include "commands.hpp"
 #include "ilnet/ilnet.hpp"
@@ -46,15 +47,29 @@ void add_threads_option(CLI::App& app, ThreadSetting& setting) {
       ->capture_default_str();
 }
 
+namespace {
+
+// Decimal digits only (no sign, no hex, no exponent), within 64 bits.
+std::optional<unsigned long long> whole_number(const std::string& text) {
+  if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) return std::nullopt;
+  try {
+    return std::stoull(text, nullptr, 10);
+  } catch (const std::exception&) {
+    return std::nullopt;  // beyond 64 bits
+  }
+}
+
+}  // namespace
+
 void use_threads(ThreadSetting& s) {
   s.adaptive = s.text == "auto";
   if (s.adaptive) {
     s.threads = available_cpus();
   } else {
-    const bool digits = !s.text.empty() && s.text.size() <= 6 && s.text.find_first_not_of("0123456789") == std::string::npos;
-    s.threads = digits ? std::stoi(s.text) : 0;
-    if (s.threads < 1)
+    const auto n = whole_number(s.text);
+    if (!n || *n < 1 || *n > 999999)
       throw Error("--threads: must be auto or a whole number at least 1 (up to 999999), got '" + s.text + "'");
+    s.threads = int(*n);
   }
   cv::setNumThreads(s.threads);  // OpenCV's own pool (CSRT, KCF, image functions); CNN trackers: TrackerOptions
 }
@@ -64,33 +79,31 @@ void add_param_option(CLI::App& app, std::vector<std::string>& specs) {
                  "NAME=VALUE (or TRACKER.NAME=VALUE): a tracker parameter (see `ilnet trackers --params`); repeatable");
 }
 
+std::pair<std::string, std::string> split_assignment(const std::string& spec, const std::string& option,
+                                                     const std::string& form) {
+  const auto eq = spec.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
+    throw Error(option + ": expected " + form + ", got '" + spec + "'");
+  return {spec.substr(0, eq), spec.substr(eq + 1)};
+}
+
 std::map<std::string, std::string> parse_params(const std::vector<std::string>& specs) {
   std::map<std::string, std::string> out;
   for (const auto& spec : specs) {
-    const auto eq = spec.find('=');
-    if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
-      throw Error("--param: expected NAME=VALUE, got '" + spec + "'");
-    if (!out.emplace(spec.substr(0, eq), spec.substr(eq + 1)).second)
-      throw Error("--param: " + spec.substr(0, eq) + " is given twice");
+    auto [name, value] = split_assignment(spec, "--param", "NAME=VALUE");
+    if (out.count(name)) throw Error("--param: " + name + " is given twice");
+    out.emplace(std::move(name), std::move(value));
   }
   return out;
 }
 
 namespace {
 
-// Decimal digits only (no sign, no hex, no exponent), within 64 bits.
 CLI::Validator integer_at_least(unsigned long long lowest, const std::string& description) {
   return CLI::Validator(
       [lowest, description](std::string& value) -> std::string {
-        std::size_t used = 0;
-        unsigned long long n = 0;
-        const bool digits = !value.empty() && value.find_first_not_of("0123456789") == std::string::npos;
-        try {
-          if (digits) n = std::stoull(value, &used, 10);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (!digits || used != value.size() || n < lowest) return "'" + value + "' is not " + description;
+        const auto n = whole_number(value);
+        if (!n || *n < lowest) return "'" + value + "' is not " + description;
         return {};
       },
       description);

@@ -4,6 +4,7 @@
 #include <functional>
 #include <map>
 #include <string>
+#include <utility>
 
 #include <CLI/CLI.hpp>
 
@@ -29,6 +30,11 @@ void add_threads_option(CLI::App& app, ThreadSetting& setting);
 // Parses the setting (a clear error for anything but "auto" or N >= 1) and
 // sizes OpenCV's pool to its most threads.
 void use_threads(ThreadSetting& setting);
+
+// "NAME=VALUE" as (NAME, VALUE). Throws ilnet::Error naming `option` and the
+// expected `form` ("NAME=DIR") for a spec without '=' or with an empty side.
+std::pair<std::string, std::string> split_assignment(const std::string& spec, const std::string& option,
+                                                     const std::string& form);
 
 // --param NAME=VALUE (repeatable): tracker parameters (TrackerOptions::params).
 void add_param_option(CLI::App& app, std::vector<std::string>& specs);
