@@ -107,7 +107,8 @@ class IlnetTracker : public OnlineTracker {
     search_input_ = p_.search_input;
     const auto [box, score] = fine_step(frame, coarse_location(moved), space);
     box_ = box;
-    result.box = reported_ = space.covers(box_) ? regressed(box_, interpolated(space, {box_}).row(0)) : box_;
+    const bool regress = online_.box_regression && space.covers(box_);  // else the feature is not needed
+    result.box = reported_ = regress ? regressed(box_, interpolated(space, {box_}).row(0)) : box_;
     result.score = score;
     result.located = true;
     if (score > online_.success_threshold) collect(space);

@@ -12,7 +12,7 @@ std::uint64_t localisation_seed(std::uint64_t seed) { return seed * 2 + 2; }
 
 HeadLearner::HeadLearner(const LearnerParams& params, int dim, std::uint64_t seed, bool localisation,
                          const SgdParams& warm_sgd)
-    : p_(params), dim_(dim), seed_(seed) {
+    : p_(params), dim_(dim) {
   object_ = std::make_unique<Mlp>(dim_, 2, object_seed(seed));
   if (localisation) localisation_ = std::make_unique<Mlp>(dim_, 5, localisation_seed(seed));
   const std::size_t pool = std::size_t(std::max(p_.negative_candidates, 1));
@@ -26,7 +26,6 @@ HeadLearner::HeadLearner(const LearnerParams& params, int dim, std::uint64_t see
 }
 
 void HeadLearner::reset(std::uint64_t seed) {
-  seed_ = seed;
   object_->reset(object_seed(seed));
   if (localisation_) localisation_->reset(localisation_seed(seed));
 }

@@ -51,7 +51,6 @@ class HeadLearner {
 
   LearnerParams p_;
   int dim_;
-  std::uint64_t seed_;
   std::unique_ptr<Mlp> object_, localisation_;
   std::vector<float> batch_;
 };

@@ -38,9 +38,9 @@ int contending_tasks() {
 AdaptiveTeam::AdaptiveTeam(int most) : most_(std::max(1, most)) {}
 
 int AdaptiveTeam::next() {
-  samples_[taken_++ % 5] = contending_tasks();
-  const int n = int(std::min<std::size_t>(taken_, 5));
-  int sorted[5];
+  samples_[taken_++ % kSamples] = contending_tasks();
+  const int n = int(std::min<std::size_t>(taken_, kSamples));
+  int sorted[kSamples];
   std::copy(samples_, samples_ + n, sorted);
   std::sort(sorted, sorted + n);
   return std::clamp(most_ - sorted[n / 2], 1, most_);

@@ -40,8 +40,9 @@ class AdaptiveTeam {
   int next();
 
  private:
+  static constexpr int kSamples = 5;
   int most_;
-  int samples_[5] = {0, 0, 0, 0, 0};
+  int samples_[kSamples] = {};
   std::size_t taken_ = 0;
 };
 
