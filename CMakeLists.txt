@@ -48,6 +48,7 @@ add_library(ilnet
   src/track/opencv_trackers.cpp
   src/track/factory.cpp
   src/track/run.cpp
+  src/track/score_map_image.cpp
   src/track/heads.cpp
   src/track/samples.cpp
   src/track/feature_region.cpp
@@ -55,6 +56,7 @@ add_library(ilnet
   src/track/patch_features.cpp
   src/track/learner.cpp
   src/track/online_tracker.cpp
+  src/track/redetection.cpp
   src/track/ilnet_tracker.cpp
   src/track/mdnet_tracker.cpp
   src/track/params.cpp

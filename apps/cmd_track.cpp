@@ -111,6 +111,24 @@ CLI::Validator integer_at_least(unsigned long long lowest, const std::string& de
 
 }  // namespace
 
+std::vector<std::pair<std::size_t, std::size_t>> parse_frame_list(const std::string& text, const std::string& option) {
+  std::vector<std::pair<std::size_t, std::size_t>> frames;
+  if (text.empty()) return frames;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', start), text.size());
+    const std::string item = text.substr(start, comma - start);
+    const std::size_t dash = item.find('-');
+    const auto first = whole_number(item.substr(0, dash));
+    const auto last = dash == std::string::npos ? first : whole_number(item.substr(dash + 1));
+    if (!first || !last || *first < 1 || *last < *first)
+      throw Error(option + ": expected frames like 2,40-60 (1-based, ranges low-high), got '" + item + "'");
+    frames.emplace_back(std::size_t(*first), std::size_t(*last));
+    start = comma + 1;
+  }
+  return frames;
+}
+
 CLI::Validator non_negative_integer() { return integer_at_least(0, "a whole number >= 0"); }
 CLI::Validator positive_integer() { return integer_at_least(1, "a whole number >= 1"); }
 
@@ -124,6 +142,7 @@ struct TrackArgs {
   std::string init;
   std::string groundtruth;
   std::string out, stats, video_out;
+  std::string score_maps, score_map_frames;
   std::uint64_t seed = 0;
   std::size_t max_frames = 0;
   bool no_progress = false;
@@ -138,6 +157,11 @@ void add_common_options(CLI::App& app, TrackArgs& a) {
   app.add_option("--backbone-model", a.backbone_model, "CNN trackers: the backbone's model file (vggm: imagenet-vgg-m.mat)");
   app.add_option("--stats", a.stats, "Per-frame stats and summary as JSON");
   app.add_option("--video-out", a.video_out, "Annotated video (.avi MJPG or .mp4)");
+  app.add_option("--score-maps", a.score_maps,
+                 "Folder for the tracker's candidate score maps drawn over each frame (ILNET: coarse and fine), "
+                 "frame_NNNNNN_<map>.png");
+  app.add_option("--score-map-frames", a.score_map_frames,
+                 "Frames whose score maps --score-maps writes, e.g. 2,40-60 (default: all)");
   app.add_option("--seed", a.seed, "Seed of every random choice")->capture_default_str()->check(non_negative_integer());
   app.add_option("--max-frames", a.max_frames, "Stop after this many frames (0: all)")->check(non_negative_integer());
   app.add_flag("--no-progress", a.no_progress, "No progress bar");
@@ -152,7 +176,10 @@ int run_track(const TrackArgs& a, const std::string& default_out) {
   std::unique_ptr<FrameSource> frames;
   std::string input;
   const std::string boxes_out = !a.out.empty() ? a.out : !default_out.empty() ? default_out : std::string(kStdoutName);
-  check_output_paths({{"--out", boxes_out}, {"--stats", a.stats}, {"--video-out", a.video_out}},
+  if (!a.score_map_frames.empty() && a.score_maps.empty()) throw Error("--score-map-frames needs --score-maps");
+  const auto score_map_frames = parse_frame_list(a.score_map_frames, "--score-map-frames");
+  check_output_paths({{"--out", boxes_out}, {"--stats", a.stats}, {"--video-out", a.video_out},
+                      {"--score-maps", a.score_maps, true}},
                      {{"INPUT", a.input}, {"--groundtruth", a.groundtruth}, {"--backbone-model", a.backbone_model}});
   if (!a.video_out.empty()) check_video_output(a.video_out);
   if (a.camera >= 0) {
@@ -185,6 +212,8 @@ int run_track(const TrackArgs& a, const std::string& default_out) {
   options.init_source = what;
   options.stats_out = a.stats;
   options.video_out = a.video_out;
+  options.score_map_dir = a.score_maps;
+  options.score_map_frames = score_map_frames;
   options.groundtruth = seq.groundtruth;
   options.max_frames = a.max_frames;
   options.seed = a.seed;

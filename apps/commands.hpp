@@ -49,6 +49,9 @@ std::vector<std::string> split_list(const std::string& text, const std::string& 
 // Validators with a plain message (CLI11's number checks print a range of
 // 300-digit bounds and let "-1" wrap into an unsigned option).
 CLI::Validator non_negative_integer();
+// Frames given as "2,40-60" (1-based): inclusive ranges, in the order given;
+// empty text: none. Throws ilnet::Error naming `option` on anything else.
+std::vector<std::pair<std::size_t, std::size_t>> parse_frame_list(const std::string& text, const std::string& option);
 CLI::Validator positive_integer();
 
 }  // namespace ilnet::app

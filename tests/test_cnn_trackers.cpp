@@ -140,6 +140,53 @@ TEST(CnnTrackers, IlnetBoxesStayInsideTheImageWhenTheTargetLeaves) {
   EXPECT_TRUE(lost_after_exit) << "the target left the frame and the tracker never said so";
 }
 
+// Re-detection: the target leaves the frame on the right and comes back far
+// away on the left, beyond the widest search around where it left. With
+// redetection ILNET says it is lost while the target is away and finds it
+// again by scanning the frame; without, it never does.
+TEST(CnnTrackers, IlnetRedetectsATargetThatReturnsElsewhere) {
+  ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
+  SyntheticScene scene;
+  scene.width = 640, scene.height = 360;
+  scene.start = {0, 0, 1, 1};  // a one-pixel object: the background alone
+  const cv::Mat background = scene.frame(0);
+  cv::Mat object(48, 40, CV_8UC3);
+  cv::RNG rng(11);
+  rng.fill(object, cv::RNG::UNIFORM, 0, 255);
+  cv::rectangle(object, {2, 2, object.cols - 4, object.rows - 4}, cv::Scalar(250, 30, 30), 2);
+  auto frame_with_object_at = [&](int x, int y) {
+    cv::Mat f = background.clone();
+    const cv::Rect r = cv::Rect(x, y, object.cols, object.rows) & cv::Rect(0, 0, f.cols, f.rows);
+    if (r.area() > 0) object(cv::Rect(r.x - x, r.y - y, r.width, r.height)).copyTo(f(r));
+    return f;
+  };
+  // Frames 2-6 at x = 506..530 moving right, 7-14 away, 15-36 at x = 40.
+  auto where = [](int i) { return i <= 5 ? cv::Point(500 + 6 * i, 150) : i <= 13 ? cv::Point(-1000, 150) : cv::Point(40, 170); };
+  for (bool redetection : {true, false}) {
+    TrackerOptions options{4};
+    options.params["redetection"] = redetection ? "true" : "false";
+    auto t = create_tracker("ilnet", options);
+    t->init(frame_with_object_at(500, 150), Box{500, 150, 40, 48});
+    int lost_while_away = 0, found_at = 0;
+    for (int i = 1; i < 36 && !(found_at && i > found_at + 3); ++i) {
+      const cv::Point at = where(i);
+      const TrackResult r = t->update(frame_with_object_at(at.x, at.y));
+      if (i > 5 && i <= 13) lost_while_away += !r.located;
+      if (i > 13 && !found_at && r.located && iou(r.box, Box{double(at.x), double(at.y), 40, 48}) > 0.5) found_at = i;
+      if (found_at && i > found_at) {
+        EXPECT_TRUE(r.located) << "frame " << i + 1 << ": found, then lost again";
+      }
+    }
+    EXPECT_GE(lost_while_away, 6) << "redetection " << redetection << ": the target was away for 8 frames";
+    if (redetection) {
+      EXPECT_GT(found_at, 0) << "the returned target was never found";
+      EXPECT_LE(found_at, 13 + 16) << "found late, at frame " << found_at + 1;  // a scan takes 16 frames here
+    } else {
+      EXPECT_EQ(found_at, 0) << "without redetection the widest search does not reach the target's new place";
+    }
+  }
+}
+
 TEST(CnnTrackers, BadBackboneIsAnError) {
   EXPECT_NE(error_of([] { create_tracker("ilnet", TrackerOptions{0, "nosuch", ""}); }).find("unknown backbone"),
             std::string::npos);

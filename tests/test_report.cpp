@@ -96,6 +96,28 @@ TEST(Report, RocAucRanksScoresWithTiesCountingHalf) {
   EXPECT_DOUBLE_EQ(*roc_auc({{0.9, true}, {0.4, true}, {0.6, false}, {0.4, false}, {0.1, false}}), 4.5 / 6);
 }
 
+// Re-acquisitions: located frames right after a lost one, per run, mean over seeds.
+TEST(Report, CountsReacquisitionsPerSeed) {
+  const auto ann = two_sequences();
+  auto seed_with = [&](std::vector<bool> located) {
+    SeedResults s;
+    s.scores["A"] = score_sequence(ann[0].groundtruth, ann[0].groundtruth);
+    s.scores["B"] = score_sequence(ann[1].groundtruth, ann[1].groundtruth);
+    const double nan = std::nan("");
+    s.runs["A"] = {4, 0.3, 0.1, {}, {nan, 0.9, 0.8, 0.7}, std::move(located)};
+    s.runs["B"] = {2, 0.1, 0.1, {}, {nan, 0.7}, {true, false}};
+    return s;
+  };
+  // Seed 0: lost at 2, found at 3, lost at 4; seed 1: lost at 2 and 3, found at 4.
+  const TrackerSummary s =
+      summarize({"t", false, {seed_with({true, false, true, false}), seed_with({true, false, false, true})}}, ann);
+  EXPECT_DOUBLE_EQ(*s.sequences.at("A").reacquisitions, 1.0);
+  EXPECT_DOUBLE_EQ(*s.sequences.at("B").reacquisitions, 0.0);  // lost at the end, never found
+  EXPECT_DOUBLE_EQ(*s.reacquisitions, 1.0);
+  EXPECT_DOUBLE_EQ(*s.lost_frames, 2.0 + 1.0);
+  EXPECT_NE(summary_markdown({s}, ann).find("| 3 (1) |"), std::string::npos) << summary_markdown({s}, ann);
+}
+
 // A run that stays on the target for two frames and then drifts off: where
 // it was lost, what its flags and scores said, and the seed spread.
 TEST(Report, RunsReportFirstFailureLostFramesAndConfidence) {

@@ -58,6 +58,7 @@ struct SequenceSummary {
   std::size_t frames = 0;
   std::optional<double> fps;
   std::optional<double> lost_frames;       // frames the tracker flagged lost, mean over seeds (own runs)
+  std::optional<double> reacquisitions;    // located frames right after a lost one, mean over seeds (own runs)
   std::vector<FirstFailure> first_failure;  // per seed (own runs)
 };
 
@@ -68,6 +69,7 @@ struct TrackerSummary {
   double auc = 0, auc_std = 0, precision20 = 0;  // auc_std: over the seeds' dataset AUCs
   double sequence_seed_std = 0;     // mean over the sequences of their AUC's seed std
   std::optional<double> lost_frames;  // frames flagged lost over the dataset, mean over seeds (own runs)
+  std::optional<double> reacquisitions;  // located frames right after a lost one, likewise
   // How well the per-frame score separates frames on the target (overlap > 0)
   // from frames off it (overlap 0), over frames 2..N with a valid ground
   // truth: the ROC AUC (0.5: no better than chance), and the fractions of

@@ -29,6 +29,7 @@ struct RunSummary {
   double tracking_s = 0;         // sum of update times (frames 2..N)
   std::optional<double> fps;     // (N - 1) / tracking_s; empty when N < 2
   std::size_t lost_frames = 0;   // frames with located == false
+  std::size_t reacquisitions = 0;  // located frames right after a lost one: the target found again
   double peak_rss_mb = 0;        // peak resident memory of the process so far
   StageTimes stage_times;
   std::vector<std::size_t> damaged_frames;    // 1-based frames decoded from a damaged file (e.g. a cut JPEG)
@@ -41,6 +42,11 @@ struct RunOptions {
   std::filesystem::path stats_out;   // JSON stats, written at the end and on error
   std::filesystem::path video_out;   // annotated video (.avi: MJPG, .mp4: mp4v)
   std::vector<Box> groundtruth;      // file coordinates; drawn on the video when given
+  // The tracker's score maps (Tracker::score_maps) of the frames in
+  // score_map_frames (inclusive 1-based ranges; empty: every frame), drawn
+  // over the frame as score_map_dir/frame_NNNNNN_<map>.png.
+  std::filesystem::path score_map_dir;
+  std::vector<std::pair<std::size_t, std::size_t>> score_map_frames;
   std::size_t max_frames = 0;        // 0: all
   std::uint64_t seed = 0;            // recorded in the stats
   std::string input;                 // recorded in the stats

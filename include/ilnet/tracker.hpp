@@ -22,6 +22,14 @@ struct TrackResult {
   bool located = true;           // false: the tracker lost the target and kept its last box
 };
 
+// A tracker's candidate scores in the last frame, for looking into what it
+// saw: a grid of object probabilities laid over an image area.
+struct ScoreMap {
+  std::string name;     // which step scored them (ILNET: "coarse", "fine")
+  cv::Mat probability;  // CV_32F rows x cols in [0, 1]; NaN where no candidate was scored
+  Box area;             // 0-based image area the grid covers, cell (0, 0) at its top left
+};
+
 // Accumulated per-stage wall time of one tracker instance, seconds, keyed by
 // stage name. Trackers that do not break their work down report nothing.
 using StageTimes = std::map<std::string, double>;
@@ -49,6 +57,9 @@ class Tracker {
   // Why there is no score, when provides_score() is false.
   virtual std::string score_note() const { return {}; }
   virtual StageTimes stage_times() const { return {}; }
+  // The candidate score maps of the last init() / update(); empty for
+  // trackers that have none.
+  virtual std::vector<ScoreMap> score_maps() const { return {}; }
 };
 
 // Options every tracker of the factory understands.

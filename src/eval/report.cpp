@@ -171,6 +171,7 @@ std::string summary_json(const std::vector<TrackerSummary>& trackers, const std:
     e["fps"] = number_or_null(t.fps, 3);
     e["sequence_seed_std"] = round_to(t.sequence_seed_std, 6);
     e["lost_frames"] = number_or_null(t.lost_frames, 2);
+    e["reacquisitions"] = number_or_null(t.reacquisitions, 2);
     e["confidence_roc_auc"] = number_or_null(t.confidence_roc_auc, 6);
     e["located_on_target"] = number_or_null(t.located_on_target, 6);
     e["lost_off_target"] = number_or_null(t.lost_off_target, 6);
@@ -191,6 +192,7 @@ std::string summary_json(const std::vector<TrackerSummary>& trackers, const std:
                   {"frames", ss.frames},
                   {"fps", number_or_null(ss.fps, 3)},
                   {"lost_frames", number_or_null(ss.lost_frames, 2)},
+                  {"reacquisitions", number_or_null(ss.reacquisitions, 2)},
                   {"first_failure", failures}};
     }
     e["sequences"] = js;
@@ -228,7 +230,8 @@ std::string summary_markdown(const std::vector<TrackerSummary>& trackers, const 
   md << "# OTB one-pass evaluation\n\n" << annotations.size() << " sequence(s). AUC: area under the success curve "
      << "(21 overlap thresholds); P@20: precision at 20 px; AUC std: over the seeds' dataset AUCs; seq. std: "
      << "the sequences' AUC std over the seeds, averaged; fps: frames 2..N over their tracking time; lost: frames "
-     << "flagged lost (a seed's sum over the set, mean over seeds); ROC AUC: how well the per-frame score tells "
+     << "flagged lost (a seed's sum over the set, mean over seeds) and, in brackets, how often a located frame followed a "
+     << "lost one (re-acquired); ROC AUC: how well the per-frame score tells "
      << "frames on the target (overlap > 0) from frames off it; located/lost: the fractions of each the `located` "
      << "flag gets right.\n\n";
   if (!failed.empty()) {
@@ -239,7 +242,7 @@ std::string summary_markdown(const std::vector<TrackerSummary>& trackers, const 
          << markdown_cell(f.error) << " |\n";
     md << "\n";
   }
-  md << "| tracker | AUC | P@20 | AUC std | seq. std | fps | seeds | lost | ROC AUC | located / lost |\n"
+  md << "| tracker | AUC | P@20 | AUC std | seq. std | fps | seeds | lost (re-acq.) | ROC AUC | located / lost |\n"
      << "|---|---|---|---|---|---|---|---|---|---|\n";
   std::set<std::string> common;
   for (const auto& a : annotations) common.insert(a.name);
@@ -252,7 +255,8 @@ std::string summary_markdown(const std::vector<TrackerSummary>& trackers, const 
                                                  std::to_string(annotations.size()) + " sequences)";
     md << "| " << name << " | " << fixed(t->auc, 3) << " | " << fixed(t->precision20, 3) << " | "
        << fixed(t->auc_std, 3) << " | " << fixed(t->sequence_seed_std, 3) << " | " << optional(t->fps, 1) << " | "
-       << t->seeds << " | " << optional(t->lost_frames, 0) << " | " << optional(t->confidence_roc_auc, 3) << " | "
+       << t->seeds << " | " << optional(t->lost_frames, 0)
+       << (t->reacquisitions ? " (" + fixed(*t->reacquisitions, 0) + ")" : std::string()) << " | " << optional(t->confidence_roc_auc, 3) << " | "
        << (t->located_on_target ? fixed(*t->located_on_target, 2) + " / " + fixed(*t->lost_off_target, 2)
                                 : std::string("-"))
        << " |\n";

@@ -97,12 +97,12 @@ TrackerSummary summarize(const TrackerResults& results, const std::vector<Annota
 
   std::map<std::string, Curves> seq_curves;
   FrameVerdicts verdicts;
-  double frames_total = 0, time_total = 0, lost_total = 0, std_total = 0;
+  double frames_total = 0, time_total = 0, lost_total = 0, reacquired_total = 0, std_total = 0;
   bool any_run = false;
   for (const auto* a : scored) {
     std::vector<Curves> per_seed;
     std::vector<double> aucs;
-    double fps_sum = 0, lost = 0;
+    double fps_sum = 0, lost = 0, reacquired = 0;
     std::size_t fps_n = 0, runs = 0;
     SequenceSummary ss;
     for (const auto& seed : results.seeds) {
@@ -116,6 +116,7 @@ TrackerSummary summarize(const TrackerResults& results, const std::vector<Annota
       ss.first_failure.push_back(first_failure(score, run));
       verdicts.add(score, *run);
       lost += double(std::count(run->located.begin(), run->located.end(), false));
+      for (std::size_t i = 1; i < run->located.size(); ++i) reacquired += run->located[i] && !run->located[i - 1];
       if (run->frames > 1 && run->tracking_s > 0) {
         fps_sum += (run->frames - 1) / run->tracking_s;
         ++fps_n;
@@ -129,7 +130,10 @@ TrackerSummary summarize(const TrackerResults& results, const std::vector<Annota
     ss.auc_seed_std = sample_std(aucs);
     ss.frames = a->groundtruth.size();
     if (fps_n) ss.fps = fps_sum / fps_n;
-    if (runs) ss.lost_frames = lost / runs, lost_total += lost / runs, any_run = true;
+    if (runs) {
+      ss.lost_frames = lost / runs, lost_total += lost / runs, any_run = true;
+      ss.reacquisitions = reacquired / runs, reacquired_total += reacquired / runs;
+    }
     std_total += ss.auc_seed_std;
     s.sequences[a->name] = ss;
   }
@@ -140,7 +144,7 @@ TrackerSummary summarize(const TrackerResults& results, const std::vector<Annota
   s.precision20 = s.curves.precision20();
   s.sequence_seed_std = std_total / scored.size();
   if (time_total > 0) s.fps = frames_total / time_total;
-  if (any_run) s.lost_frames = lost_total;
+  if (any_run) s.lost_frames = lost_total, s.reacquisitions = reacquired_total;
   s.confidence_roc_auc = roc_auc(verdicts.scored);
   if (verdicts.on && verdicts.off) {
     s.located_on_target = double(verdicts.on_located) / verdicts.on;

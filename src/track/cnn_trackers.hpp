@@ -82,6 +82,10 @@ struct IlnetParams : OnlineParams {
   int fine_grid = 10;                    // 10 x 10 = 100 fine samples
   double fine_extent = 0.6;              // fine displacements span +-0.6 cell
   int fine_top = 3;                      // mean of the 3 best
+  // Each fine sample's width times a and height divided by a, a =
+  // fine_aspect^clip(N(0, 0.5), -1, 1): the box's aspect follows a deforming
+  // target, by at most this factor a frame. 1: the first frame's aspect kept.
+  double fine_aspect = 1.0;
   int update_positives = 30, update_localisation = 30, update_negatives = 100;
   // Coarse candidates the object head scored above success_threshold that
   // overlap the frame's box by less than update_negative_rule.iou_max (a
@@ -89,6 +93,22 @@ struct IlnetParams : OnlineParams {
   // the uniform draw rarely hits.
   bool distractor_negatives = true;     // development set, seed 0: 0.592 -> 0.624 alone, 0.642 -> 0.661 with regression
   int max_search_input = 491;            // the search widens by 64 px per lost frame up to this
+  // Re-detection (redetection.hpp): lost, the search also scans the whole
+  // frame once widened to max_search_input, and only reacquire_frames
+  // confident detections in a row, one mean size apart at most, end the
+  // loss. Off: the first object candidate anywhere in the widened region
+  // ends it.
+  bool redetection = false;
+  int reacquire_frames = 2;
+  // Swap ablation (issue #9): each of ILNET's parts replaced by MDNet_N's.
+  // All off (true for the two steps) is ILNET; none is meant for tracking.
+  bool forward_candidates = false;       // candidates' features forwarded as patches, not interpolated
+  bool forward_samples = false;          // training samples' features forwarded as patches
+  int gaussian_candidates = 0;           // > 0: this many Gaussian candidates (MDNet's) instead of the grid
+  double gaussian_candidate_trans = 0.6; // their spread, fraction of the mean size (MDNet's)
+  bool localisation_move = true;         // the localisation head moves the coarse candidates
+  bool fine_step = true;                 // the fine step; off: the coarse location and its best score
+  int confidence_source = 0;             // EXPERIMENT 0 online head, 1 anchor, 2 min
 };
 
 // MDNet without offline training and bounding-box regression (MDNet_N; the

@@ -96,6 +96,7 @@ class ThreadCountTracker : public Tracker {
   bool randomised() const override { return inner_->randomised(); }
   std::string score_note() const override { return inner_->score_note(); }
   StageTimes stage_times() const override { return inner_->stage_times(); }
+  std::vector<ScoreMap> score_maps() const override { return inner_->score_maps(); }
 
  private:
   int team() { return adaptive_ ? team_.next() : threads_; }

@@ -20,19 +20,33 @@ cv::Point2d Region::image_of(double col, double row) const {
   return {center.x + (u - (input.width - 1) / 2.0) / sx, center.y + (v - (input.height - 1) / 2.0) / sy};
 }
 
-bool Region::covers(double x, double y) const {
+bool Region::covers(double x, double y, double ax, double ay) const {
   const cv::Point2d c = cell_of(x, y);
   const double eps = 1e-9;
-  return c.x >= 1 - eps && c.y >= 1 - eps && c.x <= map.width - 2 + eps && c.y <= map.height - 2 + eps;
+  return c.x >= ax - eps && c.y >= ay - eps && c.x <= map.width - 1 - ax + eps && c.y <= map.height - 1 - ay + eps;
 }
 
-void Region::patch_feature(double x, double y, float* out) const {
+void Region::patch_feature(double x, double y, float* out, double ax, double ay) const {
   const cv::Point2d c = cell_of(x, y);
+  const int C = map.channels;
+  if (ax != 1 || ay != 1) {  // each cell on its own bilinear weights
+    for (int i = -1; i <= 1; ++i)
+      for (int j = -1; j <= 1; ++j, out += C) {
+        const double px = std::clamp(c.x + j * ax, 0.0, map.width - 1.0), py = std::clamp(c.y + i * ay, 0.0, map.height - 1.0);
+        const int col = std::min(int(std::floor(px)), map.width - 2 < 0 ? 0 : map.width - 2);
+        const int r = std::min(int(std::floor(py)), map.height - 2 < 0 ? 0 : map.height - 2);
+        const float tx = float(std::clamp(px - col, 0.0, 1.0)), ty = float(std::clamp(py - r, 0.0, 1.0));
+        const int col1 = std::min(col + 1, map.width - 1), r1 = std::min(r + 1, map.height - 1);
+        const float *a = map.cell(r, col), *b = map.cell(r, col1), *d = map.cell(r1, col), *e = map.cell(r1, col1);
+        const float w00 = (1 - tx) * (1 - ty), w01 = tx * (1 - ty), w10 = (1 - tx) * ty, w11 = tx * ty;
+        for (int k = 0; k < C; ++k) out[k] = w00 * a[k] + w01 * b[k] + w10 * d[k] + w11 * e[k];
+      }
+    return;
+  }
   const int c0 = std::clamp(int(std::floor(c.x + 1e-9)), 1, map.width - 2);
   const int r0 = std::clamp(int(std::floor(c.y + 1e-9)), 1, map.height - 2);
   const float tx = float(std::clamp(c.x - c0, 0.0, 1.0)), ty = float(std::clamp(c.y - r0, 0.0, 1.0));
   const float w00 = (1 - tx) * (1 - ty), w01 = tx * (1 - ty), w10 = (1 - tx) * ty, w11 = tx * ty;
-  const int C = map.channels;
   for (int i = -1; i <= 1; ++i)
     for (int j = -1; j <= 1; ++j, out += C) {
       const int r = r0 + i, col = c0 + j;
@@ -78,6 +92,12 @@ void ScaleSpace::add(Region r) {
 
 double ScaleSpace::scale_of(const Box& b) const { return std::sqrt((b.w / base_w_) * (b.h / base_h_)); }
 
+std::pair<double, double> ScaleSpace::aspect_of(const Box& b) const {
+  const double s = scale_of(b), ax = b.w / base_w_ / s, ay = b.h / base_h_ / s;
+  if (std::abs(ax - 1) < 1e-6 && std::abs(ay - 1) < 1e-6) return {1.0, 1.0};
+  return {ax, ay};
+}
+
 bool ScaleSpace::bracket(double s, int& lo, int& hi, double& t) const {
   const double eps = 1e-6;
   if (regions_.empty() || s < regions_.front().scale * (1 - eps) || s > regions_.back().scale * (1 + eps)) return false;
@@ -99,17 +119,19 @@ bool ScaleSpace::covers(const Box& b) const {
   int lo, hi;
   double t;
   if (!bracket(scale_of(b), lo, hi, t)) return false;
-  return regions_[lo].covers(b.center_x(), b.center_y()) && regions_[hi].covers(b.center_x(), b.center_y());
+  const auto [ax, ay] = aspect_of(b);
+  return regions_[lo].covers(b.center_x(), b.center_y(), ax, ay) && regions_[hi].covers(b.center_x(), b.center_y(), ax, ay);
 }
 
 void ScaleSpace::feature(const Box& b, float* out) const {
   int lo, hi;
   double t;
   if (!bracket(scale_of(b), lo, hi, t)) throw Error("ScaleSpace::feature: scale outside the interpolation range");
-  regions_[lo].patch_feature(b.center_x(), b.center_y(), out);
+  const auto [ax, ay] = aspect_of(b);
+  regions_[lo].patch_feature(b.center_x(), b.center_y(), out, ax, ay);
   if (lo == hi) return;
   std::vector<float> other(feature_size());
-  regions_[hi].patch_feature(b.center_x(), b.center_y(), other.data());
+  regions_[hi].patch_feature(b.center_x(), b.center_y(), other.data(), ax, ay);
   const float w = float(t);
   for (int k = 0; k < feature_size(); ++k) out[k] = (1 - w) * out[k] + w * other[k];
 }

@@ -10,6 +10,7 @@
 // to 107x107. Any position comes from bilinear interpolation of the map (all
 // nine cells share one set of weights), any scale between two regions' scales
 // from linear interpolation in log-scale between them.
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -36,10 +37,13 @@ struct Region {
   // Image point of a fractional cell coordinate.
   cv::Point2d image_of(double col, double row) const;
   // True when the 3x3 grid of a patch centred at (x, y) lies inside the map.
-  bool covers(double x, double y) const;
+  // ax, ay: the grid's spacing in cells across and down (1: the region's own
+  // aspect; a patch ax times wider and ay times taller than that aspect).
+  bool covers(double x, double y, double ax = 1, double ay = 1) const;
   // The 3x3xC feature (9C floats, cell-major) of a patch centred at (x, y),
-  // by bilinear interpolation. Requires covers(x, y).
-  void patch_feature(double x, double y, float* out) const;
+  // by bilinear interpolation, its cells ax and ay cells apart. Requires
+  // covers(x, y, ax, ay).
+  void patch_feature(double x, double y, float* out, double ax = 1, double ay = 1) const;
 };
 
 // The box of size (w, h) centred at (cx, cy).
@@ -68,6 +72,10 @@ class ScaleSpace {
 
   // Scale of a box relative to the base size (geometric mean of w and h ratios).
   double scale_of(const Box& b) const;
+  // How much wider (ax) and taller (ay) than the base aspect a box is at its
+  // scale (ax * ay = 1; both exactly 1 within 1e-6): its cells are read ax
+  // and ay cells apart, as a forwarded patch warped to 75x75 would see them.
+  std::pair<double, double> aspect_of(const Box& b) const;
   // True when the box's feature can be interpolated.
   bool covers(const Box& b) const;
   // 9C floats. Requires covers(b).

@@ -8,6 +8,7 @@
 #include "feature_region.hpp"
 #include "ilnet/error.hpp"
 #include "online_tracker.hpp"
+#include "redetection.hpp"
 
 namespace ilnet::track {
 
@@ -25,7 +26,8 @@ class IlnetTracker : public OnlineTracker {
                        {p.map_input, int(p.init_scales.size())},
                        {p.map_input, 2},
                        {kPatchInput, p.far_negative_batch}}),
-        p_(p) {
+        p_(p),
+        redetection_(redetection_params(p)) {
     init_loc_.dim = dim_;
     init_pos_.reserve_touched(p_.init_positives);
     init_loc_.reserve_touched(5 * p_.init_localisation_per_class);
@@ -33,37 +35,39 @@ class IlnetTracker : public OnlineTracker {
                               p_.init_far_negatives);
   }
   std::string name() const override { return "ilnet"; }
+  std::vector<ScoreMap> score_maps() const override { return maps_; }
 
   void init(const cv::Mat& frame, const Box& box) override {
     times_.clear();
     StageTimer total(times_, kFirstFrame);
     begin(frame, box);
-    search_input_ = p_.search_input;
+    frame_ = &frame;
+    redetection_.reset();
     const cv::Point2d c(box_.center_x(), box_.center_y());
     // IV.B: maps at three fixed scales, and the search-region map.
     ScaleSpace near(box_.w, box_.h), wide(box_.w, box_.h);
     for (auto& r : forward_regions(*net_, frame, c, box_.w, box_.h, p_.init_scales, {p_.map_input, p_.map_input}))
       near.add(std::move(r));
-    wide.add(forward_regions(*net_, frame, c, box_.w, box_.h, {1.0}, {search_input_, search_input_})[0]);
+    wide.add(forward_regions(*net_, frame, c, box_.w, box_.h, {1.0}, {p_.search_input, p_.search_input})[0]);
     auto in_near = [&](const Box& b) { return near.covers(b); };
     auto in_wide = [&](const Box& b) { return wide.covers(b); };
 
     const auto pos_boxes = draw_samples(box_, p_.init_positives, online_.positives, image_, rng_, in_near);
     Samples &pos = init_pos_, &loc = init_loc_, &neg = init_neg_;
     pos.clear(), loc.clear(), neg.clear();
-    features_->interpolate(near, pos_boxes, pos);  // sets the feature scale
+    sample_features(near, pos_boxes, pos);  // sets the feature scale
     localisation_samples(near, box_, p_.init_localisation_per_class, loc);
     const auto close = draw_samples(box_, p_.init_close_negatives, p_.close_negatives, image_, rng_, in_wide);
     const auto close_scaled =
         draw_samples(box_, scaled_close_negatives(), p_.scaled_close_negatives, image_, rng_, in_near);
-    features_->interpolate(wide, close, neg);
-    features_->interpolate(near, close_scaled, neg);
+    sample_features(wide, close, neg);
+    sample_features(near, close_scaled, neg);
     ScaleSpace context(box_.w, box_.h);
     if (p_.context_negatives > 0) {
       context.add(forward_regions(*net_, frame, c, box_.w, box_.h, {1.0}, {p_.context_input, p_.context_input})[0]);
       const auto boxes = draw_samples(box_, p_.context_negatives, p_.far_negatives, image_, rng_,
                                       [&](const Box& b) { return !in_wide(b) && context.covers(b); });
-      features_->interpolate(context, boxes, neg);
+      sample_features(context, boxes, neg);
     }
     // Far negatives lie outside every map: forwarded as patches.
     const auto far = draw_samples(box_, p_.init_far_negatives, p_.far_negatives, image_, rng_, [&](const Box& b) {
@@ -75,11 +79,12 @@ class IlnetTracker : public OnlineTracker {
     pos_rows.add(pos), neg_rows.add(neg), loc_rows.add(loc);
     learner_->train_object(pos_rows, neg_rows, p_.init_iterations, online_.init_sgd, rng_);
     learner_->train_localisation(loc_rows, p_.init_iterations, online_.init_sgd, rng_);
+    learner_->keep_anchor();
     if (online_.box_regression) {
       const auto boxes =
           draw_samples(box_, online_.box_regression_samples, online_.box_regression_rule, image_, rng_, in_near);
       Samples feats(dim_);
-      features_->interpolate(near, boxes, feats);
+      sample_features(near, boxes, feats);
       regressor_.fit(feats, boxes, box_);
     }
     FrameMemory m(dim_);
@@ -93,23 +98,35 @@ class IlnetTracker : public OnlineTracker {
     if (!initialised_) throw Error("ilnet: update() called before init()");
     StageTimer total(times_, kFrames);
     ++frame_index_;
+    frame_ = &frame;
+    maps_.clear();
     ScaleSpace space(box_.w, box_.h);
-    const std::vector<Box> moved = coarse_candidates(frame, space);
-    TrackResult result;
-    if (moved.empty()) {  // lost: keep the box, widen the search, short-term update
-      search_input_ = std::min(p_.max_search_input, search_input_ + 64);
-      result.box = reported_;
-      result.score = 0.0;
-      result.located = false;
-      schedule_update(0.0);
-      return result;
+    const auto search = redetection_.next(box_, image_, [&](int input) {
+      const double cells = grid_radius(input) * cell_jump_ / kTargetPixels;
+      return cv::Point2d(cells * box_.w, cells * box_.h);
+    });
+    const auto [moved, coarse_margin] = coarse_candidates(frame, search, space);
+    if (moved.empty()) return lost_frame(0.0, true);
+    const auto [box, score] = p_.fine_step ? fine_step(frame, coarse_location(moved), space)
+                                           : std::pair{coarse_location(moved), probability_of(coarse_margin)};
+    const bool need_feature = (online_.box_regression || p_.confidence_source > 0) && space.covers(box);
+    const Samples* feature = need_feature ? sample_features(space, {box}) : nullptr;
+    double reported_score = score;
+    if (feature && p_.confidence_source > 0) {
+      const double anchor = probability_of(learner_->anchor_margin(*feature)[0]);
+      reported_score = p_.confidence_source == 1 ? anchor : std::min(score, anchor);
     }
-    search_input_ = p_.search_input;
-    const auto [box, score] = fine_step(frame, coarse_location(moved), space);
+    // Lost, only a confident detection, confirmed, ends the loss (with
+    // redetection off, any object candidate does, at once).
+    if (redetection_.lost()) {
+      const bool confident = !p_.redetection || score > online_.success_threshold;
+      if (!confident) return lost_frame(reported_score, true);
+      if (!redetection_.detect(box)) return lost_frame(reported_score, false);
+    }
     box_ = box;
-    const bool regress = online_.box_regression && space.covers(box_);  // else the feature is not needed
-    result.box = reported_ = regress ? regressed(box_, interpolated(space, {box_}).row(0)) : box_;
-    result.score = score;
+    TrackResult result;
+    result.box = reported_ = feature && online_.box_regression ? regressed(box_, feature->row(0)) : box_;
+    result.score = reported_score;
     result.located = true;
     if (score > online_.success_threshold) collect(space);
     schedule_update(score);
@@ -117,29 +134,92 @@ class IlnetTracker : public OnlineTracker {
   }
 
  private:
+  // A frame without the target: the last located box again, a short-term
+  // update; `missed`: no confident detection (else one awaits confirmation).
+  TrackResult lost_frame(double score, bool missed) {
+    if (missed) redetection_.miss();
+    TrackResult result;
+    result.box = reported_;
+    result.score = score;
+    result.located = false;
+    schedule_update(0.0);
+    return result;
+  }
+
+  // The coarse grid's radius in cells for a search input: 6 (13 x 13) at
+  // search_input, one more per 32 pixels of widening.
+  int grid_radius(int input) const { return p_.grid_radius + (input - p_.search_input) / 32; }
+
+  static RedetectionParams redetection_params(const IlnetParams& p) {
+    RedetectionParams r;
+    r.search_input = p.search_input;
+    r.max_search_input = p.max_search_input;
+    if (p.redetection) r.confirm_frames = p.reacquire_frames;
+    else r.confirm_frames = 1, r.scan = false;
+    return r;
+  }
+
   // Close negatives at other scales, from the smaller maps: a sixth as many.
   int scaled_close_negatives() const { return p_.init_close_negatives / 6; }
 
+  // Features of candidates (into the scratch buffer) and of training samples
+  // (into `out`): interpolated from `space`, or, for the swap ablation
+  // (forward_candidates / forward_samples), forwarded as 107x107 patches.
+  const Samples& candidate_features(const ScaleSpace& space, const std::vector<Box>& boxes) {
+    scratch_.clear();
+    features_of(space, boxes, p_.forward_candidates, scratch_);
+    return scratch_;
+  }
+  void sample_features(const ScaleSpace& space, const std::vector<Box>& boxes, Samples& out) {
+    features_of(space, boxes, p_.forward_samples, out);
+  }
+  const Samples* sample_features(const ScaleSpace& space, const std::vector<Box>& boxes) {
+    scratch_.clear();
+    sample_features(space, boxes, scratch_);
+    return &scratch_;
+  }
+  void features_of(const ScaleSpace& space, const std::vector<Box>& boxes, bool forwarded, Samples& out) {
+    if (forwarded) features_->forward(*frame_, boxes, p_.far_negative_batch, out);
+    else features_->interpolate(space, boxes, out);
+  }
+
   // IV.C: the whole search region forwarded once (its map added to `space`);
-  // of the 13 x 13 fixed-spacing candidates, the best object ones (at most
-  // coarse_top), each moved as the localisation head says.
-  std::vector<Box> coarse_candidates(const cv::Mat& frame, ScaleSpace& space) {
+  // of the 13 x 13 fixed-spacing candidates (or gaussian_candidates drawn as
+  // MDNet draws them, for the ablation), the best object ones (at most
+  // coarse_top), each moved as the localisation head says; and the best
+  // candidate's margin.
+  std::pair<std::vector<Box>, float> coarse_candidates(const cv::Mat& frame, const Redetection::Search& search,
+                                                      ScaleSpace& space) {
     StageTimer t(times_, kCandidates);
-    const cv::Point2d prev(box_.center_x(), box_.center_y());
-    Region region = forward_regions(*net_, frame, prev, box_.w, box_.h, {1.0}, {search_input_, search_input_})[0];
-    const cv::Point2d c0 = region.cell_of(prev.x, prev.y);
+    const cv::Point2d at = search.centre;
+    Region region = forward_regions(*net_, frame, at, box_.w, box_.h, {1.0}, {search.input, search.input})[0];
+    const cv::Point2d c0 = region.cell_of(at.x, at.y);
     cell_jump_ = region.jump;
-    const int radius = p_.grid_radius + (search_input_ - p_.search_input) / 32;
+    const int radius = grid_radius(search.input);
     std::vector<Box> grid;
-    for (int dy = -radius; dy <= radius; ++dy)
-      for (int dx = -radius; dx <= radius; ++dx) {
-        const cv::Point2d at = region.image_of(c0.x + dx, c0.y + dy);
-        const Box candidate = box_at_centre(at.x, at.y, box_.w, box_.h);
-        if (region.covers(at.x, at.y) && inside_image(candidate, image_)) grid.push_back(candidate);
-      }
+    std::vector<cv::Point> cells;  // each grid candidate's (column, row) in the score map
+    if (p_.gaussian_candidates > 0) {
+      grid = draw_samples(box_at_centre(at.x, at.y, box_.w, box_.h), p_.gaussian_candidates, {SampleKind::kGaussian, p_.gaussian_candidate_trans, 0.0},
+                          image_, 0.0, 1.0, rng_, [&](const Box& b) {
+                            return region.covers(b.center_x(), b.center_y()) && inside_image(b, image_);
+                          });
+    } else {
+      for (int dy = -radius; dy <= radius; ++dy)
+        for (int dx = -radius; dx <= radius; ++dx) {
+          const cv::Point2d at = region.image_of(c0.x + dx, c0.y + dy);
+          const Box candidate = box_at_centre(at.x, at.y, box_.w, box_.h);
+          if (region.covers(at.x, at.y) && inside_image(candidate, image_))
+            grid.push_back(candidate), cells.emplace_back(dx + radius, dy + radius);
+        }
+    }
+    const cv::Point2d top_left = region.image_of(c0.x - radius - 0.5, c0.y - radius - 0.5);
+    const cv::Point2d bottom_right = region.image_of(c0.x + radius + 0.5, c0.y + radius + 0.5);
     space.add(std::move(region));
-    const Samples& feats = interpolated(space, grid);
+    const Samples& feats = candidate_features(space, grid);
     const auto obj = learner_->object_margin(feats);
+    if (!cells.empty())
+      add_map("coarse", 2 * radius + 1, 2 * radius + 1, cells, obj,
+              {top_left.x, top_left.y, bottom_right.x - top_left.x, bottom_right.y - top_left.y});
     std::vector<float> loc_logits(feats.count() * 5);
     learner_->localisation()->logits(feats.rows.data(), int(feats.count()), loc_logits.data());
     // Object candidates (probability > 0.5), at most the coarse_top best.
@@ -152,9 +232,9 @@ class IlnetTracker : public OnlineTracker {
     std::vector<Box> moved;
     for (std::size_t i : order) {
       const float* z = &loc_logits[i * 5];
-      moved.push_back(move_by_class(grid[i], int(std::max_element(z, z + 5) - z)));
+      moved.push_back(p_.localisation_move ? move_by_class(grid[i], int(std::max_element(z, z + 5) - z)) : grid[i]);
     }
-    return moved;
+    return {moved, order.empty() ? 0.f : obj[order[0]]};
   }
 
   // The moved object patch that overlaps the others most: the coarse location.
@@ -181,19 +261,34 @@ class IlnetTracker : public OnlineTracker {
     const double step_x = cell_jump_ * box_.w / kTargetPixels, step_y = cell_jump_ * box_.h / kTargetPixels;
     std::normal_distribution<double> normal(0.0, 0.5);
     std::vector<Box> fine;
+    std::vector<cv::Point> cells;
     for (int i = 0; i < p_.fine_grid; ++i)
       for (int j = 0; j < p_.fine_grid; ++j) {
         const double fx = -p_.fine_extent + 2 * p_.fine_extent * (j + 0.5) / p_.fine_grid;
         const double fy = -p_.fine_extent + 2 * p_.fine_extent * (i + 0.5) / p_.fine_grid;
         const double s = std::pow(p_.fine_scale, std::clamp(normal(rng_), -1.0, 1.0));
-        const Box b =
-            box_at_centre(coarse.center_x() + fx * step_x, coarse.center_y() + fy * step_y, box_.w * s, box_.h * s);
-        if (space.covers(b) && inside_image(b, image_)) fine.push_back(b);
+        const double a = p_.fine_aspect > 1 ? std::pow(p_.fine_aspect, std::clamp(normal(rng_), -1.0, 1.0)) : 1.0;
+        const Box b = box_at_centre(coarse.center_x() + fx * step_x, coarse.center_y() + fy * step_y,
+                                    box_.w * s * a, box_.h * s / a);
+        if (space.covers(b) && inside_image(b, image_)) fine.push_back(b), cells.emplace_back(j, i);
       }
     if (fine.empty()) fine.push_back(coarse);
-    const auto [mean, confidence] =
-        mean_of_best(fine, learner_->object_margin(interpolated(space, fine)), p_.fine_top);
+    const auto margins = learner_->object_margin(candidate_features(space, fine));
+    if (!cells.empty())
+      add_map("fine", p_.fine_grid, p_.fine_grid, cells, margins,
+              {coarse.center_x() - p_.fine_extent * step_x, coarse.center_y() - p_.fine_extent * step_y,
+               2 * p_.fine_extent * step_x, 2 * p_.fine_extent * step_y});
+    const auto [mean, confidence] = mean_of_best(fine, margins, p_.fine_top);
     return {keep_inside(mean, image_), confidence};
+  }
+
+  // A score map of this frame: the object probability of candidate k at
+  // cells[k] of a rows x cols grid over `area`.
+  void add_map(const std::string& name, int rows, int cols, const std::vector<cv::Point>& cells,
+               const std::vector<float>& margins, const Box& area) {
+    ScoreMap m{name, cv::Mat(rows, cols, CV_32F, cv::Scalar(std::nanf(""))), area};
+    for (std::size_t k = 0; k < cells.size(); ++k) m.probability.at<float>(cells[k]) = float(probability_of(margins[k]));
+    maps_.push_back(std::move(m));
   }
 
   Box move_by_class(const Box& b, int cls) const {
@@ -223,7 +318,7 @@ class IlnetTracker : public OnlineTracker {
                                       image_, 0.0, 1.0, rng_, [&](const Box& b) {
                                         return iou(b, target) >= 0.7 && space.covers(b);
                                       });
-      features_->interpolate(space, boxes, out);
+      sample_features(space, boxes, out);
       out.labels.insert(out.labels.end(), boxes.size(), cls);
     }
   }
@@ -233,24 +328,26 @@ class IlnetTracker : public OnlineTracker {
     StageTimer t(times_, kTrainingData);
     auto covered = [&](const Box& b) { return space.covers(b); };
     FrameMemory m(dim_);
-    features_->interpolate(space, draw_samples(box_, p_.update_positives, online_.positives, image_, rng_, covered),
-                           m.positives);
+    sample_features(space, draw_samples(box_, p_.update_positives, online_.positives, image_, rng_, covered),
+                    m.positives);
     localisation_samples(space, box_, std::max(1, p_.update_localisation / 5), m.localisation);
-    features_->interpolate(
-        space, draw_samples(box_, p_.update_negatives, p_.update_negative_rule, image_, rng_, covered), m.negatives);
+    sample_features(space, draw_samples(box_, p_.update_negatives, p_.update_negative_rule, image_, rng_, covered),
+                    m.negatives);
     if (p_.distractor_negatives) {
       std::vector<Box> distractors;
       for (const Box& b : object_candidates_)
         if (iou(b, box_) < p_.update_negative_rule.iou_max && space.covers(b)) distractors.push_back(b);
-      features_->interpolate(space, distractors, m.negatives);
+      sample_features(space, distractors, m.negatives);
     }
     remember(std::move(m));
   }
 
   IlnetParams p_;
+  const cv::Mat* frame_ = nullptr;  // the frame init() or update() is working on
   std::vector<Box> object_candidates_;  // this frame's coarse candidates scored as the object
+  std::vector<ScoreMap> maps_;          // this frame's candidate scores (score_maps())
   Samples init_loc_;  // the first frame's localisation samples
-  int search_input_ = 299;
+  Redetection redetection_;
   double cell_jump_ = 16;  // network pixels between cells of the backbone
 };
 

@@ -38,12 +38,6 @@ Box OnlineTracker::regressed(const Box& box, const float* feature) const {
   return keep_inside(apply_offsets(box, o), image_);
 }
 
-const Samples& OnlineTracker::interpolated(const ScaleSpace& space, const std::vector<Box>& boxes) {
-  scratch_.clear();
-  features_->interpolate(space, boxes, scratch_);
-  return scratch_;
-}
-
 void OnlineTracker::remember(FrameMemory m) {
   m.frame = frame_index_;
   memory_.push_back(std::move(m));

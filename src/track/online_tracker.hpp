@@ -47,9 +47,6 @@ class OnlineTracker : public Tracker {
   // and a trained regressor), else `box` itself; kept inside the image.
   Box regressed(const Box& box, const float* feature) const;
 
-  // The features of `boxes` in the per-frame scratch buffer.
-  const Samples& interpolated(const ScaleSpace& space, const std::vector<Box>& boxes);
-
   OnlineParams online_;
   std::uint64_t seed_;
   std::unique_ptr<Backbone> net_;

@@ -87,6 +87,9 @@ void online_fields(std::vector<Field<P>>& f) {
                        &OnlineParams::box_regression_max_shift, {0, 1}));
   f.push_back(field<P>("box_regression_max_scale", "its largest resize factor", &OnlineParams::box_regression_max_scale,
                        {1, 2}));
+  f.push_back({"box_regression_aspect", "its training boxes' width and height each vary by this factor (1: aspect kept)",
+               [](const P& p) { return show(p.box_regression_rule.sampler.aspect); },
+               [](P& p, const std::string& text) { parse(text, p.box_regression_rule.sampler.aspect, {1, 2}); }});
 }
 
 const std::vector<Field<IlnetParams>>& ilnet_fields() {
@@ -109,11 +112,28 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
     f.push_back(field<P>("fine_grid", "fine samples per side", &P::fine_grid, {1, 100}));
     f.push_back(field<P>("fine_extent", "fine displacements span +- this many cells", &P::fine_extent, {0, 3}));
     f.push_back(field<P>("fine_top", "fine samples averaged into the box", &P::fine_top, {1, 10000}));
+    f.push_back(field<P>("fine_aspect", "fine samples' aspect varies by up to this factor (1: the box keeps its aspect)",
+                         &P::fine_aspect, {1, 2}));
     f.push_back(field<P>("update_positives", "positives collected a frame", &P::update_positives));
     f.push_back(field<P>("update_negatives", "negatives collected a frame", &P::update_negatives));
     f.push_back(field<P>("distractor_negatives", "coarse candidates scored as the object but away from the box "
                                                  "become negatives", &P::distractor_negatives));
     f.push_back(field<P>("max_search_input", "largest search input while the target is lost", &P::max_search_input, {299, 2048}));
+    f.push_back(field<P>("redetection", "lost, scan the whole frame and re-acquire only on confirmed confident "
+                                        "detections", &P::redetection));
+    f.push_back(field<P>("reacquire_frames", "confident detections in a row that end a loss", &P::reacquire_frames,
+                         {1, 100}));
+    f.push_back(field<P>("forward_candidates", "ablation: candidates forwarded as patches (MDNet_N's way)",
+                         &P::forward_candidates));
+    f.push_back(field<P>("forward_samples", "ablation: training samples forwarded as patches", &P::forward_samples));
+    f.push_back(field<P>("gaussian_candidates", "ablation: this many Gaussian candidates instead of the grid (0: grid)",
+                         &P::gaussian_candidates, {0, 1e5}));
+    f.push_back(field<P>("gaussian_candidate_trans", "their spread, fraction of the mean size",
+                         &P::gaussian_candidate_trans, {0, 3}));
+    f.push_back(field<P>("localisation_move", "the localisation head moves the coarse candidates",
+                         &P::localisation_move));
+    f.push_back(field<P>("fine_step", "the fine step (off: the coarse location)", &P::fine_step));
+    f.push_back(field<P>("confidence_source", "EXPERIMENT", &P::confidence_source, {0, 2}));
     return f;
   }();
   return fields;

@@ -4,6 +4,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <chrono>
@@ -18,6 +19,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "ilnet/error.hpp"
+#include "score_map_image.hpp"
 
 namespace ilnet {
 
@@ -145,6 +147,7 @@ nlohmann::json stats_json(const RunSummary& s, const Tracker& tracker, const Run
                             {"first_frame_s", s.first_frame_s},
                             {"tracking_s", s.tracking_s},
                             {"lost_frames", s.lost_frames},
+                            {"reacquisitions", s.reacquisitions},
                             {"peak_rss_mb", s.peak_rss_mb}};
   nlohmann::json stages = nlohmann::json::object();
   for (const auto& [stage, secs] : s.stage_times) stages[stage] = secs;
@@ -275,7 +278,13 @@ RunSummary run_tracker(Tracker& tracker, FrameSource& frames, const Box& initial
         stat.located = r.located;
         box = to_otb(r.box);
       }
+      const auto& ranges = options.score_map_frames;
+      if (!options.score_map_dir.empty() &&
+          (ranges.empty() || std::any_of(ranges.begin(), ranges.end(),
+                                         [&](const auto& r) { return r.first <= index && index <= r.second; })))
+        write_score_maps(options.score_map_dir, index, frame, tracker.score_maps(), from_otb(box));
       if (!stat.located) ++summary.lost_frames;
+      if (stat.located && !summary.frames.empty() && !summary.frames.back().located) ++summary.reacquisitions;
       summary.boxes.push_back(box);
       summary.frames.push_back(stat);
       if (boxes_out.is_open()) boxes_out.write_line(format_box(box));

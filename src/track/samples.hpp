@@ -21,6 +21,7 @@ struct SamplerParams {
   SampleKind kind = SampleKind::kGaussian;
   double trans = 0.1;
   double scale = 1.3;
+  double aspect = 1.0;  // > 1: width and height each also times aspect^U(-1, 1) (py-MDNet's aspect)
 };
 
 // A sampler and the IoU range with the box it samples around that a sample

@@ -1,0 +1,52 @@
+#include "redetection.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ilnet::track {
+
+void Redetection::reset() {
+  lost_frames_ = 0;
+  pending_.reset();
+  confirmed_ = 0;
+}
+
+void Redetection::miss() {
+  ++lost_frames_;
+  pending_.reset();
+  confirmed_ = 0;
+}
+
+bool Redetection::detect(const Box& b) {
+  const bool agrees = pending_ && std::hypot(b.center_x() - pending_->center_x(), b.center_y() - pending_->center_y()) <=
+                                      p_.confirm_distance * (b.w + b.h) / 2;
+  confirmed_ = agrees ? confirmed_ + 1 : 1;
+  pending_ = b;
+  if (confirmed_ < p_.confirm_frames) {
+    ++lost_frames_;
+    return false;
+  }
+  reset();
+  return true;
+}
+
+std::size_t Redetection::frames_to_max() const {
+  if (p_.widen_step <= 0 || p_.max_search_input <= p_.search_input) return 1;
+  return std::size_t((p_.max_search_input - p_.search_input + p_.widen_step - 1) / p_.widen_step);
+}
+
+std::vector<cv::Point2d> Redetection::scan_tiles(cv::Size image, cv::Point2d half) {
+  auto centres = [](int length, double half_extent) {
+    const double span = std::max(2 * half_extent, 1.0);
+    const int n = std::max(1, int(std::ceil(length / span)));
+    std::vector<double> at;
+    for (int i = 0; i < n; ++i) at.push_back((i + 0.5) * length / n);
+    return at;
+  };
+  std::vector<cv::Point2d> tiles;
+  for (double y : centres(image.height, half.y))
+    for (double x : centres(image.width, half.x)) tiles.emplace_back(x, y);
+  return tiles;
+}
+
+}  // namespace ilnet::track
