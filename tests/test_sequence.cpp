@@ -269,6 +269,12 @@ TEST(Dataset, FollowsLinksStoredAsFiles) {
   EXPECT_EQ(all[1].frames.size(), 4u);
   EXPECT_EQ(all[1].frames[0].parent_path().parent_path().filename(), "Real");
   EXPECT_EQ(all[2].name, "Symlinked");
+  // `ilnet track` on such a file follows it too; one naming no folder is not
+  // a sequence (read as a video, which it is not).
+  const Sequence linked = load_input(dir / "data" / "Linked");
+  EXPECT_EQ(linked.frames.size(), 4u);
+  EXPECT_EQ(linked.groundtruth.size(), 4u);
+  EXPECT_NE(error_of([&] { load_input(dir / "data" / "Dangling"); }).find("Dangling"), std::string::npos);
 }
 
 TEST(SharedData, LoadsTheDevelopmentSet) {

@@ -192,21 +192,6 @@ Sequence load_video(const fs::path& file) {
   return seq;
 }
 
-Sequence load_input(const fs::path& path) {
-  std::error_code ec;
-  if (!fs::exists(path, ec)) fail(path, "no such file or folder");
-  if (fs::is_directory(path, ec)) {
-    const auto gts = groundtruth_files(path);
-    if (!gts.empty()) {
-      std::string name = path.filename().string() + gts.front().first;
-      return load_otb_sequence(path, gts.front().second, name);
-    }
-    if (fs::is_directory(path / "img", ec)) return load_image_folder(path / "img");
-    return load_image_folder(path);
-  }
-  return load_video(path);
-}
-
 // A symbolic link stored as a small file holding its target's path, as git
 // checks links out where it may not make them (core.symlinks false, archives
 // unpacked without links): the folder it names, if it names one.
@@ -222,6 +207,22 @@ static std::optional<fs::path> link_file_target(const fs::path& file) {
   const fs::path target = fs::path(text).is_absolute() ? fs::path(text) : file.parent_path() / text;
   if (!fs::is_directory(target, ec)) return std::nullopt;
   return target;
+}
+
+Sequence load_input(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) fail(path, "no such file or folder");
+  if (fs::is_directory(path, ec)) {
+    const auto gts = groundtruth_files(path);
+    if (!gts.empty()) {
+      std::string name = path.filename().string() + gts.front().first;
+      return load_otb_sequence(path, gts.front().second, name);
+    }
+    if (fs::is_directory(path / "img", ec)) return load_image_folder(path / "img");
+    return load_image_folder(path);
+  }
+  if (const auto target = link_file_target(path)) return load_input(*target);
+  return load_video(path);
 }
 
 std::vector<Sequence> load_dataset(const fs::path& dir, const std::vector<std::string>& only) {

@@ -37,13 +37,13 @@ std::pair<Box, double> mean_of_best(const std::vector<Box>& boxes, const std::ve
   std::partial_sort(order.begin(), order.begin() + k, order.end(),
                     [&](std::size_t a, std::size_t b) { return margin[a] > margin[b]; });
   Box m{0, 0, 0, 0};
-  double score = 0;
+  double score = 0;  // the mean margin
   for (std::size_t i = 0; i < k; ++i) {
     const Box& b = boxes[order[i]];
     m.x += b.x / k, m.y += b.y / k, m.w += b.w / k, m.h += b.h / k;
     score += margin[order[i]] / double(k);
   }
-  return {m, probability_of(score)};
+  return {m, score};
 }
 
 }  // namespace ilnet::track

@@ -22,8 +22,8 @@ Box keep_inside(Box b, cv::Size image);
 // The logistic of a logit margin: the two-class softmax probability.
 double probability_of(double margin);
 
-// The mean of the k highest-scoring boxes, and the probability of their mean
-// logit margin (MDNet / ILNET's final box and confidence).
+// The mean of the k highest-scoring boxes and their mean logit margin (MDNet /
+// ILNET's final box; probability_of(margin) is their confidence).
 std::pair<Box, double> mean_of_best(const std::vector<Box>& boxes, const std::vector<float>& margin, std::size_t k);
 
 }  // namespace ilnet::track

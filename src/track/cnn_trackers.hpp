@@ -108,7 +108,7 @@ struct IlnetParams : OnlineParams {
   double gaussian_candidate_trans = 0.6; // their spread, fraction of the mean size (MDNet's)
   bool localisation_move = true;         // the localisation head moves the coarse candidates
   bool fine_step = true;                 // the fine step; off: the coarse location and its best score
-  int confidence_source = 0;             // EXPERIMENT 0 online head, 1 anchor, 2 min
+  double confidence_slope = 1.0, confidence_offset = 0.0;  // EXPERIMENT
 };
 
 // MDNet without offline training and bounding-box regression (MDNet_N; the

@@ -222,17 +222,6 @@ std::vector<std::vector<float>*> Mlp::parameters() {
   return out;
 }
 
-void Mlp::copy_weights(const Mlp& other) {
-  for (int l = 0; l < 3; ++l) {
-    Layer& L = layers_[l];
-    const Layer& O = other.layers_[l];
-    if (L.in != O.in || L.out != O.out) throw Error("Mlp::copy_weights: sizes differ");
-    L.w = O.w, L.b = O.b;
-    std::fill(L.vw.begin(), L.vw.end(), 0.f);
-    std::fill(L.vb.begin(), L.vb.end(), 0.f);
-  }
-}
-
 float Mlp::forward_backward(const float* x, const int* labels, int n, std::mt19937_64* dropout_rng,
                             std::vector<std::vector<float>>* grads) const {
   const Layer &L0 = layers_[0], &L1 = layers_[1], &L2 = layers_[2];

@@ -63,9 +63,6 @@ class Mlp {
   float loss_and_gradient(const float* x, const int* labels, int n, std::vector<std::vector<float>>& grads) const;
   // Parameters in the order of the gradients: W4, b4, W5, b5, W6, b6.
   std::vector<std::vector<float>*> parameters();
-  // Takes `other`'s weights and biases (momenta zeroed). Requires the same
-  // sizes.
-  void copy_weights(const Mlp& other);
 
  private:
   struct Layer {

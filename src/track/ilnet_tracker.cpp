@@ -79,7 +79,6 @@ class IlnetTracker : public OnlineTracker {
     pos_rows.add(pos), neg_rows.add(neg), loc_rows.add(loc);
     learner_->train_object(pos_rows, neg_rows, p_.init_iterations, online_.init_sgd, rng_);
     learner_->train_localisation(loc_rows, p_.init_iterations, online_.init_sgd, rng_);
-    learner_->keep_anchor();
     if (online_.box_regression) {
       const auto boxes =
           draw_samples(box_, online_.box_regression_samples, online_.box_regression_rule, image_, rng_, in_near);
@@ -107,15 +106,11 @@ class IlnetTracker : public OnlineTracker {
     });
     const auto [moved, coarse_margin] = coarse_candidates(frame, search, space);
     if (moved.empty()) return lost_frame(0.0, true);
-    const auto [box, score] = p_.fine_step ? fine_step(frame, coarse_location(moved), space)
-                                           : std::pair{coarse_location(moved), probability_of(coarse_margin)};
-    const bool need_feature = (online_.box_regression || p_.confidence_source > 0) && space.covers(box);
-    const Samples* feature = need_feature ? sample_features(space, {box}) : nullptr;
-    double reported_score = score;
-    if (feature && p_.confidence_source > 0) {
-      const double anchor = probability_of(learner_->anchor_margin(*feature)[0]);
-      reported_score = p_.confidence_source == 1 ? anchor : std::min(score, anchor);
-    }
+    const auto [box, margin] = p_.fine_step ? fine_step(frame, coarse_location(moved), space)
+                                            : std::pair{coarse_location(moved), double(coarse_margin)};
+    const double score = probability_of(margin);
+    const Samples* feature = online_.box_regression && space.covers(box) ? sample_features(space, {box}) : nullptr;
+    double reported_score = probability_of(p_.confidence_slope * margin + p_.confidence_offset);
     // Lost, only a confident detection, confirmed, ends the loss (with
     // redetection off, any object candidate does, at once).
     if (redetection_.lost()) {
@@ -251,7 +246,7 @@ class IlnetTracker : public OnlineTracker {
 
   // IV.C fine step: maps at 1/fine_scale and fine_scale around the coarse
   // location (added to `space`), fine_grid^2 displaced and rescaled boxes;
-  // the mean of the fine_top best and their confidence.
+  // the mean of the fine_top best and their mean margin.
   std::pair<Box, double> fine_step(const cv::Mat& frame, const Box& coarse, ScaleSpace& space) {
     StageTimer t(times_, kCandidates);
     for (auto& r : forward_regions(*net_, frame, {coarse.center_x(), coarse.center_y()}, box_.w, box_.h,
@@ -278,8 +273,8 @@ class IlnetTracker : public OnlineTracker {
       add_map("fine", p_.fine_grid, p_.fine_grid, cells, margins,
               {coarse.center_x() - p_.fine_extent * step_x, coarse.center_y() - p_.fine_extent * step_y,
                2 * p_.fine_extent * step_x, 2 * p_.fine_extent * step_y});
-    const auto [mean, confidence] = mean_of_best(fine, margins, p_.fine_top);
-    return {keep_inside(mean, image_), confidence};
+    const auto [mean, margin] = mean_of_best(fine, margins, p_.fine_top);
+    return {keep_inside(mean, image_), margin};
   }
 
   // A score map of this frame: the object probability of candidate k at

@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <numeric>
 
-#include "ilnet/error.hpp"
-
 namespace ilnet::track {
 
 namespace {
@@ -34,16 +32,6 @@ void HeadLearner::reset(std::uint64_t seed) {
 
 std::vector<float> HeadLearner::object_margin(const Samples& s) const {
   return s.count() ? object_->margin(s.rows.data(), int(s.count()), 1) : std::vector<float>();
-}
-
-void HeadLearner::keep_anchor() {
-  if (!anchor_) anchor_ = std::make_unique<Mlp>(dim_, 2, object_seed(0));
-  anchor_->copy_weights(*object_);
-}
-
-std::vector<float> HeadLearner::anchor_margin(const Samples& s) const {
-  if (!anchor_) throw Error("HeadLearner: anchor_margin() before keep_anchor()");
-  return s.count() ? anchor_->margin(s.rows.data(), int(s.count()), 1) : std::vector<float>();
 }
 
 void HeadLearner::train_object(const RowSet& pos, const RowSet& neg, int iterations, const SgdParams& sgd,

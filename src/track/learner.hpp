@@ -36,14 +36,6 @@ class HeadLearner {
   // Object-vs-background logit margin of each row: > 0 means probability > 0.5.
   std::vector<float> object_margin(const Samples& s) const;
 
-  // Keeps a copy of the object head as it is now (after the first frame's
-  // training): the anchor, which the online updates never change. A
-  // tracker drifting onto a look-alike retrains its object head on it; the
-  // anchor still knows only the first frame's target.
-  void keep_anchor();
-  // The anchor's margins; requires keep_anchor() since the last reset().
-  std::vector<float> anchor_margin(const Samples& s) const;
-
   // MDNet's loop: each iteration batch_positives positives and the
   // batch_negatives highest-scoring of negative_candidates negatives.
   // Does nothing without positives or negatives.
@@ -59,7 +51,7 @@ class HeadLearner {
 
   LearnerParams p_;
   int dim_;
-  std::unique_ptr<Mlp> object_, localisation_, anchor_;
+  std::unique_ptr<Mlp> object_, localisation_;
   std::vector<float> batch_;
 };
 

@@ -60,7 +60,8 @@ class MdnetTracker : public OnlineTracker {
       features_->forward(frame, candidates, p_.batch_forward, scratch_);
       obj = learner_->object_margin(scratch_);
     }
-    const auto [mean, score] = mean_of_best(candidates, obj, p_.top);
+    const auto [mean, margin] = mean_of_best(candidates, obj, p_.top);
+    const double score = probability_of(margin);
     TrackResult result;
     result.score = score;
     result.located = score > online_.success_threshold;
