@@ -7,7 +7,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include <set>
+
+#include <opencv2/imgcodecs.hpp>
+
 #include "ilnet/data.hpp"
+#include "model_util.hpp"
 #include "test_util.hpp"
 
 using namespace ilnet;
@@ -303,4 +308,34 @@ TEST(CliOutputs, SmallVideoOnAFullDiskIsCaught) {
   EXPECT_TRUE(leftover_temp_files(dir.path()).empty());
   for (const auto& e : fs::directory_iterator(dir.path()))
     EXPECT_NE(e.path().filename().string().rfind(".ilnet-", 0), 0u) << e.path();
+}
+
+// --score-maps: ILNET's coarse and fine maps of the chosen frames as images;
+// bad frame lists and an unwritable folder fail with the option or file named.
+TEST(CliOutputs, ScoreMapsOfChosenFrames) {
+  ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
+  TempDir dir;
+  SyntheticScene scene;
+  scene.frames = 6;
+  const fs::path seq = dir / "S";
+  scene.write_otb(seq);
+  const auto r = run_ilnet("track " + q(seq) + " --no-progress -o " + q(dir / "b.txt") + " --score-maps " +
+                           q(dir / "maps") + " --score-map-frames 1,3-4,9");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::set<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir / "maps")) names.insert(e.path().filename().string());
+  // Frame 1 is the given box (no candidates); frame 9 is past the end.
+  EXPECT_EQ(names, (std::set<std::string>{"frame_000003_coarse.png", "frame_000003_fine.png", "frame_000004_coarse.png",
+                                          "frame_000004_fine.png"}));
+  const cv::Mat image = cv::imread((dir / "maps" / "frame_000003_coarse.png").string());
+  EXPECT_EQ(image.size(), cv::Size(scene.width, scene.height));
+  for (const char* bad : {"0", "4-3", "x", "2,", "-5", "3-"})
+    expect_clean_error(run_ilnet("track " + q(seq) + " -o " + q(dir / "c.txt") + " --score-maps " + q(dir / "m2") +
+                                 " --score-map-frames " + q(bad)),
+                       {"--score-map-frames", bad});
+  expect_clean_error(run_ilnet("track " + q(seq) + " -o " + q(dir / "c.txt") + " --score-map-frames 2"),
+                     {"--score-map-frames needs --score-maps"});
+  write_file(dir / "taken", "a file");
+  expect_clean_error(run_ilnet("track " + q(seq) + " -o " + q(dir / "c.txt") + " --score-maps " + q(dir / "taken")),
+                     {"taken"});
 }

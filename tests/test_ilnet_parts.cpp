@@ -280,6 +280,25 @@ TEST(Samples, HonourIouBoundsAndAreSeeded) {
     }
 }
 
+// py-MDNet's aspect: width and height each vary by up to the factor, on their own.
+TEST(Samples, AspectVariesWidthAndHeightApart) {
+  const Box target{100, 80, 40, 60};
+  std::mt19937_64 rng(3);
+  const auto kept = draw_samples(target, 300, SamplerParams{SampleKind::kUniform, 0.3, 0.0}, {320, 240}, 0, 1, rng);
+  for (const auto& b : kept) EXPECT_DOUBLE_EQ(b.w / b.h, 40.0 / 60.0);
+  const auto varied = draw_samples(target, 300, SamplerParams{SampleKind::kUniform, 0.3, 0.0, 1.1}, {320, 240}, 0, 1, rng);
+  double lo = 10, hi = 0;
+  for (const auto& b : varied) {
+    EXPECT_GE(b.w, 40 / 1.1 - 1e-9);
+    EXPECT_LE(b.w, 40 * 1.1 + 1e-9);
+    EXPECT_GE(b.h, 60 / 1.1 - 1e-9);
+    EXPECT_LE(b.h, 60 * 1.1 + 1e-9);
+    lo = std::min(lo, (b.w / b.h) / (40.0 / 60.0)), hi = std::max(hi, (b.w / b.h) / (40.0 / 60.0));
+  }
+  EXPECT_LT(lo, 1 / 1.1) << "aspects span about 1.1^-2 .. 1.1^2";
+  EXPECT_GT(hi, 1.1);
+}
+
 namespace {
 
 struct VggmRegions {
@@ -351,6 +370,51 @@ TEST(Interpolation, ContinuousBetweenCellsAndAcrossScales) {
   for (int k = 0; k < dim; ++k) EXPECT_NEAR(s11[k], (a[k] + s12[k]) / 2, 1e-4 * (1 + std::abs(a[k])));
   EXPECT_FALSE(space.covers(box_at_centre(c.x, c.y, target.w * 1.3, target.h * 1.3)));
   EXPECT_FALSE(space.covers(box_at_centre(c.x + 3 * step, c.y, target.w, target.h)));  // 5x5 map: +-1 cell
+}
+
+// A box of another aspect than the map's reads its nine cells ax and ay cells
+// apart (ax * ay = 1), each by bilinear interpolation: checked against a plain
+// reference on a seeded random map, and the map's own aspect is the usual read.
+TEST(Interpolation, OtherAspectsReadCellsFurtherApart) {
+  Region region;
+  region.map.height = 9, region.map.width = 11, region.map.channels = 3;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-1, 1);
+  for (int i = 0; i < 9 * 11 * 3; ++i) region.map.data.push_back(u(rng));
+  region.center = {100, 80}, region.sx = 75.0 / 40, region.sy = 75.0 / 30, region.input = {176, 144};
+  region.first = {8, 8}, region.jump = 16;
+  ScaleSpace space(40, 30);
+  space.add(region);
+  auto bilinear = [&](double x, double y, int k) {  // plain reference, x = column, y = row
+    const int c = std::min(int(x), 9), r = std::min(int(y), 7);
+    const double tx = x - c, ty = y - r;
+    auto at = [&](int rr, int cc) { return double(region.map.cell(rr, cc)[k]); };
+    return (1 - tx) * (1 - ty) * at(r, c) + tx * (1 - ty) * at(r, c + 1) + (1 - tx) * ty * at(r + 1, c) +
+           tx * ty * at(r + 1, c + 1);
+  };
+  const cv::Point2d c0 = region.cell_of(100, 80);
+  for (double aspect : {1.0, 1.1, 1 / 1.1, 1.3}) {
+    for (auto [dx, dy] : {std::pair{0.0, 0.0}, {0.37, -0.81}, {-1.2, 1.5}}) {
+      const cv::Point2d at = region.image_of(c0.x + dx, c0.y + dy);
+      const Box b = box_at_centre(at.x, at.y, 40 * aspect, 30 / aspect);
+      const auto [ax, ay] = space.aspect_of(b);
+      EXPECT_NEAR(ax, aspect, 1e-9);
+      EXPECT_NEAR(ay, 1 / aspect, 1e-9);
+      ASSERT_TRUE(space.covers(b));
+      std::vector<float> got(space.feature_size());
+      space.feature(b, got.data());
+      const cv::Point2d cell = region.cell_of(at.x, at.y);
+      for (int i = -1; i <= 1; ++i)
+        for (int j = -1; j <= 1; ++j)
+          for (int k = 0; k < 3; ++k)
+            EXPECT_NEAR(got[((i + 1) * 3 + j + 1) * 3 + k], bilinear(cell.x + j * ax, cell.y + i * ay, k), 1e-5)
+                << "aspect " << aspect << " cell " << i << "," << j;
+    }
+  }
+  // The grid of a wider box reaches further across: near the edge it is not covered.
+  const cv::Point2d edge = region.image_of(1.05, c0.y);
+  EXPECT_TRUE(space.covers(box_at_centre(edge.x, edge.y, 40, 30)));
+  EXPECT_FALSE(space.covers(box_at_centre(edge.x, edge.y, 40 * 1.2, 30 / 1.2)));
 }
 
 // IV.C: 13 x 13 candidates k * (16/75) * (w, h) apart, k = -6..6, on the 299 map.
