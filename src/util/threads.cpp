@@ -40,9 +40,11 @@ AdaptiveTeam::AdaptiveTeam(int most) : most_(std::max(1, most)) {}
 int AdaptiveTeam::next() {
   samples_[taken_++ % kSamples] = contending_tasks();
   const int n = int(std::min<std::size_t>(taken_, kSamples));
+  // The median (upper for an even count); nth_element, as GCC 12 warns about
+  // std::sort's unreachable large-array branch on a five-element array.
   int sorted[kSamples];
   std::copy(samples_, samples_ + n, sorted);
-  std::sort(sorted, sorted + n);
+  std::nth_element(sorted, sorted + n / 2, sorted + n);
   return std::clamp(most_ - sorted[n / 2], 1, most_);
 }
 
