@@ -234,8 +234,8 @@ int run_track(const TrackArgs& a, const std::string& default_out) {
   std::FILE* report = boxes_on_stdout ? stderr : stdout;
   const std::string fps = s.fps ? cv::format("%.1f fps", *s.fps) : std::string("fps n/a");
   std::fprintf(report, "%s on %s: %zu frames, %s (without the first frame), first frame %.3f s, %zu lost, "
-               "peak memory %.0f MB\n", s.tracker.c_str(), seq.name.c_str(), s.frames.size(), fps.c_str(), s.first_frame_s,
-               s.lost_frames, s.peak_rss_mb);
+               "%zu re-acquired, peak memory %.0f MB\n", s.tracker.c_str(), seq.name.c_str(), s.frames.size(), fps.c_str(),
+               s.first_frame_s, s.lost_frames, s.reacquisitions, s.peak_rss_mb);
   if (!boxes_on_stdout) std::fprintf(report, "boxes: %s\n", options.boxes_out.string().c_str());
   if (!a.stats.empty()) std::fprintf(report, "stats: %s\n", a.stats.c_str());
   if (!a.video_out.empty()) std::fprintf(report, "video: %s\n", a.video_out.c_str());

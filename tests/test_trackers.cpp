@@ -1,4 +1,7 @@
+#include <nlohmann/json.hpp>
+
 #include "ilnet/error.hpp"
+#include "ilnet/run.hpp"
 #include "ilnet/tracker.hpp"
 #include "test_util.hpp"
 
@@ -116,4 +119,54 @@ TEST(OpenCvTrackers, DeterministicAcrossInstances) {
     for (int i = 1; i < scene.frames; ++i) run.push_back(t->update(scene.frame(i)).box);
   }
   EXPECT_EQ(runs[0], runs[1]);
+}
+
+namespace {
+
+// Reports the located flags it is given, one a frame, on the initial box.
+class ScriptedTracker : public Tracker {
+ public:
+  explicit ScriptedTracker(std::vector<bool> located) : located_(std::move(located)) {}
+  void init(const cv::Mat&, const Box& box) override { box_ = box, next_ = 0; }
+  TrackResult update(const cv::Mat&) override { return {box_, 0.5, located_.at(next_++)}; }
+  std::string name() const override { return "scripted"; }
+  bool provides_score() const override { return true; }
+  bool randomised() const override { return false; }
+
+ private:
+  std::vector<bool> located_;
+  std::size_t next_ = 0;
+  Box box_;
+};
+
+class GreyFrames : public FrameSource {
+ public:
+  explicit GreyFrames(std::size_t n) : n_(n) {}
+  bool next(cv::Mat& frame) override {
+    if (given_ == n_) return false;
+    ++given_;
+    frame = cv::Mat(120, 160, CV_8UC3, cv::Scalar::all(90));
+    return true;
+  }
+  std::optional<std::size_t> size() const override { return n_; }
+
+ private:
+  std::size_t n_, given_ = 0;
+};
+
+}  // namespace
+
+// Frames 2..7 located, lost, lost, located, lost, located: 3 lost, 2 re-acquired.
+TEST(Run, CountsLostFramesAndReacquisitions) {
+  ScriptedTracker tracker({true, false, false, true, false, true});
+  GreyFrames frames(7);
+  TempDir dir;
+  RunOptions options;
+  options.stats_out = dir / "stats.json";
+  const RunSummary s = run_tracker(tracker, frames, {10, 10, 20, 20}, options);
+  EXPECT_EQ(s.lost_frames, 3u);
+  EXPECT_EQ(s.reacquisitions, 2u);
+  const auto j = nlohmann::json::parse(read_file(dir / "stats.json"));
+  EXPECT_EQ(j.at("summary").at("reacquisitions").get<int>(), 2);
+  EXPECT_EQ(j.at("summary").at("lost_frames").get<int>(), 3);
 }
