@@ -98,7 +98,7 @@ struct IlnetParams : OnlineParams {
   // confident detections in a row, one mean size apart at most, end the
   // loss. Off: the first object candidate anywhere in the widened region
   // ends it.
-  bool redetection = false;
+  bool redetection = true;               // development set, 3 seeds: AUC 0.633 -> 0.637, seq. std 0.069 -> 0.050
   int reacquire_frames = 2;
   // Swap ablation (issue #9): each of ILNET's parts replaced by MDNet_N's.
   // All off (true for the two steps) is ILNET; none is meant for tracking.
@@ -108,7 +108,12 @@ struct IlnetParams : OnlineParams {
   double gaussian_candidate_trans = 0.6; // their spread, fraction of the mean size (MDNet's)
   bool localisation_move = true;         // the localisation head moves the coarse candidates
   bool fine_step = true;                 // the fine step; off: the coarse location and its best score
-  double confidence_slope = 1.0, confidence_offset = 0.0;  // EXPERIMENT
+  // The reported confidence: sigmoid(confidence_slope * m + confidence_offset)
+  // of the final box's margin m (the fine step's best three), Platt-scaled so
+  // that it is the frequency of frames on the target (overlap > 0) at that
+  // score: fitted on the development set (3 seeds, 17,826 frames with a
+  // candidate). Monotone in m: the ranking and `located` do not depend on it.
+  double confidence_slope = 0.0675, confidence_offset = 0.99;
 };
 
 // MDNet without offline training and bounding-box regression (MDNet_N; the

@@ -133,8 +133,9 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
     f.push_back(field<P>("localisation_move", "the localisation head moves the coarse candidates",
                          &P::localisation_move));
     f.push_back(field<P>("fine_step", "the fine step (off: the coarse location)", &P::fine_step));
-    f.push_back(field<P>("confidence_slope", "EXPERIMENT", &P::confidence_slope, {1e-6, 100}));
-    f.push_back(field<P>("confidence_offset", "EXPERIMENT", &P::confidence_offset, {-100, 100}));
+    f.push_back(field<P>("confidence_slope", "reported confidence: sigmoid(slope * margin + offset)",
+                         &P::confidence_slope, {1e-6, 100}));
+    f.push_back(field<P>("confidence_offset", "its offset", &P::confidence_offset, {-100, 100}));
     return f;
   }();
   return fields;
