@@ -109,8 +109,7 @@ class IlnetTracker : public OnlineTracker {
     const auto [box, margin] = p_.fine_step ? fine_step(frame, coarse_location(moved), space)
                                             : std::pair{coarse_location(moved), double(coarse_margin)};
     const double score = probability_of(margin);
-    const Samples* feature = online_.box_regression && space.covers(box) ? sample_features(space, {box}) : nullptr;
-    double reported_score = probability_of(p_.confidence_slope * margin + p_.confidence_offset);
+    const double reported_score = probability_of(p_.confidence_slope * margin + p_.confidence_offset);
     // Lost, only a confident detection, confirmed, ends the loss (with
     // redetection off, any object candidate does, at once).
     if (redetection_.lost()) {
@@ -120,7 +119,8 @@ class IlnetTracker : public OnlineTracker {
     }
     box_ = box;
     TrackResult result;
-    result.box = reported_ = feature && online_.box_regression ? regressed(box_, feature->row(0)) : box_;
+    const bool regress = online_.box_regression && space.covers(box_);  // else the feature is not needed
+    result.box = reported_ = regress ? regressed(box_, sample_features(space, {box_})->row(0)) : box_;
     result.score = reported_score;
     result.located = true;
     if (score > online_.success_threshold) collect(space);
@@ -194,8 +194,9 @@ class IlnetTracker : public OnlineTracker {
     std::vector<Box> grid;
     std::vector<cv::Point> cells;  // each grid candidate's (column, row) in the score map
     if (p_.gaussian_candidates > 0) {
-      grid = draw_samples(box_at_centre(at.x, at.y, box_.w, box_.h), p_.gaussian_candidates, {SampleKind::kGaussian, p_.gaussian_candidate_trans, 0.0},
-                          image_, 0.0, 1.0, rng_, [&](const Box& b) {
+      const SamplerParams gaussian{SampleKind::kGaussian, p_.gaussian_candidate_trans, 0.0};
+      grid = draw_samples(box_at_centre(at.x, at.y, box_.w, box_.h), p_.gaussian_candidates, gaussian, image_, 0.0, 1.0,
+                          rng_, [&](const Box& b) {
                             return region.covers(b.center_x(), b.center_y()) && inside_image(b, image_);
                           });
     } else {
