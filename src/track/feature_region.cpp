@@ -26,6 +26,19 @@ bool Region::covers(double x, double y, double ax, double ay) const {
   return c.x >= ax - eps && c.y >= ay - eps && c.x <= map.width - 1 - ax + eps && c.y <= map.height - 1 - ay + eps;
 }
 
+namespace {
+
+// Bilinear blend of the four cells right and below of (r, col), weights tx
+// across and ty down, into out (C floats); the last row / column repeats.
+void blend_cells(const FeatureMap& map, int r, int col, float tx, float ty, float* out) {
+  const float w00 = (1 - tx) * (1 - ty), w01 = tx * (1 - ty), w10 = (1 - tx) * ty, w11 = tx * ty;
+  const int r1 = std::min(r + 1, map.height - 1), col1 = std::min(col + 1, map.width - 1);
+  const float *a = map.cell(r, col), *b = map.cell(r, col1), *d = map.cell(r1, col), *e = map.cell(r1, col1);
+  for (int k = 0; k < map.channels; ++k) out[k] = w00 * a[k] + w01 * b[k] + w10 * d[k] + w11 * e[k];
+}
+
+}  // namespace
+
 void Region::patch_feature(double x, double y, float* out, double ax, double ay) const {
   const cv::Point2d c = cell_of(x, y);
   const int C = map.channels;
@@ -33,27 +46,18 @@ void Region::patch_feature(double x, double y, float* out, double ax, double ay)
     for (int i = -1; i <= 1; ++i)
       for (int j = -1; j <= 1; ++j, out += C) {
         const double px = std::clamp(c.x + j * ax, 0.0, map.width - 1.0), py = std::clamp(c.y + i * ay, 0.0, map.height - 1.0);
-        const int col = std::min(int(std::floor(px)), map.width - 2 < 0 ? 0 : map.width - 2);
-        const int r = std::min(int(std::floor(py)), map.height - 2 < 0 ? 0 : map.height - 2);
-        const float tx = float(std::clamp(px - col, 0.0, 1.0)), ty = float(std::clamp(py - r, 0.0, 1.0));
-        const int col1 = std::min(col + 1, map.width - 1), r1 = std::min(r + 1, map.height - 1);
-        const float *a = map.cell(r, col), *b = map.cell(r, col1), *d = map.cell(r1, col), *e = map.cell(r1, col1);
-        const float w00 = (1 - tx) * (1 - ty), w01 = tx * (1 - ty), w10 = (1 - tx) * ty, w11 = tx * ty;
-        for (int k = 0; k < C; ++k) out[k] = w00 * a[k] + w01 * b[k] + w10 * d[k] + w11 * e[k];
+        const int col = std::min(int(std::floor(px)), std::max(map.width - 2, 0));
+        const int r = std::min(int(std::floor(py)), std::max(map.height - 2, 0));
+        blend_cells(map, r, col, float(std::clamp(px - col, 0.0, 1.0)), float(std::clamp(py - r, 0.0, 1.0)), out);
       }
     return;
   }
+  // The patch's own aspect: all nine cells share one set of weights.
   const int c0 = std::clamp(int(std::floor(c.x + 1e-9)), 1, map.width - 2);
   const int r0 = std::clamp(int(std::floor(c.y + 1e-9)), 1, map.height - 2);
   const float tx = float(std::clamp(c.x - c0, 0.0, 1.0)), ty = float(std::clamp(c.y - r0, 0.0, 1.0));
-  const float w00 = (1 - tx) * (1 - ty), w01 = tx * (1 - ty), w10 = (1 - tx) * ty, w11 = tx * ty;
   for (int i = -1; i <= 1; ++i)
-    for (int j = -1; j <= 1; ++j, out += C) {
-      const int r = r0 + i, col = c0 + j;
-      const int r1 = std::min(r + 1, map.height - 1), col1 = std::min(col + 1, map.width - 1);
-      const float *a = map.cell(r, col), *b = map.cell(r, col1), *d = map.cell(r1, col), *e = map.cell(r1, col1);
-      for (int k = 0; k < C; ++k) out[k] = w00 * a[k] + w01 * b[k] + w10 * d[k] + w11 * e[k];
-    }
+    for (int j = -1; j <= 1; ++j, out += C) blend_cells(map, r0 + i, c0 + j, tx, ty, out);
 }
 
 cv::Mat crop(const cv::Mat& frame, cv::Point2d center, double sx, double sy, cv::Size input) {

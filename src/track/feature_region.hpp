@@ -7,9 +7,10 @@
 // once. The feature of a patch is the 3x3 grid of cells around the patch
 // centre, cells 16 network pixels = (16/75) * patch size apart: for VGG-M at
 // the patch's own scale this is exactly the conv3 output of the patch cropped
-// to 107x107. Any position comes from bilinear interpolation of the map (all
-// nine cells share one set of weights), any scale between two regions' scales
-// from linear interpolation in log-scale between them.
+// to 107x107. Any position comes from bilinear interpolation of the map (at
+// the map's own aspect all nine cells share one set of weights; another
+// aspect spaces the cells ax and ay apart), any scale between two regions'
+// scales from linear interpolation in log-scale between them.
 #include <utility>
 #include <vector>
 

@@ -119,8 +119,13 @@ class IlnetTracker : public OnlineTracker {
     }
     box_ = box;
     TrackResult result;
-    const bool regress = online_.box_regression && space.covers(box_);  // else the feature is not needed
-    result.box = reported_ = regress ? regressed(box_, sample_features(space, {box_})->row(0)) : box_;
+    result.box = box_;
+    if (online_.box_regression && space.covers(box_)) {  // its feature read as the regressor's samples were
+      scratch_.clear();
+      sample_features(space, {box_}, scratch_);
+      result.box = regressed(box_, scratch_.row(0));
+    }
+    reported_ = result.box;
     result.score = reported_score;
     result.located = true;
     if (score > online_.success_threshold) collect(space);
@@ -167,11 +172,6 @@ class IlnetTracker : public OnlineTracker {
   }
   void sample_features(const ScaleSpace& space, const std::vector<Box>& boxes, Samples& out) {
     features_of(space, boxes, p_.forward_samples, out);
-  }
-  const Samples* sample_features(const ScaleSpace& space, const std::vector<Box>& boxes) {
-    scratch_.clear();
-    sample_features(space, boxes, scratch_);
-    return &scratch_;
   }
   void features_of(const ScaleSpace& space, const std::vector<Box>& boxes, bool forwarded, Samples& out) {
     if (forwarded) features_->forward(*frame_, boxes, p_.far_negative_batch, out);
