@@ -12,6 +12,7 @@ option(ILNET_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitize
 option(ILNET_BUILD_TESTS "Build the tests" ON)
 option(ILNET_BUILD_BENCHMARKS "Build the micro-benchmarks" ON)
 option(ILNET_NATIVE "Optimise for the building machine's CPU (-march=native)" ON)
+option(ILNET_BUILD_PYTHON "Build the Python module (python/)" ON)
 option(ILNET_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; scripts/fuzz.sh)" OFF)
 
 if(ILNET_SANITIZE)
@@ -22,6 +23,12 @@ add_compile_options(-Wall -Wextra)
 if(ILNET_NATIVE)
   add_compile_options(-march=native)
 endif()
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+# Installed binaries find the libraries in ../lib; build-tree ones use the build RPATH.
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio tracking)
 find_package(nlohmann_json 3 REQUIRED)
@@ -35,7 +42,11 @@ pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 # .mat files are checked (compressed variables inflated) before libmatio reads them.
 find_package(ZLIB REQUIRED)
 
-add_library(ilnet
+# The core library (ilnet::ilnet): data, the CNN engine and models, the
+# trackers, running one over a sequence, and the OTB scorer. The evaluator
+# (ilnet::eval) sits on it; ilnet_testing holds what only the tests and
+# benchmarks use (reference layers, random weights) and is not installed.
+add_library(ilnet SHARED
   src/util/error.cpp
   src/util/box.cpp
   src/util/threads.cpp
@@ -62,12 +73,7 @@ add_library(ilnet
   src/track/params.cpp
   src/track/box_regressor.cpp
   src/eval/otb_eval.cpp
-  src/eval/report.cpp
-  src/eval/summarize.cpp
-  src/eval/plots.cpp
-  src/eval/evaluate.cpp
   src/nn/graph.cpp
-  src/nn/reference.cpp
   src/nn/engine.cpp
   src/nn/graph_backbone.cpp
   src/nn/vggm.cpp
@@ -76,23 +82,55 @@ add_library(ilnet
   src/nn/import_tflite.cpp
   src/nn/backbones.cpp
 )
-target_include_directories(ilnet PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+add_library(ilnet::ilnet ALIAS ilnet)
+set_target_properties(ilnet PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
+  EXPORT_NAME ilnet)
+target_include_directories(ilnet PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(ilnet PRIVATE ILNET_DEFAULT_MODELS_DIR="${CMAKE_SOURCE_DIR}/models"
   ILNET_DEFAULT_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
-target_link_libraries(ilnet PUBLIC ${OpenCV_LIBS} PRIVATE nlohmann_json::nlohmann_json Threads::Threads DNNL::dnnl OpenMP::OpenMP_CXX PkgConfig::MATIO ZLIB::ZLIB)
+# The public headers use OpenCV's core types only.
+target_link_libraries(ilnet PUBLIC opencv_core
+  PRIVATE ${OpenCV_LIBS} nlohmann_json::nlohmann_json Threads::Threads DNNL::dnnl OpenMP::OpenMP_CXX PkgConfig::MATIO
+  ZLIB::ZLIB ${CMAKE_DL_LIBS})
+
+add_library(ilnet_eval SHARED
+  src/eval/report.cpp
+  src/eval/summarize.cpp
+  src/eval/plots.cpp
+  src/eval/evaluate.cpp
+)
+add_library(ilnet::eval ALIAS ilnet_eval)
+set_target_properties(ilnet_eval PROPERTIES VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR} EXPORT_NAME eval)
+target_include_directories(ilnet_eval PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(ilnet_eval PUBLIC ilnet PRIVATE ${OpenCV_LIBS} nlohmann_json::nlohmann_json Threads::Threads)
+
+add_library(ilnet_testing STATIC src/nn/reference.cpp src/nn/random_weights.cpp)
+target_include_directories(ilnet_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(ilnet_testing PUBLIC ilnet)
 
 # The CLI quiets FFmpeg's log (a process-wide setting, so the application's, not the library's).
 pkg_check_modules(AVUTIL REQUIRED IMPORTED_TARGET libavutil)
 add_executable(ilnet_cli apps/main.cpp apps/signals.cpp apps/cmd_track.cpp apps/cmd_score.cpp apps/cmd_eval.cpp
   apps/cmd_models.cpp)
 set_target_properties(ilnet_cli PROPERTIES OUTPUT_NAME ilnet-core RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-target_link_libraries(ilnet_cli PRIVATE ilnet CLI11::CLI11 Threads::Threads PkgConfig::AVUTIL)
+target_link_libraries(ilnet_cli PRIVATE ilnet ilnet_eval nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads PkgConfig::AVUTIL)
 # build/ilnet sets the OpenMP wait policy before ilnet-core (and libgomp, which
 # reads it only at load time) starts: apps/launcher.cpp.
 add_executable(ilnet_launcher apps/launcher.cpp)
 set_target_properties(ilnet_launcher PROPERTIES OUTPUT_NAME ilnet RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 add_dependencies(ilnet_launcher ilnet_cli)
 
+# Not in sanitizer builds: an uninstrumented interpreter cannot load the module.
+if(ILNET_BUILD_PYTHON AND NOT ILNET_SANITIZE)
+  # Debian's python3 (which the setup's numpy and OpenCV packages are for),
+  # not whatever python3 comes first in PATH.
+  if(NOT DEFINED PYTHON_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for and tested with")
+  endif()
+  add_subdirectory(python)
+endif()
 if(ILNET_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
@@ -103,3 +141,25 @@ endif()
 if(ILNET_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
+
+# ---- install: the libraries, headers, CLI, models and a CMake package -------
+# find_package(ilnet) + target_link_libraries(app ilnet::ilnet [ilnet::eval]);
+# tests/find_package builds such a consumer against an installed tree.
+install(TARGETS ilnet ilnet_eval EXPORT ilnetTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/ilnet DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS ilnet_cli ilnet_launcher RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The fetched models (scripts/fetch_models.sh), found at run time by
+# default_models_dir(): <prefix>/share/ilnet/models.
+install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ilnet/models OPTIONAL PATTERN npm EXCLUDE)
+set(ILNET_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/ilnet)
+install(EXPORT ilnetTargets NAMESPACE ilnet:: DESTINATION ${ILNET_CMAKE_DIR})
+export(EXPORT ilnetTargets NAMESPACE ilnet:: FILE ${CMAKE_BINARY_DIR}/ilnetTargets.cmake)
+configure_package_config_file(cmake/ilnetConfig.cmake.in ${CMAKE_BINARY_DIR}/ilnetConfig.cmake
+  INSTALL_DESTINATION ${ILNET_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/ilnetConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/ilnetConfig.cmake ${CMAKE_BINARY_DIR}/ilnetConfigVersion.cmake
+  DESTINATION ${ILNET_CMAKE_DIR})

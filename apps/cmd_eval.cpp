@@ -29,6 +29,7 @@ Command add_eval_command(CLI::App& app) {
   app.add_option("--seed", o->first_seed, "First seed")->capture_default_str()->check(non_negative_integer());
   app.add_option("--backbone", o->backbone, "CNN trackers: backbone (see `ilnet models`)");
   app.add_option("--backbone-model", o->backbone_model, "CNN trackers: the backbone's model file");
+  add_models_dir_option(app, o->models_dir);
   app.add_option("--external", *external, "NAME=DIR of published <Seq>.txt results to compare; repeatable");
   auto params = std::make_shared<std::vector<std::string>>();
   add_param_option(app, *params);

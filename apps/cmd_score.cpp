@@ -1,5 +1,6 @@
 // `ilnet score`: OTB scoring of any tracker's result files.
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 
 #include "commands.hpp"
@@ -7,6 +8,8 @@
 #include "ilnet/report.hpp"
 #include "output.hpp"
 #include <opencv2/core.hpp>
+
+namespace fs = std::filesystem;
 
 namespace ilnet::app {
 
@@ -75,13 +78,9 @@ Command add_score_command(CLI::App& app) {
     }
     if (!a->plots.empty()) check_plot_folder(a->plots);
     check_output_paths({{"--json", a->json}, {"--markdown", a->markdown}, {"--plots", a->plots, true}}, inputs);
-    std::vector<TrackerSummary> summaries;
-    for (const auto& [name, path] : named) {
-      std::vector<std::string> warnings;
-      TrackerResults results{name, false, {score_result_files(path, annotations, a->strict, warnings)}};
-      for (const auto& w : warnings) std::fprintf(stderr, "ilnet: warning: %s\n", w.c_str());
-      summaries.push_back(summarize(results, annotations));
-    }
+    std::vector<std::string> warnings;
+    const auto summaries = score_results(named, annotations, a->strict, warnings);
+    for (const auto& w : warnings) std::fprintf(stderr, "ilnet: warning: %s\n", w.c_str());
     if (a->details) std::fputs(summary_markdown(summaries, annotations).c_str(), stdout);
     else print_overall(summaries, annotations.size());
     if (!a->json.empty()) write_text_file(a->json, summary_json(summaries, annotations));

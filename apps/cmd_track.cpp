@@ -2,6 +2,8 @@
 #include <algorithm>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <optional>
 
@@ -10,6 +12,8 @@
 #include "ilnet/threads.hpp"
 #include "progress.hpp"
 #include "signals.hpp"
+
+namespace fs = std::filesystem;
 
 namespace ilnet::app {
 
@@ -72,6 +76,13 @@ void use_threads(ThreadSetting& s) {
     s.threads = int(*n);
   }
   cv::setNumThreads(s.threads);  // OpenCV's own pool (CSRT, KCF, image functions); CNN trackers: TrackerOptions
+}
+
+void add_models_dir_option(CLI::App& app, std::string& dir) {
+  if (const char* env = std::getenv("ILNET_MODELS"); env && *env) dir = env;
+  app.add_option("--models-dir", dir,
+                 "CNN trackers: folder of the backbones' model files (default: $ILNET_MODELS, else the installed or "
+                 "source-tree models/)");
 }
 
 void add_param_option(CLI::App& app, std::vector<std::string>& specs) {
@@ -138,7 +149,7 @@ struct TrackArgs {
   std::string input;
   int camera = -1;  // -1: no camera
   std::string tracker = default_tracker_name();
-  std::string backbone, backbone_model;
+  std::string backbone, backbone_model, models_dir;
   std::string init;
   std::string groundtruth;
   std::string out, stats, video_out;
@@ -155,6 +166,7 @@ void add_common_options(CLI::App& app, TrackArgs& a) {
   app.add_option("--init", a.init, "Initial box x,y,w,h in box-file coordinates (OTB: 1-based pixels)");
   app.add_option("--backbone", a.backbone, "CNN trackers: backbone (see `ilnet models`; default mobilenetv3)");
   app.add_option("--backbone-model", a.backbone_model, "CNN trackers: the backbone's model file (vggm: imagenet-vgg-m.mat)");
+  add_models_dir_option(app, a.models_dir);
   app.add_option("--stats", a.stats, "Per-frame stats and summary as JSON");
   app.add_option("--video-out", a.video_out, "Annotated video (.avi MJPG or .mp4)");
   app.add_option("--score-maps", a.score_maps,
@@ -206,6 +218,7 @@ int run_track(const TrackArgs& a, const std::string& default_out) {
 
   TrackerOptions tracker_options{a.seed, a.backbone, a.backbone_model, threads.threads, threads.adaptive};
   tracker_options.params = parse_params(a.params);
+  tracker_options.models_dir = a.models_dir;
   auto tracker = create_tracker(a.tracker, tracker_options);
   RunOptions options;
   options.boxes_out = boxes_out;

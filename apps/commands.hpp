@@ -36,6 +36,10 @@ void use_threads(ThreadSetting& setting);
 std::pair<std::string, std::string> split_assignment(const std::string& spec, const std::string& option,
                                                      const std::string& form);
 
+// --models-dir DIR: the CNN trackers' models folder (TrackerOptions::models_dir),
+// by default $ILNET_MODELS when set, else the library's default_models_dir().
+void add_models_dir_option(CLI::App& app, std::string& dir);
+
 // --param NAME=VALUE (repeatable): tracker parameters (TrackerOptions::params).
 void add_param_option(CLI::App& app, std::vector<std::string>& specs);
 // The NAME=VALUE specs as a map. Throws ilnet::Error for a spec without '=',

@@ -13,6 +13,7 @@
 #include "ilnet/backbone.hpp"
 #include "nn/models.hpp"
 #include "opencv_vggm.hpp"
+#include "nn/reference.hpp"
 
 namespace {
 

@@ -30,7 +30,7 @@ fi
 [ -f /root/.ccache_env ] && . /root/.ccache_env
 if [ -z "${ILNET_FUZZ_NO_BUILD:-}" ]; then
   cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 \
-    -DILNET_FUZZ=ON -DILNET_BUILD_TESTS=OFF -DILNET_BUILD_BENCHMARKS=OFF >/tmp/ilnet-fuzz-configure.$$.log 2>&1 ||
+    -DILNET_FUZZ=ON -DILNET_BUILD_TESTS=OFF -DILNET_BUILD_BENCHMARKS=OFF -DILNET_BUILD_PYTHON=OFF >/tmp/ilnet-fuzz-configure.$$.log 2>&1 ||
     { cat /tmp/ilnet-fuzz-configure.$$.log >&2; echo "fuzz.sh: configuring $build_dir failed" >&2; exit 1; }
   rm -f /tmp/ilnet-fuzz-configure.$$.log
   cmake --build "$build_dir" --target "${targets[@]}" -j"$(nproc)"

@@ -22,7 +22,7 @@ add_executable(ilnet_tests
   test_threads.cpp
   test_box_regressor.cpp
 )
-target_link_libraries(ilnet_tests PRIVATE ilnet GTest::gtest_main OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json PkgConfig::MATIO ${OpenCV_LIBS})
+target_link_libraries(ilnet_tests PRIVATE ilnet ilnet_eval ilnet_testing DNNL::dnnl GTest::gtest_main OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json PkgConfig::MATIO ${OpenCV_LIBS})
 target_include_directories(ilnet_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(ilnet_tests PRIVATE
   ILNET_CLI="$<TARGET_FILE:ilnet_launcher>"
@@ -35,3 +35,24 @@ set(ILNET_FUZZ_REPLAY_SOURCES fuzz/fuzz_box_file.cpp fuzz/fuzz_otb_meta.cpp fuzz
   fuzz/fuzz_tfjs.cpp fuzz/fuzz_tflite.cpp fuzz/fuzz_matconvnet.cpp)
 target_sources(ilnet_tests PRIVATE test_fuzz_corpus.cpp ${ILNET_FUZZ_REPLAY_SOURCES})
 set_source_files_properties(${ILNET_FUZZ_REPLAY_SOURCES} PROPERTIES COMPILE_DEFINITIONS ILNET_FUZZ_REPLAY)
+
+# find_package(ilnet) from an installed tree (tests/find_package).
+# A sanitizer build's libraries need the consumer built with the sanitizers too.
+set(ILNET_CONSUMER_FLAGS "")
+if(ILNET_SANITIZE)
+  set(ILNET_CONSUMER_FLAGS "-fsanitize=address,undefined")
+endif()
+add_test(NAME Package.ConsumerBuildsAgainstTheInstalledTree
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+          "-DCONSUMER_FLAGS=${ILNET_CONSUMER_FLAGS}"
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/find_package_test -P ${CMAKE_SOURCE_DIR}/tests/find_package/check.cmake)
+set_tests_properties(Package.ConsumerBuildsAgainstTheInstalledTree PROPERTIES TIMEOUT 600)
+
+# The Python module's tests (python/, tests/python). Not in sanitizer builds:
+# the interpreter is not instrumented, so the module cannot load there (the
+# C++ it wraps is covered by the suite above).
+if(ILNET_BUILD_PYTHON AND NOT ILNET_SANITIZE)
+  add_test(NAME Python.Module COMMAND ${PYTHON_EXECUTABLE} -m unittest discover -v -s ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(Python.Module PROPERTIES TIMEOUT 900 ENVIRONMENT
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;ILNET_CLI=$<TARGET_FILE:ilnet_launcher>;ILNET_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+endif()

@@ -1,9 +1,12 @@
 #include <cmath>
+#include <filesystem>
 
 #include "ilnet/data.hpp"
 #include "ilnet/error.hpp"
 #include "ilnet/run.hpp"
 #include "test_util.hpp"
+
+namespace fs = std::filesystem;
 
 using namespace ilnet;
 using namespace ilnet::test;

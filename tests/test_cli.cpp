@@ -1,10 +1,13 @@
 // End-to-end tests of the ilnet binary: outputs, and one clear error line with
 // a non-zero exit for each kind of bad input.
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "ilnet/data.hpp"
 #include "ilnet/tracker.hpp"
 #include "test_util.hpp"
+
+namespace fs = std::filesystem;
 
 using namespace ilnet;
 using namespace ilnet::test;

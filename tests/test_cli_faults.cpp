@@ -2,6 +2,7 @@
 // clear line: failing eval runs, signals, tracker and OpenCV errors, damaged
 // frames and videos, duplicate names, names that would reach a shell.
 #include <fcntl.h>
+#include <filesystem>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -13,6 +14,8 @@
 
 #include "ilnet/data.hpp"
 #include "test_util.hpp"
+
+namespace fs = std::filesystem;
 
 extern char** environ;
 

@@ -2,6 +2,7 @@
 // write errors reported, outputs that would replace an input or each other
 // refused, and no temporary file left behind.
 #include <fcntl.h>
+#include <filesystem>
 #include <sys/file.h>
 #include <sys/stat.h>
 
@@ -14,6 +15,8 @@
 #include "ilnet/data.hpp"
 #include "model_util.hpp"
 #include "test_util.hpp"
+
+namespace fs = std::filesystem;
 
 using namespace ilnet;
 using namespace ilnet::test;

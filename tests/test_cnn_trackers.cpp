@@ -187,6 +187,27 @@ TEST(CnnTrackers, IlnetRedetectsATargetThatReturnsElsewhere) {
   }
 }
 
+// Drift control: a frame whose box jumped more than max_update_jump sizes
+// from the last one stores no samples. The scene moves 3 px a frame (0.075
+// widths): with the default bound every confident frame is collected, with a
+// bound far below that step none is, and the training-data stage never runs.
+TEST(CnnTrackers, IlnetStoresNoSamplesFromFramesThatJumpedTooFar) {
+  ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
+  const SyntheticScene scene = scene_for_cnn();
+  auto training_time = [&](const std::string& bound) {
+    TrackerOptions o{1};
+    if (!bound.empty()) o.params["max_update_jump"] = bound;
+    auto t = create_tracker("ilnet", o);
+    run(*t, scene, 6);
+    const auto times = t->stage_times();
+    const auto it = times.find("training_data_processing");
+    return it == times.end() ? 0.0 : it->second;
+  };
+  EXPECT_GT(training_time(""), 0.0) << "the default bound keeps a smoothly moving target's frames";
+  EXPECT_EQ(training_time("0.000001"), 0.0) << "every frame moved more than a millionth of a width";
+  EXPECT_GT(training_time("0"), 0.0) << "0: no bound";
+}
+
 TEST(CnnTrackers, BadBackboneIsAnError) {
   EXPECT_NE(error_of([] { create_tracker("ilnet", TrackerOptions{0, "nosuch", ""}); }).find("unknown backbone"),
             std::string::npos);

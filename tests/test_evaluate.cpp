@@ -1,3 +1,4 @@
+#include <filesystem>
 #include <random>
 
 #include <nlohmann/json.hpp>
@@ -6,6 +7,8 @@
 #include "ilnet/evaluate.hpp"
 #include "ilnet/tracker.hpp"
 #include "test_util.hpp"
+
+namespace fs = std::filesystem;
 
 using namespace ilnet;
 using namespace ilnet::test;

@@ -13,6 +13,7 @@
 #include "track/feature_region.hpp"
 #include "track/heads.hpp"
 #include "track/samples.hpp"
+#include "nn/reference.hpp"
 
 using namespace ilnet;
 using namespace ilnet::test;

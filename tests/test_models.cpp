@@ -1,5 +1,6 @@
 // Imported networks end to end against independent references, and their
 // geometry against forwarded inputs.
+#include <filesystem>
 #include <opencv2/imgproc.hpp>
 
 #include "ilnet/backbone.hpp"
@@ -8,6 +9,8 @@
 #include "nn/engine.hpp"
 #include "nn/models.hpp"
 #include "nn/reference.hpp"
+
+namespace fs = std::filesystem;
 
 using namespace ilnet;
 using namespace ilnet::test;

@@ -1,4 +1,5 @@
 #include <cmath>
+#include <filesystem>
 #include <limits>
 
 #include "ilnet/data.hpp"
@@ -6,6 +7,8 @@
 #include "ilnet/otb_eval.hpp"
 #include "ilnet/report.hpp"
 #include "test_util.hpp"
+
+namespace fs = std::filesystem;
 
 using namespace ilnet;
 using namespace ilnet::test;

@@ -1,6 +1,10 @@
+#include <filesystem>
+
 #include "ilnet/data.hpp"
 #include "ilnet/error.hpp"
 #include "test_util.hpp"
+
+namespace fs = std::filesystem;
 
 using namespace ilnet;
 using namespace ilnet::test;

@@ -2,6 +2,7 @@
 // oneDNN engine against an integer re-implementation of TFLite's quantised
 // kernels on real photographs: the same top-5 ImageNet classes.
 #include <algorithm>
+#include <filesystem>
 #include <numeric>
 
 #include <opencv2/imgproc.hpp>
@@ -12,6 +13,8 @@
 #include "nn/engine.hpp"
 #include "nn/models.hpp"
 #include "tflite_reference.hpp"
+
+namespace fs = std::filesystem;
 
 using namespace ilnet;
 using namespace ilnet::test;

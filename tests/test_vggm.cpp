@@ -1,5 +1,6 @@
 // VGG-M: the MatConvNet reader on a .mat the test writes in MatConvNet's
 // layout, and the architecture on seeded random weights.
+#include <filesystem>
 #include <matio.h>
 
 #include <random>
@@ -9,6 +10,8 @@
 #include "nn/models.hpp"
 #include "nn/reference.hpp"
 #include "opencv_vggm.hpp"
+
+namespace fs = std::filesystem;
 
 using namespace ilnet;
 using namespace ilnet::test;

@@ -1,6 +1,7 @@
 #pragma once
 // Frozen CNN trunks: images in, channels-last feature maps out, with the exact
 // geometry that maps feature cells back to input pixels.
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -54,12 +55,20 @@ struct BackboneListing {
   std::string problem;     // why it is not available
 };
 
-// The backbones the factory knows, whether each one's model file is present.
-std::vector<BackboneListing> list_backbones();
+// The folder the backbones' model files are read from when none is given:
+// <prefix>/share/ilnet/models beside an installed libilnet, else the source
+// tree's models/ (filled by scripts/fetch_models.sh) for a build-tree one.
+std::filesystem::path default_models_dir();
 
-// Builds a backbone by name from its model file. `model_path` overrides the
-// default location (needed for "vggm": MatConvNet's imagenet-vgg-m.mat).
-// Throws ilnet::Error naming the file when it is missing or corrupt.
-std::unique_ptr<Backbone> load_backbone(const std::string& name, const std::string& model_path = "");
+// The backbones the factory knows, whether each one's model file is present
+// in `models_dir` (empty: default_models_dir()).
+std::vector<BackboneListing> list_backbones(const std::filesystem::path& models_dir = {});
+
+// Builds a backbone by name from its model file: `model_path`, or the
+// backbone's file in `models_dir` (empty: default_models_dir()); "vggm" needs
+// MatConvNet's imagenet-vgg-m.mat. Throws ilnet::Error naming the file when it
+// is missing or corrupt.
+std::unique_ptr<Backbone> load_backbone(const std::string& name, const std::string& model_path = "",
+                                        const std::filesystem::path& models_dir = {});
 
 }  // namespace ilnet

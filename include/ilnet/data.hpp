@@ -7,14 +7,11 @@
 #include <vector>
 
 #include <opencv2/core.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "ilnet/box.hpp"
 #include "ilnet/output_files.hpp"
 
 namespace ilnet {
-
-namespace fs = std::filesystem;
 
 // ---- box files ------------------------------------------------------------
 
@@ -25,7 +22,7 @@ namespace fs = std::filesystem;
 // leading UTF-8 byte order mark is skipped. Boxes are returned as written
 // (OTB files are 1-based). Trailing blank lines are ignored. Throws ilnet::Error "file:line: ..." on anything else, and on a
 // missing, unreadable or empty file.
-std::vector<Box> read_box_file(const fs::path& file);
+std::vector<Box> read_box_file(const std::filesystem::path& file);
 
 // Parses "x,y,w,h" (commas, spaces or tabs). Throws ilnet::Error naming `what`.
 Box parse_box(const std::string& text, const std::string& what);
@@ -36,11 +33,11 @@ Box parse_box(const std::string& text, const std::string& what);
 // known, its ground truth and OTB attributes.
 struct Sequence {
   std::string name;
-  fs::path root;
-  std::vector<fs::path> frames;         // image files in order; empty for a video
-  fs::path video;                       // set for a video input
+  std::filesystem::path root;
+  std::vector<std::filesystem::path> frames;         // image files in order; empty for a video
+  std::filesystem::path video;                       // set for a video input
   std::vector<Box> groundtruth;         // file coordinates (OTB: 1-based), one per frame
-  fs::path groundtruth_file;
+  std::filesystem::path groundtruth_file;
   std::vector<std::string> attributes;  // OTB attribute codes, e.g. "SV", "OCC"
   int start_frame = 1;                  // number of the first frame in the original numbering
 };
@@ -49,12 +46,12 @@ struct Sequence {
 struct Annotation {
   std::string name;
   std::vector<Box> groundtruth;  // file coordinates, already cut to the scored frames
-  fs::path groundtruth_file;
+  std::filesystem::path groundtruth_file;
   std::vector<std::string> attributes;
 };
 
 // True if `dir` looks like an OTB sequence (has groundtruth_rect*.txt).
-bool is_otb_sequence(const fs::path& dir);
+bool is_otb_sequence(const std::filesystem::path& dir);
 
 // Loads an OTB sequence folder: img/ with numbered images (any digit count),
 // groundtruth_rect.txt, optional otb_meta.json (startFrame, endFrame, gt_skip,
@@ -62,29 +59,29 @@ bool is_otb_sequence(const fs::path& dir);
 // (OTB keeps two targets of one video as groundtruth_rect.1.txt / .2.txt).
 // Requires: every frame in the range present, ground truth at least as long
 // as the frames. Throws ilnet::Error naming the file otherwise.
-Sequence load_otb_sequence(const fs::path& dir, const std::string& groundtruth_name = "groundtruth_rect.txt",
+Sequence load_otb_sequence(const std::filesystem::path& dir, const std::string& groundtruth_name = "groundtruth_rect.txt",
                            const std::string& name = "");
 
 // A folder of images, ordered by the number in their names (else by name).
-Sequence load_image_folder(const fs::path& dir);
+Sequence load_image_folder(const std::filesystem::path& dir);
 
 // A video file (checked to open).
-Sequence load_video(const fs::path& file);
+Sequence load_video(const std::filesystem::path& file);
 
 // Any of the above, chosen by what `path` is.
-Sequence load_input(const fs::path& path);
+Sequence load_input(const std::filesystem::path& path);
 
 // Every OTB sequence below `dir` (one level), sorted by name. A folder with
 // groundtruth_rect.1.txt and .2.txt gives NAME-1 and NAME-2. Links to folders
 // count, and so do links stored as small files holding the target's path (as
 // git checks links out without symlink support). `only`, when not
 // empty, keeps those names (each must exist). Throws ilnet::Error if none.
-std::vector<Sequence> load_dataset(const fs::path& dir, const std::vector<std::string>& only = {});
+std::vector<Sequence> load_dataset(const std::filesystem::path& dir, const std::vector<std::string>& only = {});
 
 // Annotations of a dataset for scoring. Accepts a folder of OTB sequence
 // folders, or the toolkit layout `groundtruth/<Seq>/groundtruth_rect.txt` with
 // a `*meta*.json` beside it (startFrame, endFrame, gt_skip, attributes).
-std::vector<Annotation> load_annotations(const fs::path& dir, const std::vector<std::string>& only = {});
+std::vector<Annotation> load_annotations(const std::filesystem::path& dir, const std::vector<std::string>& only = {});
 
 // ---- frames ---------------------------------------------------------------
 
@@ -104,10 +101,6 @@ class FrameSource {
 };
 
 std::unique_ptr<FrameSource> open_frames(const Sequence& sequence);
-// Opens a video file with OpenCV's FFmpeg backend. The result is not opened when
-// the file is not a readable video. (FFmpeg may log to stderr; an application
-// that wants it quiet sets FFmpeg's log level, as the ilnet CLI does.)
-cv::VideoCapture open_video_file(const fs::path& file);
 
 // A camera by index (cv::VideoCapture). Throws ilnet::Error if it cannot open.
 std::unique_ptr<FrameSource> open_camera(int index);

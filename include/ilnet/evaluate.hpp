@@ -24,6 +24,7 @@ struct EvalOptions {
   int seeds = 1;                       // runs of each randomised tracker
   std::uint64_t first_seed = 0;        // seeds first_seed .. first_seed + seeds - 1
   std::string backbone, backbone_model;  // CNN trackers' backbone (empty: their default)
+  std::string models_dir;              // CNN trackers: TrackerOptions::models_dir
   std::map<std::string, std::string> params;  // tracker parameters (TrackerOptions::params)
   std::vector<std::pair<std::string, std::filesystem::path>> external;  // published results to compare
   bool strict = false;                 // external results shorter than the ground truth are errors

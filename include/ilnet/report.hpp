@@ -6,6 +6,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ilnet/data.hpp"
@@ -98,6 +99,13 @@ SeedResults score_result_files(const std::filesystem::path& dir, const std::vect
 
 // Requires: every seed scores the same sequences, each one of `annotations`.
 TrackerSummary summarize(const TrackerResults& results, const std::vector<Annotation>& annotations);
+
+// What `ilnet score` does: each named result folder (or file) scored
+// (score_result_files) and summarised against the annotations, in order.
+// Warnings of all of them are appended to `warnings`.
+std::vector<TrackerSummary> score_results(const std::vector<std::pair<std::string, std::filesystem::path>>& results,
+                                          const std::vector<Annotation>& annotations, bool strict,
+                                          std::vector<std::string>& warnings);
 
 // The ROC AUC of scores separating positives (second = true) from negatives:
 // the probability that a random positive scores above a random negative,

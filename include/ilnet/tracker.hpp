@@ -74,6 +74,7 @@ struct TrackerOptions {
   std::uint64_t seed = 0;      // fixes every random choice of a randomised tracker
   std::string backbone;        // CNN trackers: backbone name (empty: their default)
   std::string backbone_model;  // CNN trackers: model file (empty: the backbone's default)
+  std::string models_dir;      // CNN trackers: folder of the backbones' model files (empty: default_models_dir())
   // OpenMP threads (oneDNN and the CNN heads) the tracker is built and run
   // with, on the thread that calls it; 0: that thread's current setting.
   // OpenCV's own threads (cv::setNumThreads) are the application's to set.

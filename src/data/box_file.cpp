@@ -3,12 +3,15 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "ilnet/data.hpp"
 #include "ilnet/error.hpp"
 #include "text.hpp"
+
+namespace fs = std::filesystem;
 
 namespace ilnet {
 

@@ -1,4 +1,5 @@
 // Frame sources: image lists, videos and cameras.
+#include <filesystem>
 #include <fstream>
 
 #include <opencv2/imgcodecs.hpp>
@@ -7,6 +8,9 @@
 
 #include "ilnet/data.hpp"
 #include "ilnet/error.hpp"
+#include "data/video_file.hpp"
+
+namespace fs = std::filesystem;
 
 namespace ilnet {
 

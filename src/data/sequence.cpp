@@ -1,6 +1,7 @@
 // OTB sequences, image folders, videos and datasets.
 #include <algorithm>
 #include <cctype>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <map>
@@ -12,8 +13,11 @@
 
 #include "ilnet/data.hpp"
 #include "ilnet/error.hpp"
+#include "data/video_file.hpp"
 #include "sequence_meta.hpp"
 #include "text.hpp"
+
+namespace fs = std::filesystem;
 
 namespace ilnet {
 

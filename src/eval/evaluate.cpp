@@ -5,11 +5,12 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <mutex>
 #include <set>
-#include <tuple>
 #include <thread>
+#include <tuple>
 
 #include <opencv2/core.hpp>
 
@@ -17,6 +18,8 @@
 #include "ilnet/run.hpp"
 #include "ilnet/threads.hpp"
 #include "ilnet/tracker.hpp"
+
+namespace fs = std::filesystem;
 
 namespace ilnet {
 
@@ -155,6 +158,7 @@ EvalReport run_evaluation(const EvalOptions& o) {
       try {
         TrackerOptions options{job.seed, o.backbone, o.backbone_model, threads_for(i), o.adaptive_threads};
         options.params = o.params;
+        options.models_dir = o.models_dir;
         auto tracker = create_tracker(job.tracker, options);
         auto frames = open_frames(*job.sequence);
         const fs::path dir = result_dir(o.out, job.tracker, job.seed_index);

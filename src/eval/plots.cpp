@@ -2,6 +2,7 @@
 // gnuplot-nox, pngcairo terminal). The .dat and .gp files stay beside each PNG
 // so a figure can be restyled without rerunning anything.
 #include <fcntl.h>
+#include <filesystem>
 #include <spawn.h>
 #include <sys/wait.h>
 
@@ -16,6 +17,8 @@
 #include "ilnet/error.hpp"
 #include "ilnet/output_files.hpp"
 #include "ilnet/report.hpp"
+
+namespace fs = std::filesystem;
 
 extern char** environ;
 

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <iomanip>
 #include <set>
 #include <sstream>
@@ -11,6 +12,8 @@
 #include <nlohmann/json.hpp>
 
 #include "ilnet/error.hpp"
+
+namespace fs = std::filesystem;
 
 namespace ilnet {
 

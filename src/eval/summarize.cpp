@@ -168,4 +168,15 @@ TrackerSummary summarize(const TrackerResults& results, const std::vector<Annota
   return s;
 }
 
+std::vector<TrackerSummary> score_results(const std::vector<std::pair<std::string, std::filesystem::path>>& results,
+                                          const std::vector<Annotation>& annotations, bool strict,
+                                          std::vector<std::string>& warnings) {
+  std::vector<TrackerSummary> out;
+  for (const auto& [name, path] : results) {
+    TrackerResults r{name, false, {score_result_files(path, annotations, strict, warnings)}};
+    out.push_back(summarize(r, annotations));
+  }
+  return out;
+}
+
 }  // namespace ilnet

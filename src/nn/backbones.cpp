@@ -1,5 +1,6 @@
 // The backbone factory: names -> model files -> GraphBackbone.
-#include <cstdlib>
+#include <dlfcn.h>
+
 #include <functional>
 
 #include "ilnet/error.hpp"
@@ -18,20 +19,19 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path shared_models_dir() {
-  const char* env = std::getenv("ILNET_SHARED");
-  return (env && *env ? fs::path(env) : fs::path(ILNET_DEFAULT_SHARED_DIR)) / "models";
-}
-
-fs::path models_dir() {
-  const char* env = std::getenv("ILNET_MODELS");
-  return env && *env ? fs::path(env) : fs::path(ILNET_DEFAULT_MODELS_DIR);
+// The coral TFLite model is not fetched by scripts/fetch_models.sh: it is read
+// from the models folder when there, else from the source tree's ../shared.
+fs::path coral_model(const fs::path& models) {
+  const fs::path rel = fs::path("coral-mobilenet-v1") / "mobilenet_v1_1.0_224_quant_embedding_extractor.tflite";
+  std::error_code ec;
+  if (fs::exists(models / rel, ec)) return models / rel;
+  return fs::path(ILNET_DEFAULT_SHARED_DIR) / "models" / rel;
 }
 
 struct Spec {
   const char* name;
   const char* description;
-  std::function<fs::path()> default_path;
+  std::function<fs::path(const fs::path& models)> default_path;
   std::function<std::unique_ptr<Backbone>(const fs::path&)> load;
 };
 
@@ -49,7 +49,7 @@ std::unique_ptr<Backbone> tfjs_backbone(const fs::path& file, const char* name, 
 const std::vector<Spec>& specs() {
   static const std::vector<Spec> all = {
       {"mobilenetv3", "MobileNetV3-Large x0.75, COCO CenterNet trunk (@vladmandic/human 3.3.6), input RGB 0..255",
-       [] { return models_dir() / "mobilenet_v3_centernet" / "model.json"; },
+       [](const fs::path& m) { return m / "mobilenet_v3_centernet" / "model.json"; },
        [](const fs::path& f) {
          return tfjs_backbone(f, "mobilenetv3",
                               "MobileNetV3-Large x0.75, COCO CenterNet trunk (@vladmandic/human 3.3.6)",
@@ -57,14 +57,14 @@ const std::vector<Spec>& specs() {
                               {true, 0.f, 1.f});
        }},
       {"mobilenetv2", "MobileNetV2-1.4, ImageNet then fine-tuned (nsfwjs 4.4.0 mobilenet_v2_mid), input RGB/255",
-       [] { return models_dir() / "mobilenet_v2_nsfwjs" / "model.json"; },
+       [](const fs::path& m) { return m / "mobilenet_v2_nsfwjs" / "model.json"; },
        [](const fs::path& f) {
          return tfjs_backbone(f, "mobilenetv2", "MobileNetV2-1.4 (nsfwjs 4.4.0 mobilenet_v2_mid)",
                               "MobilenetV2/expanded_conv_12/add", "MobilenetV2/expanded_conv_5/add",
                               {true, 0.f, 1.f / 255.f});
        }},
       {"mobilenetv1", "MobileNetV1-1.0 ImageNet, uint8 TFLite (Coral test data, ../shared), input RGB (p-128)/128",
-       [] { return shared_models_dir() / "coral-mobilenet-v1" / "mobilenet_v1_1.0_224_quant_embedding_extractor.tflite"; },
+       coral_model,
        [](const fs::path& f) {
          nn::ImportedGraph g = nn::import_tflite(f, {"Conv2d_11_pointwise", "Conv2d_5_pointwise"});
          BackboneInfo info;
@@ -75,34 +75,50 @@ const std::vector<Spec>& specs() {
                                                     nn::InputFormat{true, 128.f, 1.f / 128.f});
        }},
       {"vggm", "VGG-M conv1-3 from MatConvNet's imagenet-vgg-m.mat (MDNet's network), input RGB - 128",
-       [] { return models_dir() / "imagenet-vgg-m.mat"; },
+       [](const fs::path& m) { return m / "imagenet-vgg-m.mat"; },
        [](const fs::path& f) { return nn::make_vggm(nn::read_matconvnet_vggm(f), f.string()); }},
   };
   return all;
 }
 
+fs::path or_default(const fs::path& models) { return models.empty() ? default_models_dir() : models; }
+
 }  // namespace
 
-std::vector<BackboneListing> list_backbones() {
+fs::path default_models_dir() {
+  // Installed: <prefix>/lib/libilnet.so beside <prefix>/share/ilnet/models.
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&default_models_dir), &info) && info.dli_fname) {
+    std::error_code ec;
+    const fs::path installed = fs::path(info.dli_fname).parent_path().parent_path() / "share" / "ilnet" / "models";
+    if (fs::is_directory(installed, ec)) return installed;
+  }
+  return ILNET_DEFAULT_MODELS_DIR;
+}
+
+std::vector<BackboneListing> list_backbones(const fs::path& models_dir) {
+  const fs::path models = or_default(models_dir);
   std::vector<BackboneListing> out;
   for (const auto& s : specs()) {
-    BackboneListing l{s.name, s.description, s.default_path().string(), false, ""};
+    const fs::path file = s.default_path(models);
+    BackboneListing l{s.name, s.description, file.string(), false, ""};
     std::error_code ec;
-    l.available = fs::exists(s.default_path(), ec);
+    l.available = fs::exists(file, ec);
     if (!l.available) l.problem = "model file not found";
     out.push_back(l);
   }
   return out;
 }
 
-std::unique_ptr<Backbone> load_backbone(const std::string& name, const std::string& model_path) {
+std::unique_ptr<Backbone> load_backbone(const std::string& name, const std::string& model_path,
+                                        const fs::path& models_dir) {
   std::string available;
   for (const auto& s : specs()) {
     if (name != s.name) {
       available += (available.empty() ? "" : ", ") + std::string(s.name);
       continue;
     }
-    const fs::path file = model_path.empty() ? s.default_path() : fs::path(model_path);
+    const fs::path file = model_path.empty() ? s.default_path(or_default(models_dir)) : fs::path(model_path);
     std::error_code ec;
     if (fs::is_directory(file, ec)) fail(file, "is a folder; the backbone needs its model file (model.json, .tflite or .mat)");
     return s.load(file);

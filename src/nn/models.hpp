@@ -13,7 +13,6 @@ namespace ilnet::nn {
 struct VggmWeights {
   ConvParams conv1, conv2, conv3;  // weights and biases only; geometry is set by make_vggm
 };
-VggmWeights random_vggm_weights(unsigned seed);
 std::unique_ptr<GraphBackbone> make_vggm(VggmWeights weights, const std::string& source);
 
 // MatConvNet simplenn model (imagenet-vgg-m.mat): layers{i} with weights = {W

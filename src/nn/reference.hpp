@@ -2,6 +2,7 @@
 // Plain, obviously-correct implementations of every layer: the yardstick the
 // oneDNN engine is tested against. Slow by design; never used for tracking.
 #include "graph.hpp"
+#include "models.hpp"
 
 namespace ilnet::nn::reference {
 
@@ -17,3 +18,11 @@ Tensor softmax(const Tensor& x);
 Tensor forward(const Graph& g, const Tensor& input, int last);
 
 }  // namespace ilnet::nn::reference
+
+namespace ilnet::nn {
+
+// VGG-M conv1-3 weights drawn from He-normal (seeded), biases 0.1: a network
+// of the real geometry for tests and benchmarks without the model file.
+VggmWeights random_vggm_weights(unsigned seed);
+
+}  // namespace ilnet::nn

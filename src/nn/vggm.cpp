@@ -1,5 +1,4 @@
 // VGG-M conv1-3 as MDNet uses it (paper IV.A).
-#include <random>
 
 #include "models.hpp"
 
@@ -18,21 +17,6 @@ void set_geometry(ConvParams& p, int k, int stride, int cin, int cout) {
 }
 
 }  // namespace
-
-VggmWeights random_vggm_weights(unsigned seed) {
-  std::mt19937 rng(seed);
-  VggmWeights w;
-  auto fill = [&](ConvParams& p, int k, int cin, int cout) {
-    std::normal_distribution<float> d(0.f, std::sqrt(2.f / (k * k * cin)));
-    p.weights.resize(std::size_t(cout) * cin * k * k);
-    for (float& v : p.weights) v = d(rng);
-    p.bias.assign(cout, 0.1f);
-  };
-  fill(w.conv1, 7, 3, 96);
-  fill(w.conv2, 5, 96, 256);
-  fill(w.conv3, 3, 256, 512);
-  return w;
-}
 
 std::unique_ptr<GraphBackbone> make_vggm(VggmWeights w, const std::string& source) {
   set_geometry(w.conv1, 7, 2, 3, 96);

@@ -17,6 +17,7 @@ namespace ilnet::track {
 struct OnlineParams {
   std::string backbone = "mobilenetv3";  // see `ilnet models`
   std::string backbone_model;            // model file; empty: the backbone's default
+  std::string models_dir;                // folder of the default model files; empty: default_models_dir()
   SgdParams init_sgd{5e-4f};             // first frame
   SgdParams update_sgd{1e-3f};           // online updates
   LearnerParams learner;                 // mini-batches and hard negative mining
@@ -100,6 +101,12 @@ struct IlnetParams : OnlineParams {
   // ends it.
   bool redetection = true;               // development set, 3 seeds: AUC 0.633 -> 0.637, seq. std 0.069 -> 0.050
   int reacquire_frames = 2;
+  // Drift control: a located frame's samples are stored (its fine score
+  // passing success_threshold) only when its box's centre moved at most
+  // max_update_jump widths (and heights) from the last box (0: any jump). A
+  // switch to a look-alike shows as such a jump, real motion seldom does:
+  // the OTB-100 ground truth moves more than one size in 0.04% of its frames.
+  double max_update_jump = 1.0;          // development set, 3 seeds: AUC 0.637 -> 0.645, seq. std 0.050 -> 0.035
   // Swap ablation (issue #9): each of ILNET's parts replaced by MDNet_N's.
   // All off (true for the two steps) is ILNET; none is meant for tracking.
   bool forward_candidates = false;       // candidates' features forwarded as patches, not interpolated

@@ -41,6 +41,7 @@ P params_of(const std::string& tracker, const TrackerOptions& o) {
   P p;
   if (!o.backbone.empty()) p.backbone = o.backbone;
   p.backbone_model = o.backbone_model;
+  p.models_dir = o.models_dir;
   try {
     track::set_params(p, params_for(tracker, o));
   } catch (const Error& e) {

@@ -117,6 +117,7 @@ class IlnetTracker : public OnlineTracker {
       if (!confident) return lost_frame(reported_score, true);
       if (!redetection_.detect(box)) return lost_frame(reported_score, false);
     }
+    const bool trusted = trusted_update(box);
     box_ = box;
     TrackResult result;
     result.box = box_;
@@ -128,7 +129,7 @@ class IlnetTracker : public OnlineTracker {
     reported_ = result.box;
     result.score = reported_score;
     result.located = true;
-    if (score > online_.success_threshold) collect(space);
+    if (score > online_.success_threshold && trusted) collect(space);
     schedule_update(score);
     return result;
   }
@@ -144,6 +145,15 @@ class IlnetTracker : public OnlineTracker {
     result.located = false;
     schedule_update(0.0);
     return result;
+  }
+
+  // Drift control (IlnetParams::max_update_jump): whether this frame's box
+  // may teach the heads, judged by its jump from the last box.
+  bool trusted_update(const Box& box) const {
+    if (p_.max_update_jump <= 0) return true;
+    const double jump = std::max(std::abs(box.center_x() - box_.center_x()) / box_.w,
+                                 std::abs(box.center_y() - box_.center_y()) / box_.h);
+    return jump <= p_.max_update_jump;
   }
 
   // The coarse grid's radius in cells for a search input: 6 (13 x 13) at

@@ -9,7 +9,7 @@ namespace ilnet::track {
 OnlineTracker::OnlineTracker(const OnlineParams& p, std::uint64_t seed, bool localisation,
                              const std::vector<std::pair<int, int>>& warm)
     : online_(p), seed_(seed), regressor_(p.box_regression_alpha) {
-  net_ = load_backbone(online_.backbone, online_.backbone_model);
+  net_ = load_backbone(online_.backbone, online_.backbone_model, online_.models_dir);
   for (auto [size, batch] : warm)
     net_->forward(std::vector<cv::Mat>(batch, cv::Mat(size, size, CV_8UC3, cv::Scalar::all(0))));
   features_ = std::make_unique<PatchFeatures>(*net_);

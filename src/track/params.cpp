@@ -123,6 +123,8 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
                                         "detections", &P::redetection));
     f.push_back(field<P>("reacquire_frames", "confident detections in a row that end a loss", &P::reacquire_frames,
                          {1, 100}));
+    f.push_back(field<P>("max_update_jump", "no samples stored after the centre moved more than this many widths "
+                                            "or heights (0: any jump)", &P::max_update_jump, {0, 100}));
     f.push_back(field<P>("forward_candidates", "ablation: candidates forwarded as patches (MDNet_N's way)",
                          &P::forward_candidates));
     f.push_back(field<P>("forward_samples", "ablation: training samples forwarded as patches", &P::forward_samples));

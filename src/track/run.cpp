@@ -1,6 +1,7 @@
 // The tracking loop: frames in, boxes / stats / annotated video out.
 #include "ilnet/run.hpp"
 
+#include <filesystem>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -19,7 +20,10 @@
 #include <opencv2/videoio.hpp>
 
 #include "ilnet/error.hpp"
+#include "data/video_file.hpp"
 #include "score_map_image.hpp"
+
+namespace fs = std::filesystem;
 
 namespace ilnet {
 

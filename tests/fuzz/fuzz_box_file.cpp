@@ -1,6 +1,10 @@
 // Box files (ground truth, results, VOT polygons) and --init text.
+#include <filesystem>
+
 #include "fuzz_util.hpp"
 #include "ilnet/data.hpp"
+
+namespace fs = std::filesystem;
 
 using namespace ilnet;
 

@@ -1,6 +1,10 @@
 // MatConvNet simplenn .mat files (MATLAB level 5, read by libmatio).
+#include <filesystem>
+
 #include "fuzz_util.hpp"
 #include "nn/models.hpp"
+
+namespace fs = std::filesystem;
 
 using namespace ilnet;
 

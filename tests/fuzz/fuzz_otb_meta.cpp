@@ -1,7 +1,11 @@
 // otb_meta.json (and, after a line "--attrs--", attrs.txt) of an OTB sequence
 // folder with frames 1..5 and five ground-truth boxes.
+#include <filesystem>
+
 #include "fuzz_util.hpp"
 #include "ilnet/data.hpp"
+
+namespace fs = std::filesystem;
 
 using namespace ilnet;
 

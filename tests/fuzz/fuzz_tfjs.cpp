@@ -1,9 +1,13 @@
 // tfjs graph models: the input is model.json, then after a line "--shard--"
 // the bytes of its one weight shard, weights.bin. The output asked for is the
 // node ending in "out".
+#include <filesystem>
+
 #include "fuzz_util.hpp"
 #include "graph_check.hpp"
 #include "nn/models.hpp"
+
+namespace fs = std::filesystem;
 
 using namespace ilnet;
 

@@ -1,7 +1,11 @@
 // TFLite flatbuffers; the output asked for is the tensor named like "out".
+#include <filesystem>
+
 #include "fuzz_util.hpp"
 #include "graph_check.hpp"
 #include "nn/models.hpp"
+
+namespace fs = std::filesystem;
 
 using namespace ilnet;
 

@@ -1,8 +1,12 @@
 // The toolkit's annotation layout: OTB_meta.json beside groundtruth/<Seq>/.
 // The input is the meta file; after a line "--A--" comes sequence A's ground
 // truth (else a fixed one), sequence B's is fixed.
+#include <filesystem>
+
 #include "fuzz_util.hpp"
 #include "ilnet/data.hpp"
+
+namespace fs = std::filesystem;
 
 using namespace ilnet;
 

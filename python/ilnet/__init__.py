@@ -1,0 +1,125 @@
+"""ilnet: fast CNN single-object trackers (ILNET, MDNet_N) on the CPU.
+
+A thin layer over the C++ library. Boxes are (x, y, w, h) in box-file
+coordinates (1-based, as OTB ground truth and ``ilnet track -o`` write them):
+give a tracker the first ground-truth line and compare what it returns with
+the ground truth directly. Frames are HxWx3 uint8 numpy arrays, BGR as OpenCV
+reads them; pass ``rgb=True`` for PIL / got10k images.
+
+    import cv2, ilnet
+    t = ilnet.create_tracker("ilnet", seed=0)
+    t.init(cv2.imread("0001.jpg"), (x, y, w, h))
+    r = t.update(cv2.imread("0002.jpg"))   # r.box, r.score, r.located
+"""
+from collections import namedtuple
+
+from ._ilnet import (Error, default_models_dir, default_tracker_name, format_box, is_randomised,
+                     read_box_file, tracker_names)
+from . import _ilnet
+
+__all__ = ["Error", "Tracker", "TrackResult", "create_tracker", "tracker_names", "tracker_params",
+           "default_tracker_name", "default_models_dir", "is_randomised", "read_box_file", "format_box",
+           "score", "evaluate", "track"]
+
+TrackResult = namedtuple("TrackResult", ["box", "score", "located"])
+TrackResult.__doc__ = """One frame's result: box (x, y, w, h) in box-file coordinates; score, the
+confidence in [0, 1] or None for trackers without one; located, False when the tracker
+lost the target (the box is then the last located one)."""
+
+
+def _params(params):
+    out = {}
+    for name, value in (params or {}).items():
+        out[str(name)] = ("true" if value else "false") if isinstance(value, bool) else str(value)
+    return out
+
+
+class Tracker:
+    """A tracker built by name (``tracker_names()``); see create_tracker()."""
+
+    def __init__(self, name=None, seed=0, params=None, backbone="", models_dir="", threads=0):
+        self._t = _ilnet.Tracker(name or default_tracker_name(), int(seed), _params(params), backbone or "",
+                                 str(models_dir or ""), int(threads))
+
+    @property
+    def name(self):
+        return self._t.name
+
+    @property
+    def randomised(self):
+        """True when the boxes depend on the seed."""
+        return self._t.randomised
+
+    @property
+    def provides_score(self):
+        return self._t.provides_score
+
+    def init(self, frame, box, rgb=False):
+        """Starts on ``frame`` at ``box`` (x, y, w, h, box-file coordinates)."""
+        self._t.init(frame, tuple(float(v) for v in box), rgb)
+
+    def update(self, frame, rgb=False):
+        """Tracks into the next frame (of the init frame's size): a TrackResult."""
+        r = self._t.update(frame, rgb)
+        return TrackResult(r["box"], r["score"], r["located"])
+
+    def stage_times(self):
+        """Accumulated seconds per stage (CNN trackers), keyed by stage name."""
+        return self._t.stage_times()
+
+
+def create_tracker(name=None, seed=0, params=None, backbone="", models_dir="", threads=0):
+    """A tracker by name (default: the library's default, ILNET).
+
+    seed fixes every random choice; params maps parameter names (see
+    tracker_params(name)) to values; threads: OpenMP threads (0: the calling
+    thread's setting). Raises ilnet.Error for an unknown name or parameter.
+    """
+    return Tracker(name, seed, params, backbone, models_dir, threads)
+
+
+def tracker_params(name):
+    """{parameter: (default, help)} of a tracker."""
+    return _ilnet.tracker_params(name)
+
+
+def score(results, dataset, sequences=(), strict=False):
+    """OTB scores of result folders: ``results`` maps a name to a folder of
+    <Seq>.txt; the summary ``ilnet score --json`` writes, as a dict (plus
+    "warnings")."""
+    return _ilnet.score({str(k): str(v) for k, v in results.items()}, str(dataset), list(sequences), strict)
+
+
+def evaluate(dataset, trackers, out, sequences=(), seeds=1, first_seed=0, jobs=1, threads=0, params=None,
+             backbone="", models_dir="", external=None):
+    """``ilnet eval``: runs the trackers over a dataset into ``out`` and returns
+    summary.json as a dict."""
+    if isinstance(trackers, str):
+        trackers = [trackers]
+    return _ilnet.evaluate(str(dataset), list(trackers), str(out), list(sequences), int(seeds), int(first_seed),
+                           int(jobs), int(threads), _params(params), backbone or "", str(models_dir or ""),
+                           {str(k): str(v) for k, v in (external or {}).items()})
+
+
+def track(frames, init_box, tracker=None, seed=0, rgb=False, **options):
+    """pysot / pytracking style: runs a tracker over ``frames`` (arrays, or
+    image paths read with OpenCV) from ``init_box`` in the first one.
+    Returns (boxes, times): one box per frame (the first is init_box) and the
+    seconds each frame took."""
+    import time
+    t = tracker if isinstance(tracker, Tracker) else create_tracker(tracker, seed=seed, **options)
+    boxes, times = [], []
+    for i, frame in enumerate(frames):
+        if isinstance(frame, str):
+            import cv2
+            path, frame = frame, cv2.imread(frame, cv2.IMREAD_COLOR)
+            if frame is None:
+                raise Error("%s: cannot be read as an image" % path)
+        start = time.perf_counter()
+        if i == 0:
+            t.init(frame, init_box, rgb=rgb)
+            boxes.append(tuple(float(v) for v in init_box))
+        else:
+            boxes.append(t.update(frame, rgb=rgb).box)
+        times.append(time.perf_counter() - start)
+    return boxes, times

@@ -1,0 +1,177 @@
+// The Python module's native part (ilnet._ilnet): a thin layer over the C++
+// API. Boxes cross in box-file coordinates (1-based, as OTB writes them), so
+// a toolkit passes its ground-truth line and gets back what `ilnet track -o`
+// writes; frames are HxWx3 uint8 arrays, BGR unless rgb=True. init/update
+// release the GIL.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "ilnet/ilnet.hpp"
+
+namespace py = pybind11;
+
+namespace {
+
+using FileBox = std::tuple<double, double, double, double>;
+
+ilnet::Box to_box(const FileBox& b) {
+  const auto [x, y, w, h] = b;
+  return {x, y, w, h};
+}
+FileBox to_tuple(const ilnet::Box& b) { return {b.x, b.y, b.w, b.h}; }
+
+// A frame as a cv::Mat over the array's memory (no copy for C-contiguous BGR;
+// an RGB frame is converted into `storage`). The array must stay alive.
+cv::Mat frame_of(const py::array& array, bool rgb, cv::Mat& storage) {
+  if (array.ndim() != 3 || array.shape(2) != 3)
+    throw ilnet::Error("frame: expected an HxWx3 array, got " + std::to_string(array.ndim()) + " dimensions" +
+                       (array.ndim() == 3 ? " with " + std::to_string(array.shape(2)) + " channels" : ""));
+  if (!py::isinstance<py::array_t<std::uint8_t>>(array) || array.dtype().kind() != 'u' || array.itemsize() != 1)
+    throw ilnet::Error("frame: expected uint8 pixels, got dtype " + std::string(py::str(array.dtype())));
+  if (array.shape(0) == 0 || array.shape(1) == 0) throw ilnet::Error("frame: the image is empty");
+  const auto contiguous = py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>::ensure(array);
+  cv::Mat view(int(array.shape(0)), int(array.shape(1)), CV_8UC3, const_cast<std::uint8_t*>(contiguous.data()));
+  if (rgb) {
+    cv::cvtColor(view, storage, cv::COLOR_RGB2BGR);
+    return storage;
+  }
+  if (contiguous.ptr() != array.ptr()) {  // a strided view was copied: keep the copy
+    view.copyTo(storage);
+    return storage;
+  }
+  return view;
+}
+
+// One tracker; init/update run without the GIL.
+class PyTracker {
+ public:
+  PyTracker(const std::string& name, std::uint64_t seed, const std::map<std::string, std::string>& params,
+            const std::string& backbone, const std::string& models_dir, int threads) {
+    ilnet::TrackerOptions o(seed, backbone, {}, threads, false);
+    o.params = params;
+    o.models_dir = models_dir;
+    py::gil_scoped_release release;
+    tracker_ = ilnet::create_tracker(name, o);
+  }
+  void init(const py::array& frame, const FileBox& box, bool rgb) {
+    cv::Mat storage;
+    const cv::Mat image = frame_of(frame, rgb, storage);
+    const ilnet::Box file_box = to_box(box);
+    ilnet::check_file_box(file_box, image.cols, image.rows, "init box");
+    py::gil_scoped_release release;
+    tracker_->init(image, ilnet::from_otb(file_box));
+    size_ = image.size();
+  }
+  py::dict update(const py::array& frame, bool rgb) {
+    if (size_.empty()) throw ilnet::Error(tracker_->name() + ": update() called before init()");
+    cv::Mat storage;
+    const cv::Mat image = frame_of(frame, rgb, storage);
+    if (image.size() != size_)
+      throw ilnet::Error("frame: " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                         " differs from the init frame's " + std::to_string(size_.width) + "x" +
+                         std::to_string(size_.height));
+    ilnet::TrackResult r;
+    {
+      py::gil_scoped_release release;
+      r = tracker_->update(image);
+    }
+    py::dict out;
+    out["box"] = to_tuple(ilnet::to_otb(r.box));
+    out["score"] = r.score ? py::object(py::float_(*r.score)) : py::object(py::none());
+    out["located"] = r.located;
+    return out;
+  }
+  std::string name() const { return tracker_->name(); }
+  bool randomised() const { return tracker_->randomised(); }
+  bool provides_score() const { return tracker_->provides_score(); }
+  std::map<std::string, double> stage_times() const { return tracker_->stage_times(); }
+
+ private:
+  std::unique_ptr<ilnet::Tracker> tracker_;
+  cv::Size size_;
+};
+
+py::object json_loads(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
+
+}  // namespace
+
+PYBIND11_MODULE(_ilnet, m) {
+  m.doc() = "ilnet: CNN single-object trackers (ILNET, MDNet_N) on the CPU";
+  static py::exception<ilnet::Error> error(m, "Error", PyExc_RuntimeError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const ilnet::Error& e) {
+      error(e.what());
+    }
+  });
+
+  py::class_<PyTracker>(m, "Tracker")
+      .def(py::init<const std::string&, std::uint64_t, const std::map<std::string, std::string>&,
+                    const std::string&, const std::string&, int>(),
+           py::arg("name"), py::arg("seed"), py::arg("params"), py::arg("backbone"), py::arg("models_dir"),
+           py::arg("threads"))
+      .def("init", &PyTracker::init, py::arg("frame"), py::arg("box"), py::arg("rgb") = false)
+      .def("update", &PyTracker::update, py::arg("frame"), py::arg("rgb") = false)
+      .def_property_readonly("name", &PyTracker::name)
+      .def_property_readonly("randomised", &PyTracker::randomised)
+      .def_property_readonly("provides_score", &PyTracker::provides_score)
+      .def("stage_times", &PyTracker::stage_times);
+
+  m.def("tracker_names", &ilnet::tracker_names);
+  m.def("default_tracker_name", &ilnet::default_tracker_name);
+  m.def("tracker_params", [](const std::string& tracker) {
+    std::map<std::string, std::pair<std::string, std::string>> out;
+    for (const auto& p : ilnet::tracker_params(tracker)) out[p.name] = {p.default_value, p.help};
+    return out;
+  });
+  m.def("is_randomised", &ilnet::is_randomised);
+  m.def("default_models_dir", &ilnet::default_models_dir);
+  m.def("read_box_file", [](const std::filesystem::path& file) {
+    std::vector<FileBox> out;
+    for (const auto& b : ilnet::read_box_file(file)) out.push_back(to_tuple(b));
+    return out;
+  });
+  m.def("format_box", [](const FileBox& b) { return ilnet::format_box(to_box(b)); });
+  m.def(
+      "score",
+      [](const std::map<std::string, std::filesystem::path>& results, const std::filesystem::path& dataset,
+         const std::vector<std::string>& sequences, bool strict) {
+        std::vector<std::string> warnings;
+        const auto annotations = ilnet::load_annotations(dataset, sequences);
+        std::vector<std::pair<std::string, std::filesystem::path>> named(results.begin(), results.end());
+        const auto summaries = ilnet::score_results(named, annotations, strict, warnings);
+        py::dict out = json_loads(ilnet::summary_json(summaries, annotations));
+        out["warnings"] = warnings;
+        return out;
+      },
+      py::arg("results"), py::arg("dataset"), py::arg("sequences") = std::vector<std::string>{},
+      py::arg("strict") = false);
+  m.def(
+      "evaluate",
+      [](const std::filesystem::path& dataset, const std::vector<std::string>& trackers,
+         const std::filesystem::path& out, const std::vector<std::string>& sequences, int seeds,
+         std::uint64_t first_seed, int jobs, int threads, const std::map<std::string, std::string>& params,
+         const std::string& backbone, const std::string& models_dir,
+         const std::map<std::string, std::filesystem::path>& external) {
+        ilnet::EvalOptions o;
+        o.dataset = dataset, o.trackers = trackers, o.out = out, o.sequences = sequences;
+        o.seeds = seeds, o.first_seed = first_seed, o.jobs = jobs, o.threads = threads;
+        o.params = params, o.backbone = backbone, o.models_dir = models_dir;
+        for (const auto& e : external) o.external.push_back(e);
+        ilnet::EvalReport report;
+        {
+          py::gil_scoped_release release;
+          report = ilnet::run_evaluation(o);
+        }
+        return json_loads(ilnet::summary_json(report.trackers, report.annotations, report.failed));
+      },
+      py::arg("dataset"), py::arg("trackers"), py::arg("out"), py::arg("sequences") = std::vector<std::string>{},
+      py::arg("seeds") = 1, py::arg("first_seed") = 0, py::arg("jobs") = 1, py::arg("threads") = 0,
+      py::arg("params") = std::map<std::string, std::string>{}, py::arg("backbone") = "",
+      py::arg("models_dir") = "", py::arg("external") = std::map<std::string, std::filesystem::path>{});
+}
