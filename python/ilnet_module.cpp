@@ -30,7 +30,7 @@ cv::Mat frame_of(const py::array& array, bool rgb, cv::Mat& storage) {
   if (array.ndim() != 3 || array.shape(2) != 3)
     throw ilnet::Error("frame: expected an HxWx3 array, got " + std::to_string(array.ndim()) + " dimensions" +
                        (array.ndim() == 3 ? " with " + std::to_string(array.shape(2)) + " channels" : ""));
-  if (!py::isinstance<py::array_t<std::uint8_t>>(array) || array.dtype().kind() != 'u' || array.itemsize() != 1)
+  if (!py::isinstance<py::array_t<std::uint8_t>>(array))  // the dtype itself, not a cast of it
     throw ilnet::Error("frame: expected uint8 pixels, got dtype " + std::string(py::str(array.dtype())));
   if (array.shape(0) == 0 || array.shape(1) == 0) throw ilnet::Error("frame: the image is empty");
   const auto contiguous = py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>::ensure(array);

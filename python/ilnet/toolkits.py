@@ -29,7 +29,8 @@ class GOT10kTracker(_Got10kBase):
 
     Images are PIL images or RGB arrays, as got10k reads them; boxes are what
     the toolkit reads from its ground truth and writes back, (x, y, w, h).
-    A fixed seed makes the tracker deterministic."""
+    A fixed seed makes the tracker deterministic. ``last`` holds the last
+    update's ilnet.TrackResult (its score and located flag)."""
 
     def __init__(self, tracker="ilnet", seed=0, name=None, **options):
         self._tracker = create_tracker(tracker, seed=seed, **options)

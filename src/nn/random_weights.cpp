@@ -2,7 +2,6 @@
 #include <cmath>
 #include <random>
 
-#include "models.hpp"
 #include "reference.hpp"
 
 namespace ilnet::nn {
