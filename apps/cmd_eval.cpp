@@ -38,6 +38,7 @@ Command add_eval_command(CLI::App& app) {
   app.add_flag("--strict", o->strict, "An external result shorter than its ground truth, or missing a sequence, is an error");
   return [o, trackers, sequences, external, out, threads, params] {
     use_threads(*threads);
+    if (o->jobs > 1) cv::setNumThreads(1);  // OpenCV's pool: parallel over sequences, not inside a tracker
     o->params = parse_params(*params);
     o->threads = threads->threads;
     o->adaptive_threads = threads->adaptive;

@@ -22,8 +22,8 @@ Command add_models_command(CLI::App& app) {
         const auto net = load_backbone(b.name, "", *models_dir);
         const auto& info = net->info();
         const cv::Size out = net->output_size({299, 299});
-        std::printf("             stride %d, %d channels (stride 8: %d), receptive field %d, 299x299 -> %dx%d\n",
-                    info.stride, info.channels, info.stride8_channels, info.receptive_field, out.width, out.height);
+        std::printf("             stride %d, %d channels, receptive field %d, 299x299 -> %dx%d\n", info.stride,
+                    info.channels, info.receptive_field, out.width, out.height);
       } catch (const Error& e) {
         std::printf("             cannot be loaded: %s\n", e.what());
         ++broken;

@@ -214,7 +214,7 @@ int run_track(const TrackArgs& a, const std::string& default_out) {
   else if (!seq.groundtruth.empty()) init = seq.groundtruth.front();
   else throw Error(input + ": no ground truth to start from; give --init x,y,w,h");
   const std::string what = a.init.empty() ? seq.groundtruth_file.string() + ":1" : std::string("--init");
-  if (!init.valid()) check_file_box(init, 1, 1, what);  // throws with the box and where it came from
+  if (!init.valid()) check_init_box(init, 1, 1, what);  // throws with the box and where it came from
 
   TrackerOptions tracker_options{a.seed, a.backbone, a.backbone_model, threads.threads, threads.adaptive};
   tracker_options.params = parse_params(a.params);
@@ -223,6 +223,7 @@ int run_track(const TrackArgs& a, const std::string& default_out) {
   RunOptions options;
   options.boxes_out = boxes_out;
   options.init_source = what;
+  options.score_note = tracker_info(a.tracker).score_note;
   options.stats_out = a.stats;
   options.video_out = a.video_out;
   options.score_map_dir = a.score_maps;
@@ -252,7 +253,7 @@ int run_track(const TrackArgs& a, const std::string& default_out) {
   if (!boxes_on_stdout) std::fprintf(report, "boxes: %s\n", options.boxes_out.string().c_str());
   if (!a.stats.empty()) std::fprintf(report, "stats: %s\n", a.stats.c_str());
   if (!a.video_out.empty()) std::fprintf(report, "video: %s\n", a.video_out.c_str());
-  if (!tracker->provides_score()) std::fprintf(report, "score: none (%s)\n", tracker->score_note().c_str());
+  if (!tracker->provides_score()) std::fprintf(report, "score: none (%s)\n", options.score_note.c_str());
   if (!s.damaged_frames.empty()) std::fprintf(report, "damaged frames: %zu (listed in the stats)\n", s.damaged_frames.size());
   if (s.interrupted_by) {
     std::fprintf(stderr, "ilnet: interrupted by %s after %zu frames; what was tracked is written\n",
@@ -304,7 +305,7 @@ Command add_trackers_command(CLI::App& app) {
       std::string what;
       try {
         auto t = create_tracker(name);
-        what = std::string(t->randomised() ? "randomised" : "deterministic") +
+        what = std::string(tracker_info(name).randomised ? "randomised" : "deterministic") +
                (t->provides_score() ? ", gives a confidence score" : ", no confidence score");
       } catch (const Error& e) {
         what = std::string("cannot be built here: ") + e.what();

@@ -28,7 +28,7 @@ nn::GraphBackbone* backbone(const std::string& name) {
     try {
       slot = load_backbone(name);
     } catch (const std::exception&) {
-      if (name == "vggm") slot = nn::make_vggm(nn::random_vggm_weights(1), "random weights");
+      if (name == "vggm") slot = nn::make_vggm(nn::random_vggm_weights(1), "random weights")->new_backbone();
     }
   }
   return dynamic_cast<nn::GraphBackbone*>(slot.get());
@@ -47,7 +47,7 @@ void forward(benchmark::State& state, const std::string& name, int size, int bat
   }
   net->forward(images);  // builds and caches the plan
   for (auto _ : state) benchmark::DoNotOptimize(net->forward(images));
-  const double flops = nn::conv_flops(net->graph(), net->tap(false), {batch, size, size, 3});
+  const double flops = nn::conv_flops(net->graph(), net->tap(), {batch, size, size, 3});
   state.counters["GFLOP/s"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["GFLOP"] = flops * 1e-9;
 }

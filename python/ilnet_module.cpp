@@ -46,24 +46,31 @@ cv::Mat frame_of(const py::array& array, bool rgb, cv::Mat& storage) {
   return view;
 }
 
+// An immutable network shared by trackers (ilnet::Model).
+struct PyModel {
+  std::shared_ptr<const ilnet::Model> model;
+};
+
 // One tracker; init/update run without the GIL.
 class PyTracker {
  public:
   PyTracker(const std::string& name, std::uint64_t seed, const std::map<std::string, std::string>& params,
-            const std::string& backbone, const std::string& models_dir, int threads) {
+            const std::string& backbone, const std::string& models_dir, int threads, const PyModel* model)
+      : info_(ilnet::tracker_info(name)) {
     ilnet::TrackerOptions o(seed, backbone, {}, threads, false);
     o.params = params;
     o.models_dir = models_dir;
+    if (model) o.model = model->model;
     py::gil_scoped_release release;
     tracker_ = ilnet::create_tracker(name, o);
   }
   void init(const py::array& frame, const FileBox& box, bool rgb) {
     cv::Mat storage;
     const cv::Mat image = frame_of(frame, rgb, storage);
-    const ilnet::Box file_box = to_box(box);
-    ilnet::check_file_box(file_box, image.cols, image.rows, "init box");
+    const ilnet::Box start = ilnet::from_otb(to_box(box));
+    ilnet::check_init_box(start, image.cols, image.rows, "init box");
     py::gil_scoped_release release;
-    tracker_->init(image, ilnet::from_otb(file_box));
+    tracker_->init(image, start);
     size_ = image.size();
   }
   py::dict update(const py::array& frame, bool rgb) {
@@ -86,11 +93,15 @@ class PyTracker {
     return out;
   }
   std::string name() const { return tracker_->name(); }
-  bool randomised() const { return tracker_->randomised(); }
+  bool randomised() const { return info_.randomised; }
   bool provides_score() const { return tracker_->provides_score(); }
-  std::map<std::string, double> stage_times() const { return tracker_->stage_times(); }
+  std::map<std::string, double> stage_times() const {
+    const auto* d = tracker_->diagnostics();
+    return d ? d->stage_times() : ilnet::StageTimes();
+  }
 
  private:
+  ilnet::TrackerInfo info_;
   std::unique_ptr<ilnet::Tracker> tracker_;
   cv::Size size_;
 };
@@ -110,11 +121,23 @@ PYBIND11_MODULE(_ilnet, m) {
     }
   });
 
+  py::class_<PyModel>(m, "Model")
+      .def_property_readonly("name", [](const PyModel& m) { return m.model->info().name; })
+      .def_property_readonly("description", [](const PyModel& m) { return m.model->info().description; })
+      .def_property_readonly("source", [](const PyModel& m) { return m.model->info().source; });
+  m.def(
+      "load_model",
+      [](const std::string& name, const std::string& model_path, const std::filesystem::path& models_dir) {
+        py::gil_scoped_release release;
+        return PyModel{ilnet::load_model(name, model_path, models_dir)};
+      },
+      py::arg("name"), py::arg("model_path") = "", py::arg("models_dir") = "");
+
   py::class_<PyTracker>(m, "Tracker")
       .def(py::init<const std::string&, std::uint64_t, const std::map<std::string, std::string>&,
-                    const std::string&, const std::string&, int>(),
+                    const std::string&, const std::string&, int, const PyModel*>(),
            py::arg("name"), py::arg("seed"), py::arg("params"), py::arg("backbone"), py::arg("models_dir"),
-           py::arg("threads"))
+           py::arg("threads"), py::arg("model").none(true))
       .def("init", &PyTracker::init, py::arg("frame"), py::arg("box"), py::arg("rgb") = false)
       .def("update", &PyTracker::update, py::arg("frame"), py::arg("rgb") = false)
       .def_property_readonly("name", &PyTracker::name)
@@ -133,7 +156,7 @@ PYBIND11_MODULE(_ilnet, m) {
   m.def("default_models_dir", &ilnet::default_models_dir);
   m.def("read_box_file", [](const std::filesystem::path& file) {
     std::vector<FileBox> out;
-    for (const auto& b : ilnet::read_box_file(file)) out.push_back(to_tuple(b));
+    for (const auto& b : ilnet::read_box_file(file)) out.push_back(to_tuple(ilnet::to_otb(b)));
     return out;
   });
   m.def("format_box", [](const FileBox& b) { return ilnet::format_box(to_box(b)); });

@@ -21,6 +21,7 @@ add_executable(ilnet_tests
   test_cnn_trackers.cpp
   test_threads.cpp
   test_box_regressor.cpp
+  test_public_api.cpp
 )
 target_link_libraries(ilnet_tests PRIVATE ilnet ilnet_eval ilnet_testing DNNL::dnnl GTest::gtest_main OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json PkgConfig::MATIO ${OpenCV_LIBS})
 target_include_directories(ilnet_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
@@ -42,9 +43,14 @@ set(ILNET_CONSUMER_FLAGS "")
 if(ILNET_SANITIZE)
   set(ILNET_CONSUMER_FLAGS "-fsanitize=address,undefined")
 endif()
+# The installed Python module is imported too where it is built.
+set(ILNET_CONSUMER_PYTHON "")
+if(ILNET_BUILD_PYTHON AND NOT ILNET_SANITIZE)
+  set(ILNET_CONSUMER_PYTHON "-DPYTHON=${PYTHON_EXECUTABLE}" "-DPYTHON_DIR=${ILNET_PYTHON_INSTALL_DIR}")
+endif()
 add_test(NAME Package.ConsumerBuildsAgainstTheInstalledTree
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
-          "-DCONSUMER_FLAGS=${ILNET_CONSUMER_FLAGS}"
+          "-DCONSUMER_FLAGS=${ILNET_CONSUMER_FLAGS}" ${ILNET_CONSUMER_PYTHON}
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/find_package_test -P ${CMAKE_SOURCE_DIR}/tests/find_package/check.cmake)
 set_tests_properties(Package.ConsumerBuildsAgainstTheInstalledTree PROPERTIES TIMEOUT 600)
 

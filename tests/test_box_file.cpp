@@ -34,10 +34,10 @@ TEST(BoxFile, ReadsCommaTabAndSpaceSeparators) {
   write_file(dir / "a.txt", "1,2,3,4\n5\t6\t7\t8\r\n9 10  11 12\n  13, 14 ,15,16  \n\n\n");
   const auto boxes = read_box_file(dir / "a.txt");
   ASSERT_EQ(boxes.size(), 4u);
-  EXPECT_EQ(boxes[0], (Box{1, 2, 3, 4}));
-  EXPECT_EQ(boxes[1], (Box{5, 6, 7, 8}));
-  EXPECT_EQ(boxes[2], (Box{9, 10, 11, 12}));
-  EXPECT_EQ(boxes[3], (Box{13, 14, 15, 16}));
+  EXPECT_EQ(boxes[0], (Box{0, 1, 3, 4}));  // the file is 1-based, a Box 0-based
+  EXPECT_EQ(boxes[1], (Box{4, 5, 7, 8}));
+  EXPECT_EQ(boxes[2], (Box{8, 9, 11, 12}));
+  EXPECT_EQ(boxes[3], (Box{12, 13, 15, 16}));
 }
 
 TEST(BoxFile, VotPolygonBecomesItsAxisAlignedBox) {
@@ -46,8 +46,8 @@ TEST(BoxFile, VotPolygonBecomesItsAxisAlignedBox) {
   write_file(dir / "vot.txt", "10,20,30,10,40,30,20,40\n1.5,2.5,11.5,2.5,11.5,7.5,1.5,7.5\n");
   const auto boxes = read_box_file(dir / "vot.txt");
   ASSERT_EQ(boxes.size(), 2u);
-  EXPECT_EQ(boxes[0], (Box{10, 10, 30, 30}));
-  EXPECT_EQ(boxes[1], (Box{1.5, 2.5, 10, 5}));
+  EXPECT_EQ(boxes[0], from_otb({10, 10, 30, 30}));
+  EXPECT_EQ(boxes[1], from_otb({1.5, 2.5, 10, 5}));
 }
 
 TEST(BoxFile, AcceptsNaNResults) {
@@ -82,8 +82,8 @@ TEST(BoxFile, EmptyMissingAndFolderAreErrors) {
 }
 
 TEST(BoxFile, ParseBoxFromText) {
-  EXPECT_EQ(parse_box("1,2,3,4", "--init"), (Box{1, 2, 3, 4}));
-  EXPECT_EQ(parse_box(" 1.5 2 3\t4 ", "--init"), (Box{1.5, 2, 3, 4}));
+  EXPECT_EQ(parse_box("1,2,3,4", "--init"), (Box{0, 1, 3, 4}));  // --init is 1-based, as box files
+  EXPECT_EQ(parse_box(" 1.5 2 3\t4 ", "--init"), (Box{0.5, 1, 3, 4}));
   EXPECT_THROW(parse_box("1,2,3", "--init"), Error);
   try {
     parse_box("1,2,a,4", "--init");
@@ -115,7 +115,7 @@ TEST(BoxFile, SkipsAUtf8ByteOrderMark) {
   write_file(dir / "bom.txt", "\xEF\xBB\xBF" "160,120,20,30\n161,121,20,30\n");
   const auto boxes = read_box_file(dir / "bom.txt");
   ASSERT_EQ(boxes.size(), 2u);
-  EXPECT_EQ(boxes[0], (Box{160, 120, 20, 30}));
+  EXPECT_EQ(boxes[0], from_otb({160, 120, 20, 30}));
   // Only at the very start: a mark inside the file is still garbage.
   write_file(dir / "late.txt", "1,2,3,4\n\xEF\xBB\xBF" "160,120,20,30\n");
   expect_box_file_error(dir / "late.txt", (dir / "late.txt").string() + ":2:", "is not a number");
@@ -145,9 +145,9 @@ TEST(BoxFile, RejectsHexInfinityAndAbsurdMagnitudes) {
   write_file(f, "+1.5,-2,3e1,4.0E+1\n-nan,NaN,nan,NAN\n.5,5.,1e-2,10000000\n");
   const auto boxes = read_box_file(f);
   ASSERT_EQ(boxes.size(), 3u);
-  EXPECT_EQ(boxes[0], (Box{1.5, -2, 30, 40}));
+  EXPECT_EQ(boxes[0], from_otb({1.5, -2, 30, 40}));
   EXPECT_TRUE(std::isnan(boxes[1].w));
-  EXPECT_EQ(boxes[2], (Box{0.5, 5, 0.01, 1e7}));
+  EXPECT_EQ(boxes[2], from_otb({0.5, 5, 0.01, 1e7}));
   EXPECT_THROW(parse_box("0x10,1,1,1", "--init"), Error);
   EXPECT_THROW(parse_box("1,1,1e300,1", "--init"), Error);
 }
@@ -169,13 +169,13 @@ TEST(Box, FormatPrintsHugeNumbersInFull) {
 TEST(Box, FirstBoxErrorsPrintFileCoordinates) {
   // The line "1000,1000,50,50" of a box file (1-based) used to be reported as
   // "box 999,999,50,50".
-  const std::string msg = error_of([] { check_file_box({1000, 1000, 50, 50}, 160, 120, "gt.txt:1"); });
+  const std::string msg = error_of([] { check_init_box(from_otb({1000, 1000, 50, 50}), 160, 120, "gt.txt:1"); });
   EXPECT_EQ(msg.rfind("gt.txt:1: box 1000,1000,50,50 lies outside the 160x120 frame", 0), 0u) << msg;
-  EXPECT_NE(error_of([] { check_file_box({1, 1, 0, 5}, 160, 120, "--init"); }).find("box 1,1,0,5 must have"),
+  EXPECT_NE(error_of([] { check_init_box(from_otb({1, 1, 0, 5}), 160, 120, "--init"); }).find("box 1,1,0,5 must have"),
             std::string::npos);
   // 1-based: x = 161 is the first column past a 160-wide frame, x = 160 its last.
-  EXPECT_NE(error_of([] { check_file_box({161, 1, 5, 5}, 160, 120, "--init"); }), "");
-  EXPECT_EQ(error_of([] { check_file_box({160, 120, 5, 5}, 160, 120, "--init"); }), "");
+  EXPECT_NE(error_of([] { check_init_box(from_otb({161, 1, 5, 5}), 160, 120, "--init"); }), "");
+  EXPECT_EQ(error_of([] { check_init_box(from_otb({160, 120, 5, 5}), 160, 120, "--init"); }), "");
 }
 
 TEST(Box, RunReportsTheFirstBoxAsTheFileWroteIt) {
@@ -196,6 +196,6 @@ TEST(Box, RunReportsTheFirstBoxAsTheFileWroteIt) {
   options.boxes_out = dir / "boxes.txt";
   options.init_source = "gt.txt:1";
   auto tracker = create_tracker("kcf");
-  const std::string msg = error_of([&] { run_tracker(*tracker, frames, {1000, 1000, 50, 50}, options); });
+  const std::string msg = error_of([&] { run_tracker(*tracker, frames, from_otb({1000, 1000, 50, 50}), options); });
   EXPECT_NE(msg.find("gt.txt:1: box 1000,1000,50,50 lies outside"), std::string::npos) << msg;
 }

@@ -22,7 +22,9 @@ TEST(Cli, TrackWritesBoxesStatsAndVideo) {
   EXPECT_NE(r.out.find("15 frames"), std::string::npos) << r.out;
   const auto boxes = read_box_file(dir / "out/boxes.txt");
   ASSERT_EQ(boxes.size(), 15u);
-  EXPECT_EQ(boxes[0], to_otb(SyntheticScene{}.box(0)));  // frame 1 = the initial box, 1-based
+  EXPECT_EQ(boxes[0], SyntheticScene{}.box(0));  // frame 1 = the initial box
+  EXPECT_EQ(read_file(dir / "out/boxes.txt").substr(0, read_file(dir / "out/boxes.txt").find('\n')),
+            format_box(to_otb(SyntheticScene{}.box(0))));  // written 1-based
   const auto stats = nlohmann::json::parse(read_file(dir / "out/stats.json"));
   EXPECT_EQ(stats.at("tracker"), "csrt");
   EXPECT_EQ(stats.at("seed"), 3);
@@ -47,17 +49,17 @@ TEST(Cli, TrackVideoAndImageFolderWithInit) {
   SyntheticScene scene;
   scene.frames = 10;
   scene.write_video(dir / "clip.avi");
-  const Box init = to_otb(scene.box(0));
-  auto r = run_ilnet("track " + q(dir / "clip.avi") + " --init " + format_box(init) + " -o " + q(dir / "v.txt"));
+  const Box init = scene.box(0);
+  auto r = run_ilnet("track " + q(dir / "clip.avi") + " --init " + format_file_box(init) + " -o " + q(dir / "v.txt"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(count_lines(dir / "v.txt"), 10u);
   EXPECT_EQ(read_box_file(dir / "v.txt")[0], init);
   // Boxes on stdout when --out is not given.
   scene.write_otb(dir / "S");
-  r = run_ilnet("track " + q(dir / "S" / "img") + " --tracker kcf --init " + format_box(init) + " --max-frames 5");
+  r = run_ilnet("track " + q(dir / "S" / "img") + " --tracker kcf --init " + format_file_box(init) + " --max-frames 5");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 5);
-  EXPECT_EQ(r.out.substr(0, r.out.find('\n')), format_box(init));
+  EXPECT_EQ(r.out.substr(0, r.out.find('\n')), format_file_box(init));
 }
 
 TEST(Cli, UnreadableFrameKeepsTheBoxesAlreadyWritten) {

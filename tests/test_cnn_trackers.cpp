@@ -1,5 +1,7 @@
 // ILNET and MDNet_N end to end: seeds, re-initialisation, the lost flag, and
 // a regression run on a real OTB sequence.
+#include <thread>
+
 #include <nlohmann/json.hpp>
 
 #include "ilnet/data.hpp"
@@ -33,11 +35,11 @@ TEST(CnnTrackers, SameSeedSameBoxesAndScoresInRange) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
   const SyntheticScene scene = scene_for_cnn();
   // MDNet_N with fewer first-frame samples: the same code, a faster test.
-  track::MdnetParams light;
+  MdnetParams light;
   light.init_positives = 100, light.init_negatives = 400, light.candidates = 64;
   light.update_positives = 20, light.update_negatives = 50;
   auto make = [&](const std::string& name, std::uint64_t seed) {
-    return name == "mdnet" ? track::make_mdnet(light, seed) : create_tracker(name, TrackerOptions{seed});
+    return name == "mdnet" ? create_mdnet(light, seed) : create_tracker(name, TrackerOptions{seed});
   };
   for (const std::string name : {"ilnet", "mdnet"}) {
     auto a = make(name, 5);
@@ -58,6 +60,35 @@ TEST(CnnTrackers, SameSeedSameBoxesAndScoresInRange) {
     for (std::size_t i = 0; i < rc.size(); ++i) differs |= !(rc[i].box == ra[i].box);
     EXPECT_TRUE(differs) << name << ": another seed, the same boxes";
   }
+}
+
+// One immutable model shared by two trackers running in two threads: each
+// gives the boxes it gives alone (per-call state is per tracker).
+TEST(CnnTrackers, TwoTrackersSharingOneModelInTwoThreadsTrackAsAlone) {
+  ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
+  const SyntheticScene scene = scene_for_cnn();
+  const auto model = load_model("mobilenetv3");
+  auto alone = create_ilnet({}, 2, nullptr, 1);
+  const auto want = run(*alone, scene, 8);
+  std::vector<TrackResult> got[2];
+  std::vector<std::thread> threads;
+  for (int k = 0; k < 2; ++k)
+    threads.emplace_back([&, k] {
+      auto t = create_ilnet({}, 2, model, 1);
+      got[k] = run(*t, scene, 8);
+    });
+  for (auto& t : threads) t.join();
+  for (const auto& g : got) {
+    ASSERT_EQ(g.size(), want.size());
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      EXPECT_EQ(g[i].box, want[i].box) << "frame " << i + 2;
+      EXPECT_EQ(g[i].score, want[i].score) << "frame " << i + 2;
+    }
+  }
+  // Through the name-based factory, a model of another backbone than the one named is an error.
+  TrackerOptions o{0, "vggm"};
+  o.model = model;
+  EXPECT_NE(error_of([&] { create_tracker("ilnet", o); }).find("the model given is 'mobilenetv3'"), std::string::npos);
 }
 
 TEST(CnnTrackers, IlnetFollowsASyntheticTargetAndReinitialises) {
@@ -100,9 +131,10 @@ TEST(CnnTrackers, LostTargetKeepsTheBoxAndSaysSo) {
     }
   }
   EXPECT_TRUE(lost) << "no loss reported on frames without the target";
-  const auto times = t->stage_times();
-  for (const char* stage : {"candidate_processing", "network_update", "first_frame_training", "frame_processing"})
-    EXPECT_TRUE(times.count(stage)) << stage;
+  ASSERT_NE(t->diagnostics(), nullptr);
+  const auto times = t->diagnostics()->stage_times();
+  for (const char* name : {stage::kCandidates, stage::kUpdate, stage::kFirstFrame, stage::kFrames})
+    EXPECT_TRUE(times.count(name)) << name;
 }
 
 // The target walks out of the frame: ILNET's boxes stay inside the image
@@ -199,8 +231,8 @@ TEST(CnnTrackers, IlnetStoresNoSamplesFromFramesThatJumpedTooFar) {
     if (!bound.empty()) o.params["max_update_jump"] = bound;
     auto t = create_tracker("ilnet", o);
     run(*t, scene, 6);
-    const auto times = t->stage_times();
-    const auto it = times.find("training_data_processing");
+    const auto times = t->diagnostics()->stage_times();
+    const auto it = times.find(stage::kTrainingData);
     return it == times.end() ? 0.0 : it->second;
   };
   EXPECT_GT(training_time(""), 0.0) << "the default bound keeps a smoothly moving target's frames";
@@ -227,9 +259,9 @@ TEST(CnnTrackers, IlnetRegressionOnCrossing) {
   cv::Mat frame;
   std::vector<Box> boxes;
   frames->next(frame);
-  t->init(frame, from_otb(seq.groundtruth[0]));
+  t->init(frame, seq.groundtruth[0]);
   boxes.push_back(seq.groundtruth[0]);
-  while (frames->next(frame)) boxes.push_back(to_otb(t->update(frame).box));
+  while (frames->next(frame)) boxes.push_back(t->update(frame).box);
   const double auc = score_sequence(seq.groundtruth, boxes).curves.auc();
   EXPECT_GT(auc, 0.6);
 }

@@ -34,7 +34,6 @@ class JitterTracker : public Tracker {
   }
   std::string name() const override { return "jitter"; }
   bool provides_score() const override { return true; }
-  bool randomised() const override { return true; }
 
  private:
   std::mt19937_64 rng_;
@@ -43,7 +42,8 @@ class JitterTracker : public Tracker {
 };
 
 const bool kRegistered = [] {
-  register_tracker("jitter", [](const TrackerOptions& o) { return std::make_unique<JitterTracker>(o.seed); });
+  register_tracker("jitter", [](const TrackerOptions& o) { return std::make_unique<JitterTracker>(o.seed); },
+                   TrackerInfo{true, "", "", ""});
   return true;
 }();
 
@@ -106,4 +106,11 @@ TEST(Evaluate, ChecksNamesAndExternalFoldersBeforeWork) {
     EXPECT_NE(std::string(e.what()).find("missing: no such results folder"), std::string::npos) << e.what();
   }
   EXPECT_FALSE(fs::exists(dir / "out"));
+  // A CNN tracker's model is read once, before any run: a bad one stops the
+  // evaluation before it writes anything (a non-CNN tracker needs none).
+  o.external.clear();
+  o.trackers = {"kcf", "ilnet"};
+  o.backbone_model = (dir / "none.json").string();
+  EXPECT_NE(error_of([&] { run_evaluation(o); }).find("none.json"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir / "out" / "kcf" / "A.txt"));
 }

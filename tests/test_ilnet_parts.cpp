@@ -303,7 +303,7 @@ TEST(Samples, AspectVariesWidthAndHeightApart) {
 namespace {
 
 struct VggmRegions {
-  std::unique_ptr<nn::GraphBackbone> net = nn::make_vggm(nn::random_vggm_weights(21), "random");
+  std::unique_ptr<nn::GraphBackbone> net = nn::make_vggm(nn::random_vggm_weights(21), "random")->new_graph_backbone();
   cv::Mat frame;
   VggmRegions() {
     frame = cv::Mat(240, 320, CV_8UC3);

@@ -1,6 +1,7 @@
 // Every layer of the oneDNN engine against the naive reference, on seeded
 // random data over a table of shapes (ncnn-style: one test per layer).
 #include <random>
+#include <thread>
 
 #include <omp.h>
 
@@ -155,13 +156,27 @@ TEST(ElementwiseLayers, ActivationsAffineAddMulMatchReference) {
   }
 }
 
-TEST(SqueezeExciteLayer, MatchesReference) {
-  for (int c : {8, 24}) {
-    Graph g;
-    g.add_squeeze_excite("se", g.add_input("in", c), random_conv(c, c / 4, 1, window(1, 1, 0), true, Activation::kRelu, 2),
-                         random_conv(c / 4, c, 1, window(1, 1, 0), true, Activation::kHardSigmoid, 3));
-    expect_engine_matches_reference(g, random_tensor({2, 7, 6, c}, c));
-  }
+// Engines over one graph sharing an EngineShared (as a Model's backbones
+// do) compute what an engine of its own does, from two threads at once, and
+// reorder each convolution's weights once for both.
+TEST(Engine, EnginesSharingWeightsMatchOneOfItsOwnFromTwoThreads) {
+  Graph g;
+  int x = g.add_input("in", 3);
+  x = g.add_conv("c1", x, random_conv(3, 16, 1, window(3, 1, 1), true, Activation::kRelu, 7));
+  const int tap = g.add_conv("c2", x, random_conv(16, 8, 1, window(3, 2, 1), true, Activation::kNone, 8));
+  const Tensor input = random_tensor({2, 19, 17, 3}, 11);
+  Engine alone(g);
+  const Tensor want = alone.forward(input, {tap})[0];
+  auto shared = std::make_shared<EngineShared>();
+  Engine first(g, shared), second(g, shared);
+  Tensor a, b;
+  std::thread ta([&] { for (int i = 0; i < 5; ++i) a = first.forward(input, {tap})[0]; });
+  std::thread tb([&] { for (int i = 0; i < 5; ++i) b = second.forward(input, {tap})[0]; });
+  ta.join();
+  tb.join();
+  EXPECT_EQ(a.data, want.data);
+  EXPECT_EQ(b.data, want.data);
+  EXPECT_EQ(shared->reordered_weights(), 2u);  // one per convolution, not one per engine
 }
 
 TEST(Engine, CachesOnePlanPerShapeAndReusesBuffers) {

@@ -122,8 +122,26 @@ TEST(Backbones, FactoryListsAndNamesTheUnknown) {
 
 // Moving the input by one stride moves the map by one cell, and cell_center
 // says where each cell looks (valid-padding VGG-M: exactly).
+// ncnn's Net / Extractor split: backbones made from one Model compute the
+// same maps, and the model lives as long as the last of them.
+TEST(Backbones, BackbonesOfOneModelShareItAndComputeTheSame) {
+  std::shared_ptr<const Model> model = nn::make_vggm(nn::random_vggm_weights(9), "random");
+  auto a = model->new_backbone(), b = model->new_backbone();
+  cv::Mat img(139, 139, CV_8UC3);
+  cv::randu(img, 0, 255);
+  EXPECT_EQ(a->forward({img})[0].data, b->forward({img})[0].data);
+  EXPECT_EQ(a->info().name, model->info().name);
+  std::weak_ptr<const Model> weak = model;
+  model.reset();
+  EXPECT_FALSE(weak.expired()) << "a backbone must keep its model alive";
+  EXPECT_EQ(a->forward({img})[0].data, b->forward({img})[0].data);
+  a.reset();
+  b.reset();
+  EXPECT_TRUE(weak.expired());
+}
+
 TEST(Geometry, VggmShapesCentresAndShifts) {
-  auto vggm = nn::make_vggm(nn::random_vggm_weights(5), "random");
+  auto vggm = nn::make_vggm(nn::random_vggm_weights(5), "random")->new_graph_backbone();
   EXPECT_EQ(vggm->info().receptive_field, 75);
   EXPECT_EQ(vggm->info().channels, 512);
   EXPECT_EQ(vggm->output_size({107, 107}), cv::Size(3, 3));

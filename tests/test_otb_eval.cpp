@@ -68,13 +68,17 @@ TEST(OtbEval, MissingResultLinesAreFailures) {
 }
 
 TEST(OtbEval, InvalidGroundTruthFailsSuccessButPassesPrecision) {
-  std::vector<Box> gt = {{1, 1, 10, 10}, {0, 5, 10, 10}, {kNaN, 1, 1, 1}, {1, 1, 10, 10}};
+  // The toolkit's rule is on its 1-based files: the line "0,5,10,10" (x = -1
+  // as a Box) is invalid, "1,5,10,10" (x = 0, the first column) is not.
+  std::vector<Box> gt = {{1, 1, 10, 10}, from_otb({0, 5, 10, 10}), {kNaN, 1, 1, 1}, {1, 1, 10, 10}};
   std::vector<Box> res(4, Box{1, 1, 10, 10});
   const auto s = score_sequence(gt, res);
   EXPECT_DOUBLE_EQ(s.overlap[1], -1);
   EXPECT_DOUBLE_EQ(s.center_error[1], -1);
   EXPECT_DOUBLE_EQ(s.curves.success[0], 0.5);
   EXPECT_DOUBLE_EQ(s.curves.precision[0], 1.0);
+  const auto first_column = score_sequence({{1, 1, 10, 10}, from_otb({1, 5, 10, 10})}, {{1, 1, 10, 10}, {0, 4, 10, 10}});
+  EXPECT_DOUBLE_EQ(first_column.overlap[1], 1.0);
 }
 
 TEST(OtbEval, SuccessThresholdIsStrict) {

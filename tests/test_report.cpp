@@ -15,8 +15,9 @@ using namespace ilnet::test;
 namespace {
 
 std::vector<Annotation> two_sequences() {
-  return {{"A", std::vector<Box>(4, Box{1, 1, 10, 10}), "A/groundtruth_rect.txt", {"SV", "OCC"}},
-          {"B", std::vector<Box>(2, Box{5, 5, 20, 20}), "B/groundtruth_rect.txt", {"SV"}}};
+  // As read from files holding "1,1,10,10" and "5,5,20,20".
+  return {{"A", std::vector<Box>(4, from_otb({1, 1, 10, 10})), "A/groundtruth_rect.txt", {"SV", "OCC"}},
+          {"B", std::vector<Box>(2, from_otb({5, 5, 20, 20})), "B/groundtruth_rect.txt", {"SV"}}};
 }
 
 }  // namespace

@@ -20,8 +20,8 @@ TEST(OtbSequence, LoadsFramesGroundTruthAndAnyDigitCount) {
     ASSERT_EQ(seq.frames.size(), 12u) << digits;
     ASSERT_EQ(seq.groundtruth.size(), 12u);
     EXPECT_EQ(seq.frames[9].stem().string().back(), '0');  // frame 10
-    EXPECT_EQ(seq.groundtruth[0], to_otb(scene.box(0)));
-    EXPECT_EQ(seq.groundtruth[11], to_otb(scene.box(11)));
+    EXPECT_EQ(seq.groundtruth[0], scene.box(0));  // written 1-based, read back 0-based
+    EXPECT_EQ(seq.groundtruth[11], scene.box(11));
   }
 }
 
@@ -37,7 +37,7 @@ TEST(OtbSequence, MetaStartEndFrameAndGroundTruthSkip) {
   EXPECT_EQ(seq.frames.front().filename(), "0003.jpg");
   EXPECT_EQ(seq.start_frame, 3);
   ASSERT_EQ(seq.groundtruth.size(), 6u);
-  EXPECT_EQ(seq.groundtruth[0], to_otb(scene.box(2)));
+  EXPECT_EQ(seq.groundtruth[0], scene.box(2));
   EXPECT_EQ(seq.attributes, (std::vector<std::string>{"SV", "OCC"}));
 }
 
@@ -231,7 +231,7 @@ TEST(Annotations, ToolkitLayoutWithMeta) {
   ASSERT_EQ(ann.size(), 2u);
   EXPECT_EQ(ann[0].name, "T");
   ASSERT_EQ(ann[0].groundtruth.size(), 3u);
-  EXPECT_EQ(ann[0].groundtruth[0], (Box{2, 2, 5, 5}));
+  EXPECT_EQ(ann[0].groundtruth[0], from_otb({2, 2, 5, 5}));
   EXPECT_EQ(ann[0].attributes, std::vector<std::string>{"IV"});
   EXPECT_EQ(ann[1].groundtruth.size(), 2u);
 }

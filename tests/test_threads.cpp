@@ -32,8 +32,7 @@ struct Seen {
     std::lock_guard<std::mutex> lock(mutex);
     calls.push_back({option, team});
   }
-  // Team sizes seen by probes built with a non-zero option (eval also builds
-  // one with the default options to ask whether the tracker is randomised).
+  // Team sizes seen by probes built with a non-zero option.
   std::multiset<int> teams(bool with_option = true) {
     std::multiset<int> out;
     for (auto [option, team] : calls)
@@ -60,8 +59,6 @@ class ProbeTracker : public Tracker {
   }
   std::string name() const override { return "omp_probe"; }
   bool provides_score() const override { return false; }
-  bool randomised() const override { return false; }
-  std::string score_note() const override { return "a test probe"; }
 
  private:
   int option_;
@@ -70,7 +67,8 @@ class ProbeTracker : public Tracker {
 };
 
 const bool kRegistered = [] {
-  register_tracker("omp_probe", [](const TrackerOptions& o) { return std::make_unique<ProbeTracker>(o.threads); });
+  register_tracker("omp_probe", [](const TrackerOptions& o) { return std::make_unique<ProbeTracker>(o.threads); },
+                   TrackerInfo{false, "a test probe", "", ""});
   return true;
 }();
 

@@ -79,8 +79,8 @@ TEST(OpenCvTrackers, FollowASyntheticTarget) {
   for (const std::string name : {"csrt", "kcf"}) {
     auto t = create_tracker(name);
     EXPECT_FALSE(t->provides_score());
-    EXPECT_FALSE(t->randomised());
-    EXPECT_FALSE(t->score_note().empty());
+    EXPECT_FALSE(tracker_info(name).randomised);
+    EXPECT_FALSE(tracker_info(name).score_note.empty());
     t->init(scene.frame(0), scene.box(0));
     double mean_iou = 0;
     for (int i = 1; i < scene.frames; ++i) {
@@ -131,7 +131,6 @@ class ScriptedTracker : public Tracker {
   TrackResult update(const cv::Mat&) override { return {box_, 0.5, located_.at(next_++)}; }
   std::string name() const override { return "scripted"; }
   bool provides_score() const override { return true; }
-  bool randomised() const override { return false; }
 
  private:
   std::vector<bool> located_;

@@ -114,7 +114,7 @@ TEST(Vggm, EngineMatchesReferenceAndLoadsFromMat) {
   auto net = load_backbone("vggm", (dir / "vggm.mat").string());
   EXPECT_EQ(net->info().channels, 512);
   EXPECT_TRUE(net->info().valid_padding);
-  auto random = nn::make_vggm(nn::random_vggm_weights(3), "random");
+  auto random = nn::make_vggm(nn::random_vggm_weights(3), "random")->new_graph_backbone();
   cv::Mat a(107, 107, CV_8UC3), b(107, 107, CV_8UC3);
   cv::randu(a, 0, 255);
   cv::randu(b, 0, 255);
@@ -136,7 +136,7 @@ TEST(Vggm, EngineMatchesReferenceAndLoadsFromMat) {
 // gives the same conv3 map (MatConvNet LRN: alpha not divided by the size).
 TEST(Vggm, MatchesOpenCvDnn) {
   const nn::VggmWeights w = nn::random_vggm_weights(9);
-  auto ours = nn::make_vggm(w, "random");
+  auto ours = nn::make_vggm(w, "random")->new_graph_backbone();
   cv::dnn::Net theirs = opencv_vggm(w);
   cv::Mat img(139, 139, CV_8UC3);
   cv::randu(img, 0, 255);

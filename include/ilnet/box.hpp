@@ -1,13 +1,14 @@
 #pragma once
-// Axis-aligned boxes and the two coordinate conventions in use.
+// Axis-aligned boxes.
 //
-// ilnet::Box is in 0-based image coordinates: (x, y) is the top-left corner of
-// the box, (w, h) its size, pixel (0, 0) is the top-left pixel. This is what the
-// Tracker interface takes and returns.
+// ilnet::Box is always in 0-based image coordinates: (x, y) is the top-left
+// corner of the box, (w, h) its size, pixel (0, 0) is the top-left pixel. Every
+// Box of the API is in it: the Tracker interface, the run loop, ground truth
+// and results read from files, scoring.
 //
-// Box files (OTB groundtruth_rect.txt, results) are 1-based, as the OTB toolkit
-// writes them: from_otb() / to_otb() convert. Scoring works on the file
-// coordinates directly (see otb_eval.hpp).
+// Box files (OTB groundtruth_rect.txt, results) and --init are 1-based, as the
+// OTB toolkit writes them: read_box_file() / parse_box() convert on reading,
+// format_file_box() on writing, and messages print boxes as files write them.
 #include <cmath>
 #include <string>
 
@@ -36,12 +37,10 @@ double iou(const Box& a, const Box& b);
 // Area of a box that lies inside a width x height image.
 double area_inside(const Box& b, int width, int height);
 
-// Throws ilnet::Error "what: box ..." unless `file_box`, in file coordinates
-// (1-based, as a box file or --init writes it), is valid and overlaps a
-// width x height frame. The message prints the box as the user wrote it.
-void check_file_box(const Box& file_box, int width, int height, const std::string& what);
-
 // "x,y,w,h" with up to 4 decimals and no trailing zeros (integers stay integers).
 std::string format_box(const Box& b);
+
+// format_box(to_otb(b)): the line a box file holds for b.
+std::string format_file_box(const Box& b);
 
 }  // namespace ilnet

@@ -19,12 +19,14 @@ namespace ilnet {
 // spaces; 4 numbers are x,y,w,h and 8 numbers a VOT polygon, which becomes its
 // axis-aligned bounding box. Numbers are decimal (no hex, no infinity) of
 // at most 1e7 in magnitude; "NaN" is accepted (results of lost trackers). A
-// leading UTF-8 byte order mark is skipped. Boxes are returned as written
-// (OTB files are 1-based). Trailing blank lines are ignored. Throws ilnet::Error "file:line: ..." on anything else, and on a
+// leading UTF-8 byte order mark is skipped. The file is 1-based (OTB's
+// convention); the boxes returned are 0-based (box.hpp). Trailing blank lines
+// are ignored. Throws ilnet::Error "file:line: ..." on anything else, and on a
 // missing, unreadable or empty file.
 std::vector<Box> read_box_file(const std::filesystem::path& file);
 
-// Parses "x,y,w,h" (commas, spaces or tabs). Throws ilnet::Error naming `what`.
+// Parses "x,y,w,h" (commas, spaces or tabs), 1-based as box files write it,
+// into a 0-based Box. Throws ilnet::Error naming `what`.
 Box parse_box(const std::string& text, const std::string& what);
 
 // ---- sequences ------------------------------------------------------------
@@ -36,7 +38,7 @@ struct Sequence {
   std::filesystem::path root;
   std::vector<std::filesystem::path> frames;         // image files in order; empty for a video
   std::filesystem::path video;                       // set for a video input
-  std::vector<Box> groundtruth;         // file coordinates (OTB: 1-based), one per frame
+  std::vector<Box> groundtruth;         // one per frame
   std::filesystem::path groundtruth_file;
   std::vector<std::string> attributes;  // OTB attribute codes, e.g. "SV", "OCC"
   int start_frame = 1;                  // number of the first frame in the original numbering
@@ -45,7 +47,7 @@ struct Sequence {
 // Sequence annotations without images: what scoring needs.
 struct Annotation {
   std::string name;
-  std::vector<Box> groundtruth;  // file coordinates, already cut to the scored frames
+  std::vector<Box> groundtruth;  // already cut to the scored frames
   std::filesystem::path groundtruth_file;
   std::vector<std::string> attributes;
 };

@@ -11,3 +11,4 @@
 #include "ilnet/run.hpp"
 #include "ilnet/threads.hpp"
 #include "ilnet/tracker.hpp"
+#include "ilnet/tracker_params.hpp"

@@ -2,12 +2,14 @@
 // One-Pass Evaluation scoring, exactly as the OTB toolkit's calcSeqErrRobust
 // and perfPlot do it.
 //
-// - Boxes are in file coordinates (1-based), overlap is pixel-inclusive
+// - Boxes are 0-based (box.hpp; the toolkit reads 1-based files, and both
+//   measures below are the same in either), overlap is pixel-inclusive
 //   (right = x + w - 1) and the centre is (x + (w-1)/2, y + (h-1)/2).
 // - Frame 1 of a result is set to the ground truth; a NaN box or one with
 //   w <= 0 or h <= 0 is replaced by the previous frame's result; a missing
 //   result line is a failure at every threshold.
-// - A ground-truth box with any value <= 0 or NaN stays in the denominator
+// - A ground-truth box with any value <= 0 in its file (x or y <= -1 here,
+//   w or h <= 0) or NaN stays in the denominator
 //   with overlap -1 (fails every success threshold) and centre error -1
 //   (passes every precision threshold).
 // - Success: fraction of frames with overlap > t, t = 0, 0.05, ..., 1; AUC is

@@ -23,7 +23,7 @@ struct FrameStat {
 
 struct RunSummary {
   std::string tracker;
-  std::vector<Box> boxes;        // file coordinates (OTB, 1-based), frame 1 = the initial box
+  std::vector<Box> boxes;        // frame 1 = the initial box
   std::vector<FrameStat> frames;
   double first_frame_s = 0;      // init time
   double tracking_s = 0;         // sum of update times (frames 2..N)
@@ -38,10 +38,10 @@ struct RunSummary {
 };
 
 struct RunOptions {
-  std::filesystem::path boxes_out;   // OTB box file, one line a frame, flushed each frame
+  std::filesystem::path boxes_out;   // OTB box file (1-based), one line a frame, flushed each frame
   std::filesystem::path stats_out;   // JSON stats, written at the end and on error
   std::filesystem::path video_out;   // annotated video (.avi: MJPG, .mp4: mp4v)
-  std::vector<Box> groundtruth;      // file coordinates; drawn on the video when given
+  std::vector<Box> groundtruth;      // drawn on the video when given
   // The tracker's score maps (Tracker::score_maps) of the frames in
   // score_map_frames (inclusive 1-based ranges; empty: every frame), drawn
   // over the frame as score_map_dir/frame_NNNNNN_<map>.png.
@@ -51,6 +51,7 @@ struct RunOptions {
   std::uint64_t seed = 0;            // recorded in the stats
   std::string input;                 // recorded in the stats
   std::string init_source = "initial box";  // names the initial box in error messages
+  std::string score_note;            // why there is no score (TrackerInfo::score_note), for the stats
   std::function<void(std::size_t done, std::optional<std::size_t> total)> progress;
   std::function<void(const std::string&)> warn;  // one line per problem that does not stop the run
   // Checked before each frame: a non-zero value (a signal number, set by the
@@ -58,8 +59,7 @@ struct RunOptions {
   const std::atomic<int>* stop = nullptr;
 };
 
-// Requires: initial_box in file coordinates (1-based), valid, overlapping
-// frame 1. Guarantees: boxes_out holds one line per processed frame even when
+// Requires: initial_box valid and overlapping frame 1. Guarantees: boxes_out holds one line per processed frame even when
 // a later frame fails or the run is stopped; stats_out and video_out are
 // written and finalised in every case (stats with "error" or "interrupted"
 // set). Throws ilnet::Error on bad input or any failure of a tracker, OpenCV

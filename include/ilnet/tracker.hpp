@@ -1,6 +1,7 @@
 #pragma once
-// The single-object tracker interface and the factory that builds trackers by
-// name (in the manner of OpenCV's tracking module).
+// The single-object tracker interface, the typed factories of the CNN
+// trackers and the factory that builds trackers by name (in the manner of
+// OpenCV's tracking module).
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -11,7 +12,9 @@
 
 #include <opencv2/core.hpp>
 
+#include "ilnet/backbone.hpp"
 #include "ilnet/box.hpp"
+#include "ilnet/tracker_params.hpp"
 
 namespace ilnet {
 
@@ -31,8 +34,29 @@ struct ScoreMap {
 };
 
 // Accumulated per-stage wall time of one tracker instance, seconds, keyed by
-// stage name. Trackers that do not break their work down report nothing.
+// stage name (the constants of `stage`).
 using StageTimes = std::map<std::string, double>;
+
+// The stages the CNN trackers time: the rows of the paper's Table I.
+namespace stage {
+inline constexpr const char* kCandidates = "candidate_processing";
+inline constexpr const char* kTrainingData = "training_data_processing";
+inline constexpr const char* kUpdate = "network_update";
+inline constexpr const char* kFirstFrame = "first_frame_training";  // all of init()
+inline constexpr const char* kFrames = "frame_processing";          // all of each update()
+}  // namespace stage
+
+// What a tracker can show of its work beyond its boxes, for the evaluator's
+// timing table and the CLI's score-map images (Tracker::diagnostics()).
+class TrackerDiagnostics {
+ public:
+  virtual ~TrackerDiagnostics() = default;
+  // Per-stage wall time since the last init().
+  virtual StageTimes stage_times() const = 0;
+  // The candidate score maps of the last init() / update(); empty for
+  // trackers that have none.
+  virtual std::vector<ScoreMap> score_maps() const { return {}; }
+};
 
 class Tracker {
  public:
@@ -52,15 +76,25 @@ class Tracker {
   virtual std::string name() const = 0;
   // True when update() fills TrackResult::score.
   virtual bool provides_score() const = 0;
-  // True when results depend on the seed (eval repeats such trackers --seeds times).
-  virtual bool randomised() const = 0;
-  // Why there is no score, when provides_score() is false.
-  virtual std::string score_note() const { return {}; }
-  virtual StageTimes stage_times() const { return {}; }
-  // The candidate score maps of the last init() / update(); empty for
-  // trackers that have none.
-  virtual std::vector<ScoreMap> score_maps() const { return {}; }
+  // Stage times and score maps; null for trackers that keep none. Valid
+  // while the tracker lives.
+  virtual const TrackerDiagnostics* diagnostics() const { return nullptr; }
 };
+
+// ILNET (paper Sections III-IV) and MDNet_N. Requires: params in their
+// documented ranges (the name-based factory checks them). `model`: the
+// network the tracker runs, shared with any others and never changed
+// (load_model()); when given it is what runs, whatever params.backbone says;
+// null: the one params.backbone / backbone_model / models_dir name, loaded
+// for this tracker. With threads > 0 the tracker is built and runs with that
+// many OpenMP threads (see TrackerOptions). Throws ilnet::Error when the
+// model file cannot be read.
+std::unique_ptr<Tracker> create_ilnet(const IlnetParams& params = {}, std::uint64_t seed = 0,
+                                      std::shared_ptr<const Model> model = nullptr, int threads = 0,
+                                      bool adaptive_threads = false);
+std::unique_ptr<Tracker> create_mdnet(const MdnetParams& params = {}, std::uint64_t seed = 0,
+                                      std::shared_ptr<const Model> model = nullptr, int threads = 0,
+                                      bool adaptive_threads = false);
 
 // Options every tracker of the factory understands.
 struct TrackerOptions {
@@ -75,6 +109,10 @@ struct TrackerOptions {
   std::string backbone;        // CNN trackers: backbone name (empty: their default)
   std::string backbone_model;  // CNN trackers: model file (empty: the backbone's default)
   std::string models_dir;      // CNN trackers: folder of the backbones' model files (empty: default_models_dir())
+  // CNN trackers: the network to run, shared (load_model()); null: loaded
+  // from backbone / backbone_model / models_dir. With a backbone name too,
+  // the two must agree.
+  std::shared_ptr<const Model> model;
   // OpenMP threads (oneDNN and the CNN heads) the tracker is built and run
   // with, on the thread that calls it; 0: that thread's current setting.
   // OpenCV's own threads (cv::setNumThreads) are the application's to set.
@@ -106,9 +144,20 @@ void check_tracker_params(const std::string& tracker, const TrackerOptions& opti
 
 using TrackerMaker = std::function<std::unique_ptr<Tracker>(const TrackerOptions&)>;
 
+// What the factory knows of a tracker without building one.
+struct TrackerInfo {
+  bool randomised = false;  // results depend on the seed: eval runs it --seeds times
+  std::string score_note;   // why update() gives no score, for trackers that give none
+  std::string backbone;     // CNN trackers: the backbone they run by default (eval loads its model once)
+  std::string baseline;     // the tracker its stage times are set against (Table I's speed-up column)
+};
+
 // Adds a tracker to the factory under `name` (replacing one of that name), so
 // that applications can plug their own trackers into track / eval.
-void register_tracker(const std::string& name, TrackerMaker make);
+void register_tracker(const std::string& name, TrackerMaker make, TrackerInfo info = {});
+
+// The registration info of a tracker. Throws ilnet::Error for an unknown name.
+TrackerInfo tracker_info(const std::string& name);
 
 // Names create_tracker() accepts, in display order.
 std::vector<std::string> tracker_names();
@@ -120,12 +169,12 @@ std::string default_tracker_name();
 // the available ones, or on options.threads < 0.
 std::unique_ptr<Tracker> create_tracker(const std::string& name, const TrackerOptions& options = {});
 
-// Whether the named tracker is randomised, without building it (building a
-// CNN tracker loads its backbone). Throws ilnet::Error for an unknown name.
+// tracker_info(name).randomised. Throws ilnet::Error for an unknown name.
 bool is_randomised(const std::string& name);
 
-// Throws ilnet::Error unless box is valid and overlaps a width x height frame.
-// `what` names the box in the message (a file:line or "--init").
+// Throws ilnet::Error unless box (0-based) is valid and overlaps a width x
+// height frame. `what` names the box in the message (a file:line or
+// "--init"), which prints it as box files and --init write it (1-based).
 void check_init_box(const Box& box, int width, int height, const std::string& what);
 
 }  // namespace ilnet

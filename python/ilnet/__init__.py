@@ -10,14 +10,17 @@ reads them; pass ``rgb=True`` for PIL / got10k images.
     t = ilnet.create_tracker("ilnet", seed=0)
     t.init(cv2.imread("0001.jpg"), (x, y, w, h))
     r = t.update(cv2.imread("0002.jpg"))   # r.box, r.score, r.located
+
+Trackers in several threads can share one network: ``m = ilnet.load_model(
+"mobilenetv3")`` once, then ``create_tracker("ilnet", model=m)`` in each.
 """
 from collections import namedtuple
 
-from ._ilnet import (Error, default_models_dir, default_tracker_name, format_box, is_randomised,
-                     read_box_file, tracker_names)
+from ._ilnet import (Error, Model, default_models_dir, default_tracker_name, format_box, is_randomised,
+                     load_model, read_box_file, tracker_names)
 from . import _ilnet
 
-__all__ = ["Error", "Tracker", "TrackResult", "create_tracker", "tracker_names", "tracker_params",
+__all__ = ["Error", "Model", "load_model", "Tracker", "TrackResult", "create_tracker", "tracker_names", "tracker_params",
            "default_tracker_name", "default_models_dir", "is_randomised", "read_box_file", "format_box",
            "score", "evaluate", "track"]
 
@@ -37,9 +40,9 @@ def _params(params):
 class Tracker:
     """A tracker built by name (``tracker_names()``); see create_tracker()."""
 
-    def __init__(self, name=None, seed=0, params=None, backbone="", models_dir="", threads=0):
+    def __init__(self, name=None, seed=0, params=None, backbone="", models_dir="", threads=0, model=None):
         self._t = _ilnet.Tracker(name or default_tracker_name(), int(seed), _params(params), backbone or "",
-                                 str(models_dir or ""), int(threads))
+                                 str(models_dir or ""), int(threads), model)
 
     @property
     def name(self):
@@ -68,14 +71,16 @@ class Tracker:
         return self._t.stage_times()
 
 
-def create_tracker(name=None, seed=0, params=None, backbone="", models_dir="", threads=0):
+def create_tracker(name=None, seed=0, params=None, backbone="", models_dir="", threads=0, model=None):
     """A tracker by name (default: the library's default, ILNET).
 
     seed fixes every random choice; params maps parameter names (see
     tracker_params(name)) to values; threads: OpenMP threads (0: the calling
-    thread's setting). Raises ilnet.Error for an unknown name or parameter.
+    thread's setting); model: a load_model() network to share with other
+    trackers (None: the tracker loads its own). Raises ilnet.Error for an
+    unknown name or parameter.
     """
-    return Tracker(name, seed, params, backbone, models_dir, threads)
+    return Tracker(name, seed, params, backbone, models_dir, threads, model)
 
 
 def tracker_params(name):

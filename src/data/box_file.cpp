@@ -118,7 +118,7 @@ static std::vector<Box> read_boxes(std::istream& in, const fs::path& file) {
     Box box;
     const std::string problem = parse_box_tokens(split_numbers_line(text), box);
     if (!problem.empty()) fail(file, line_no, problem);
-    boxes.push_back(box);
+    boxes.push_back(from_otb(box));
   }
   if (in.bad()) fail(file, "read error");
   if (boxes.empty()) fail(file, "contains no boxes");
@@ -140,7 +140,7 @@ Box parse_box(const std::string& text, const std::string& what) {
   if (tokens.size() != 4) throw Error(what + ": expected x,y,w,h, got '" + shorten(text) + "'");
   const std::string problem = parse_box_tokens(tokens, box);
   if (!problem.empty()) throw Error(what + ": " + problem);
-  return box;
+  return from_otb(box);
 }
 
 }  // namespace ilnet

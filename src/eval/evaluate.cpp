@@ -89,6 +89,20 @@ SequenceScore score_partial_run(const fs::path& file, const Annotation& a) {
   return score_sequence(a.groundtruth, boxes);
 }
 
+// The networks of the CNN trackers, each read once and shared by all their
+// runs: tracker name -> model.
+std::map<std::string, std::shared_ptr<const Model>> load_models(const EvalOptions& o) {
+  std::map<std::string, std::shared_ptr<const Model>> by_backbone, out;
+  for (const auto& name : o.trackers) {
+    const std::string backbone = o.backbone.empty() ? tracker_info(name).backbone : o.backbone;
+    if (tracker_info(name).backbone.empty()) continue;  // not a CNN tracker
+    auto& model = by_backbone[backbone];
+    if (!model) model = load_model(backbone, o.backbone_model, o.models_dir);
+    out[name] = model;
+  }
+  return out;
+}
+
 RunRecord record_of(const RunSummary& s) {
   RunRecord r{s.frames.size(), s.tracking_s, s.first_frame_s, s.stage_times, {}, {}};
   for (const auto& f : s.frames) {
@@ -127,6 +141,7 @@ EvalReport run_evaluation(const EvalOptions& o) {
       if (o.log) o.log("warning: " + w);
     external.push_back(summarize(results, report.annotations));
   }
+  const auto models = load_models(o);  // before anything is removed or written
   for (const auto& name : o.trackers) remove_stale_seed_folders(o.out / name, seeds_of.at(name), o.log);
 
   std::vector<Job> jobs;
@@ -144,8 +159,6 @@ EvalReport run_evaluation(const EvalOptions& o) {
     return std::max(1, total_threads / std::max(1, sharing));
   };
 
-  const int previous_threads = cv::getNumThreads();
-  if (o.jobs > 1) cv::setNumThreads(1);  // parallel over sequences, not inside a tracker
   std::atomic<std::size_t> next{0};
   std::size_t done = 0;
   std::mutex mutex;
@@ -159,6 +172,7 @@ EvalReport run_evaluation(const EvalOptions& o) {
         TrackerOptions options{job.seed, o.backbone, o.backbone_model, threads_for(i), o.adaptive_threads};
         options.params = o.params;
         options.models_dir = o.models_dir;
+        if (const auto m = models.find(job.tracker); m != models.end()) options.model = m->second;
         auto tracker = create_tracker(job.tracker, options);
         auto frames = open_frames(*job.sequence);
         const fs::path dir = result_dir(o.out, job.tracker, job.seed_index);
@@ -168,6 +182,7 @@ EvalReport run_evaluation(const EvalOptions& o) {
         run.seed = job.seed;
         run.input = job.sequence->root.string();
         run.init_source = job.sequence->groundtruth_file.string() + ":1";
+        run.score_note = tracker_info(job.tracker).score_note;
         run.stop = o.stop;
         run.warn = [&](const std::string& line) {
           std::lock_guard<std::mutex> lock(mutex);
@@ -194,7 +209,6 @@ EvalReport run_evaluation(const EvalOptions& o) {
   std::vector<std::thread> threads;
   for (int t = 0; t < workers; ++t) threads.emplace_back(worker);
   for (auto& t : threads) t.join();
-  cv::setNumThreads(previous_threads);
   if (stopped()) {
     report.interrupted_by = o.stop->load();
     return report;

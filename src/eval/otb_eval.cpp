@@ -36,8 +36,10 @@ static bool toolkit_invalid_result(const Box& b) {
   return std::isnan(b.x) || std::isnan(b.y) || std::isnan(b.w) || std::isnan(b.h) || b.w <= 0 || b.h <= 0;
 }
 
+// The toolkit skips a ground-truth row with a coordinate <= 0 in its 1-based
+// files: x or y <= -1 here, or a size <= 0.
 static bool toolkit_invalid_groundtruth(const Box& b) {
-  for (double v : {b.x, b.y, b.w, b.h})
+  for (double v : {b.x + 1, b.y + 1, b.w, b.h})
     if (std::isnan(v) || v <= 0) return true;
   return false;
 }

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ilnet/error.hpp"
+#include "ilnet/tracker.hpp"
 
 namespace fs = std::filesystem;
 
@@ -68,30 +69,41 @@ std::vector<const TrackerSummary*> by_auc(const std::vector<TrackerSummary>& tra
   return order;
 }
 
+// The registered baseline of a tracker (TrackerInfo::baseline); none for
+// names the factory does not know (external results, renamed folders).
+std::string baseline_of(const std::string& tracker) {
+  for (const auto& name : tracker_names())
+    if (name == tracker) return tracker_info(name).baseline;
+  return "";
+}
+
 // The paper's Table I: per-stage time of each tracker with stage timers, and
-// ILNET's speed-up over MDNet_N when both ran.
+// the speed-up of the first tracker whose registered baseline also ran over
+// that baseline (ILNET over MDNet_N), the baseline's column first.
 std::string timing_table(const std::vector<TrackerSummary>& trackers) {
   std::vector<const TrackerSummary*> timed;
   for (const auto& t : trackers)
     if (!t.stage_s.empty()) timed.push_back(&t);
   if (timed.empty()) return "";
-  std::stable_sort(timed.begin(), timed.end(), [](auto a, auto b) { return a->name == "mdnet" && b->name != "mdnet"; });
-  const TrackerSummary* mdnet = timed.front()->name == "mdnet" ? timed.front() : nullptr;
-  const TrackerSummary* ilnet = nullptr;
-  for (auto* t : timed)
-    if (t->name == "ilnet") ilnet = t;
+  const TrackerSummary *compared = nullptr, *base = nullptr;  // a tracker and the baseline it is set against
+  for (auto* t : timed) {
+    const std::string baseline = baseline_of(t->name);
+    for (auto* b : timed)
+      if (!compared && !baseline.empty() && b->name == baseline) compared = t, base = b;
+  }
+  if (base) std::stable_partition(timed.begin(), timed.end(), [&](auto t) { return t == base; });
   static const std::pair<const char*, const char*> rows[] = {
-      {"candidate_processing", "Candidate processing (s / frame)"},
-      {"training_data_processing", "Training data processing (s / frame)"},
-      {"network_update", "Network update (s / frame)"},
-      {"first_frame_training", "First frame training (s / sequence)"},
-      {"frame_processing", "Frame processing without first frame (s / frame)"}};
+      {stage::kCandidates, "Candidate processing (s / frame)"},
+      {stage::kTrainingData, "Training data processing (s / frame)"},
+      {stage::kUpdate, "Network update (s / frame)"},
+      {stage::kFirstFrame, "First frame training (s / sequence)"},
+      {stage::kFrames, "Frame processing without first frame (s / frame)"}};
   std::ostringstream md;
   md << "\n## Timing (paper Table I)\n\n| stage |";
   for (auto* t : timed) md << " " << markdown_cell(t->name) << " |";
-  if (mdnet && ilnet) md << " speed-up |";
+  if (base && compared) md << " speed-up |";
   md << "\n|---|";
-  for (std::size_t i = 0; i < timed.size() + (mdnet && ilnet); ++i) md << "---|";
+  for (std::size_t i = 0; i < timed.size() + (base && compared); ++i) md << "---|";
   md << "\n";
   for (const auto& [key, label] : rows) {
     md << "| " << label << " |";
@@ -99,10 +111,10 @@ std::string timing_table(const std::vector<TrackerSummary>& trackers) {
       const auto it = t->stage_s.find(key);
       md << " " << (it == t->stage_s.end() ? std::string("-") : fixed(it->second, 4)) << " |";
     }
-    if (mdnet && ilnet) {
-      const auto a = mdnet->stage_s.find(key), b = ilnet->stage_s.find(key);
+    if (base && compared) {
+      const auto a = base->stage_s.find(key), b = compared->stage_s.find(key);
       md << " "
-         << (a != mdnet->stage_s.end() && b != ilnet->stage_s.end() && b->second > 0 ? fixed(a->second / b->second, 1) + "x"
+         << (a != base->stage_s.end() && b != compared->stage_s.end() && b->second > 0 ? fixed(a->second / b->second, 1) + "x"
                                                                                       : std::string("-"))
          << " |";
     }

@@ -1,4 +1,4 @@
-// The backbone factory: names -> model files -> GraphBackbone.
+// The backbone factory: names -> model files -> GraphModel.
 #include <dlfcn.h>
 
 #include <functional>
@@ -32,18 +32,18 @@ struct Spec {
   const char* name;
   const char* description;
   std::function<fs::path(const fs::path& models)> default_path;
-  std::function<std::unique_ptr<Backbone>(const fs::path&)> load;
+  std::function<std::shared_ptr<const Model>(const fs::path&)> load;
 };
 
-std::unique_ptr<Backbone> tfjs_backbone(const fs::path& file, const char* name, const char* description,
-                                        const std::string& tap16, const std::string& tap8, nn::InputFormat format) {
-  nn::ImportedGraph g = nn::import_tfjs(file, {tap16, tap8});
+std::shared_ptr<const Model> tfjs_model(const fs::path& file, const char* name, const char* description,
+                                        const std::string& tap, nn::InputFormat format) {
+  nn::ImportedGraph g = nn::import_tfjs(file, {tap});
   BackboneInfo info;
   info.name = name;
   info.description = description;
   info.source = file.string();
   info.stride = 16;
-  return std::make_unique<nn::GraphBackbone>(info, std::move(g.graph), g.outputs[0], g.outputs[1], format);
+  return std::make_shared<nn::GraphModel>(info, std::move(g.graph), g.outputs[0], format);
 }
 
 const std::vector<Spec>& specs() {
@@ -51,28 +51,25 @@ const std::vector<Spec>& specs() {
       {"mobilenetv3", "MobileNetV3-Large x0.75, COCO CenterNet trunk (@vladmandic/human 3.3.6), input RGB 0..255",
        [](const fs::path& m) { return m / "mobilenet_v3_centernet" / "model.json"; },
        [](const fs::path& f) {
-         return tfjs_backbone(f, "mobilenetv3",
-                              "MobileNetV3-Large x0.75, COCO CenterNet trunk (@vladmandic/human 3.3.6)",
-                              "tower_0/MobilenetV3/expanded_conv_11/add", "tower_0/MobilenetV3/expanded_conv_5/add",
-                              {true, 0.f, 1.f});
+         return tfjs_model(f, "mobilenetv3", "MobileNetV3-Large x0.75, COCO CenterNet trunk (@vladmandic/human 3.3.6)",
+                           "tower_0/MobilenetV3/expanded_conv_11/add", {true, 0.f, 1.f});
        }},
       {"mobilenetv2", "MobileNetV2-1.4, ImageNet then fine-tuned (nsfwjs 4.4.0 mobilenet_v2_mid), input RGB/255",
        [](const fs::path& m) { return m / "mobilenet_v2_nsfwjs" / "model.json"; },
        [](const fs::path& f) {
-         return tfjs_backbone(f, "mobilenetv2", "MobileNetV2-1.4 (nsfwjs 4.4.0 mobilenet_v2_mid)",
-                              "MobilenetV2/expanded_conv_12/add", "MobilenetV2/expanded_conv_5/add",
-                              {true, 0.f, 1.f / 255.f});
+         return tfjs_model(f, "mobilenetv2", "MobileNetV2-1.4 (nsfwjs 4.4.0 mobilenet_v2_mid)",
+                           "MobilenetV2/expanded_conv_12/add", {true, 0.f, 1.f / 255.f});
        }},
       {"mobilenetv1", "MobileNetV1-1.0 ImageNet, uint8 TFLite (Coral test data, ../shared), input RGB (p-128)/128",
        coral_model,
        [](const fs::path& f) {
-         nn::ImportedGraph g = nn::import_tflite(f, {"Conv2d_11_pointwise", "Conv2d_5_pointwise"});
+         nn::ImportedGraph g = nn::import_tflite(f, {"Conv2d_11_pointwise"});
          BackboneInfo info;
          info.name = "mobilenetv1";
          info.description = "MobileNetV1-1.0 ImageNet (Coral uint8 TFLite, dequantised)";
          info.source = f.string();
-         return std::make_unique<nn::GraphBackbone>(info, std::move(g.graph), g.outputs[0], g.outputs[1],
-                                                    nn::InputFormat{true, 128.f, 1.f / 128.f});
+         return std::make_shared<nn::GraphModel>(info, std::move(g.graph), g.outputs[0],
+                                                 nn::InputFormat{true, 128.f, 1.f / 128.f});
        }},
       {"vggm", "VGG-M conv1-3 from MatConvNet's imagenet-vgg-m.mat (MDNet's network), input RGB - 128",
        [](const fs::path& m) { return m / "imagenet-vgg-m.mat"; },
@@ -89,8 +86,11 @@ fs::path default_models_dir() {
   // Installed: <prefix>/lib/libilnet.so beside <prefix>/share/ilnet/models.
   Dl_info info{};
   if (dladdr(reinterpret_cast<void*>(&default_models_dir), &info) && info.dli_fname) {
+    // The loader's name may be "$ORIGIN/../../../libilnet.so" expanded (the
+    // Python module's RUNPATH): resolve the dots before going up.
     std::error_code ec;
-    const fs::path installed = fs::path(info.dli_fname).parent_path().parent_path() / "share" / "ilnet" / "models";
+    const fs::path library = fs::weakly_canonical(fs::path(info.dli_fname), ec);
+    const fs::path installed = library.parent_path().parent_path() / "share" / "ilnet" / "models";
     if (fs::is_directory(installed, ec)) return installed;
   }
   return ILNET_DEFAULT_MODELS_DIR;
@@ -110,7 +110,7 @@ std::vector<BackboneListing> list_backbones(const fs::path& models_dir) {
   return out;
 }
 
-std::unique_ptr<Backbone> load_backbone(const std::string& name, const std::string& model_path,
+std::shared_ptr<const Model> load_model(const std::string& name, const std::string& model_path,
                                         const fs::path& models_dir) {
   std::string available;
   for (const auto& s : specs()) {
@@ -124,6 +124,11 @@ std::unique_ptr<Backbone> load_backbone(const std::string& name, const std::stri
     return s.load(file);
   }
   throw Error("unknown backbone '" + name + "' (available: " + available + ")");
+}
+
+std::unique_ptr<Backbone> load_backbone(const std::string& name, const std::string& model_path,
+                                        const fs::path& models_dir) {
+  return load_model(name, model_path, models_dir)->new_backbone();
 }
 
 }  // namespace ilnet

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstring>
 #include <functional>
+#include <mutex>
 
 #include <omp.h>
 #include <oneapi/dnnl/dnnl.hpp>
@@ -15,16 +16,47 @@ using dnnl::memory;
 using tag = dnnl::memory::format_tag;
 using dt = dnnl::memory::data_type;
 
-struct Engine::Context {
+struct EngineShared::Impl {
   dnnl::engine engine{dnnl::engine::kind::cpu, 0};
-  dnnl::stream stream{engine};
+  std::mutex mutex;
+  std::map<const ConvParams*, std::vector<std::pair<memory::desc, memory>>> weights;
+
+  // c's weights (in `user` layout) in the layout `wanted`, reordered on
+  // `stream` the first time they are asked for.
+  memory reordered(const ConvParams& c, const memory::desc& user, const memory::desc& wanted, dnnl::stream& stream) {
+    std::lock_guard<std::mutex> lock(mutex);
+    auto& made = weights[&c];
+    for (const auto& [desc, m] : made)
+      if (desc == wanted) return m;
+    memory out(wanted, engine);
+    memory in(user, engine, const_cast<float*>(c.weights.data()));
+    dnnl::reorder(in, out).execute(stream, in, out);
+    stream.wait();
+    made.emplace_back(wanted, out);
+    return out;
+  }
+};
+
+EngineShared::EngineShared() : impl_(std::make_unique<Impl>()) {}
+EngineShared::~EngineShared() = default;
+
+std::size_t EngineShared::reordered_weights() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  std::size_t n = 0;
+  for (const auto& [conv, made] : impl_->weights) n += made.size();
+  return n;
+}
+
+struct Engine::Context {
+  explicit Context(std::shared_ptr<EngineShared> s) : shared(std::move(s)), stream(shared->impl().engine) {}
+  std::shared_ptr<EngineShared> shared;
+  dnnl::stream stream;
 };
 
 struct Engine::Plan {
   std::vector<std::vector<float>> buffers;            // pooled activation buffers
   std::vector<memory> node_memory;                    // per node output (empty if not needed)
   std::vector<std::function<void(dnnl::stream&)>> steps;
-  std::vector<memory> keep;                           // reordered weights, temporaries
   memory input;
   std::vector<int> taps;
   std::vector<Shape> shapes;
@@ -61,7 +93,8 @@ dnnl::post_ops activation_post_ops(Activation a, float k) {
 
 }  // namespace
 
-Engine::Engine(const Graph& graph) : graph_(graph), context_(std::make_unique<Context>()) {}
+Engine::Engine(const Graph& graph, std::shared_ptr<EngineShared> shared)
+    : graph_(graph), context_(std::make_unique<Context>(shared ? std::move(shared) : std::make_shared<EngineShared>())) {}
 Engine::~Engine() = default;
 
 Engine::Plan& Engine::plan_for(const Shape& input, const std::vector<int>& taps) {
@@ -71,7 +104,7 @@ Engine::Plan& Engine::plan_for(const Shape& input, const std::vector<int>& taps)
 
   auto plan = std::make_unique<Plan>();
   Plan& p = *plan;
-  const dnnl::engine& eng = context_->engine;
+  const dnnl::engine& eng = context_->shared->impl().engine;
   const int last = *std::max_element(taps.begin(), taps.end());
   p.shapes = graph_.infer_shapes(input, last);
   p.taps = taps;
@@ -130,11 +163,7 @@ Engine::Plan& Engine::plan_for(const Shape& input, const std::vector<int>& taps)
         c.bias.empty() ? memory::desc() : bias_md, dst.get_desc(), {c.window.sh, c.window.sw},
         {r.pad_top, r.pad_left}, {r.pad_bottom, r.pad_right});
     const dnnl::convolution_forward::primitive_desc pd(d, attr, eng);
-    memory weights(pd.weights_desc(), eng);
-    memory user(user_w, eng, const_cast<float*>(c.weights.data()));
-    dnnl::reorder(user, weights).execute(context_->stream, user, weights);
-    context_->stream.wait();
-    p.keep.push_back(weights);
+    const memory weights = context_->shared->impl().reordered(c, user_w, pd.weights_desc(), context_->stream);
     std::unordered_map<int, memory> args = {{DNNL_ARG_SRC, src}, {DNNL_ARG_WEIGHTS, weights}, {DNNL_ARG_DST, dst}};
     if (!c.bias.empty()) {
       memory bias(bias_md, eng, const_cast<float*>(c.bias.data()));
@@ -218,16 +247,6 @@ Engine::Plan& Engine::plan_for(const Shape& input, const std::vector<int>& taps)
       case OpKind::kMul:
         add_binary(dnnl::algorithm::binary_mul, src, p.node_memory[n.inputs[1]], dst);
         break;
-      case OpKind::kSqueezeExcite: {
-        const Shape pooled{in_shape.n, 1, 1, in_shape.c}, reduced{in_shape.n, 1, 1, n.conv.cout};
-        memory mean(nhwc_desc(pooled), eng), hidden(nhwc_desc(reduced), eng), gate(nhwc_desc(pooled), eng);
-        p.keep.insert(p.keep.end(), {mean, hidden, gate});
-        add_mean(src, mean);
-        add_conv(n.conv, mean, hidden, pooled, n.name + "/reduce");
-        add_conv(n.conv2, hidden, gate, reduced, n.name + "/expand");
-        add_binary(dnnl::algorithm::binary_mul, src, gate, dst);
-        break;
-      }
       case OpKind::kSoftmax: {
         const dnnl::softmax_forward::desc d(dnnl::prop_kind::forward_inference, src.get_desc(), 1);
         dnnl::softmax_forward prim(dnnl::softmax_forward::primitive_desc(d, eng));

@@ -3,7 +3,8 @@
 // built once per input shape, set of taps and OpenMP team size (oneDNN sizes
 // a primitive's work split for the team it is created under) and then
 // cached; intermediate buffers are reused as soon as no later layer reads
-// them.
+// them. Engines over one graph may share one EngineShared: the weights each
+// convolution's primitive wants reordered are then made once for all.
 #include <map>
 #include <memory>
 #include <vector>
@@ -12,10 +13,29 @@
 
 namespace ilnet::nn {
 
+// What the engines over one graph share: oneDNN's CPU engine and each
+// convolution's weights in the layouts its primitives asked for (made on
+// first use, read-only after). Thread-safe.
+class EngineShared {
+ public:
+  EngineShared();
+  ~EngineShared();
+  EngineShared(const EngineShared&) = delete;
+  EngineShared& operator=(const EngineShared&) = delete;
+  // Weight tensors reordered so far (one per convolution and layout).
+  std::size_t reordered_weights() const;
+  struct Impl;
+  Impl& impl() const { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
 class Engine {
  public:
-  // Requires: `graph` outlives the engine and is not changed afterwards.
-  explicit Engine(const Graph& graph);
+  // Requires: `graph` outlives the engine and is not changed afterwards;
+  // `shared`, when given, belongs to engines over this same graph only.
+  explicit Engine(const Graph& graph, std::shared_ptr<EngineShared> shared = nullptr);
   ~Engine();
   Engine(const Engine&) = delete;
   Engine& operator=(const Engine&) = delete;

@@ -104,20 +104,6 @@ int Graph::add_mul(const std::string& name, int x, int channel_scale) {
   return add(std::move(n));
 }
 
-int Graph::add_squeeze_excite(const std::string& name, int input, ConvParams reduce, ConvParams expand) {
-  check_conv(name + "/reduce", reduce);
-  check_conv(name + "/expand", expand);
-  if (reduce.window.kh != 1 || expand.window.kh != 1 || reduce.window.kw != 1 || expand.window.kw != 1 ||
-      expand.cout != reduce.cin || expand.cin != reduce.cout)
-    throw Error("layer " + name + ": squeeze-excite needs two 1x1 convolutions C->R->C");
-  Node n;
-  n.name = name, n.kind = OpKind::kSqueezeExcite, n.inputs = {input};
-  n.conv = std::move(reduce), n.conv2 = std::move(expand);
-  n.conv.activation = Activation::kRelu;
-  n.conv2.activation = Activation::kHardSigmoid;
-  return add(std::move(n));
-}
-
 int Graph::add_softmax(const std::string& name, int input) {
   Node n;
   n.name = name, n.kind = OpKind::kSoftmax, n.inputs = {input};
@@ -154,9 +140,6 @@ Shape output_shape(const Node& node, const std::vector<Shape>& in) {
     case OpKind::kMul:
       if (in[1].h != 1 || in[1].w != 1 || in[1].c != in[0].c || in[1].n != in[0].n)
         throw Error("layer " + node.name + ": multiplies by a tensor that is not 1x1xC");
-      return in[0];
-    case OpKind::kSqueezeExcite:
-      if (in[0].c != node.conv.cin) throw Error("layer " + node.name + ": channel mismatch");
       return in[0];
     default:
       return in[0];
@@ -247,10 +230,6 @@ double conv_flops(const Graph& g, int tap, Shape input) {
   for (int id : g.needed(tap)) {
     const Node& n = g.node(id);
     if (n.kind == OpKind::kConv) conv(n.conv, shapes[id]);
-    if (n.kind == OpKind::kSqueezeExcite) {
-      conv(n.conv, {shapes[id].n, 1, 1, n.conv.cout});
-      conv(n.conv2, {shapes[id].n, 1, 1, n.conv2.cout});
-    }
   }
   return flops;
 }

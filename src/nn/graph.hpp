@@ -73,7 +73,6 @@ enum class OpKind {
   kGlobalAvgPool,   // mean over H and W -> 1x1
   kAdd,             // elementwise sum of two tensors of one shape (residual)
   kMul,             // x * y, y broadcast from 1x1xC (channel scaling)
-  kSqueezeExcite,   // x * hard_sigmoid(conv2(relu(conv1(mean_hw(x)))))
   kSoftmax,         // over channels
 };
 
@@ -81,8 +80,7 @@ struct Node {
   std::string name;
   OpKind kind = OpKind::kInput;
   std::vector<int> inputs;
-  ConvParams conv;       // kConv; kSqueezeExcite: the reduce conv
-  ConvParams conv2;      // kSqueezeExcite: the expand conv
+  ConvParams conv;       // kConv
   Window window;         // pooling
   LrnParams lrn;
   Activation activation = Activation::kNone;  // kActivation
@@ -103,7 +101,6 @@ class Graph {
   int add_global_avg_pool(const std::string& name, int input);
   int add_add(const std::string& name, int a, int b);
   int add_mul(const std::string& name, int x, int channel_scale);
-  int add_squeeze_excite(const std::string& name, int input, ConvParams reduce, ConvParams expand);
   int add_softmax(const std::string& name, int input);
 
   const std::vector<Node>& nodes() const { return nodes_; }

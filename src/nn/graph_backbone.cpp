@@ -6,21 +6,20 @@
 
 namespace ilnet::nn {
 
-GraphBackbone::GraphBackbone(BackboneInfo info, Graph graph, int tap16, int tap8, InputFormat format)
-    : info_(std::move(info)), graph_(std::move(graph)), tap16_(tap16), tap8_(tap8), format_(format) {
-  engine_ = std::make_unique<Engine>(graph_);
+GraphModel::GraphModel(BackboneInfo info, Graph graph, int tap, InputFormat format)
+    : info_(std::move(info)), graph_(std::move(graph)), tap_(tap), format_(format) {
   const Shape probe{1, 224, 224, 3};
-  info_.channels = graph_.infer_shapes(probe, tap16_)[tap16_].c;
-  info_.stride8_channels = tap8_ >= 0 ? graph_.infer_shapes(probe, tap8_)[tap8_].c : 0;
-  info_.receptive_field = receptive_field(graph_, tap16_, probe, false);
+  info_.channels = graph_.infer_shapes(probe, tap_)[tap_].c;
+  info_.receptive_field = receptive_field(graph_, tap_, probe, false);
 }
 
-int GraphBackbone::tap(bool stride8) const {
-  if (stride8 && tap8_ < 0) throw Error("backbone " + info_.name + " has no stride-8 tap");
-  return stride8 ? tap8_ : tap16_;
+std::unique_ptr<Backbone> GraphModel::new_backbone() const { return new_graph_backbone(); }
+
+std::unique_ptr<GraphBackbone> GraphModel::new_graph_backbone() const {
+  return std::make_unique<GraphBackbone>(shared_from_this());
 }
 
-Tensor GraphBackbone::to_input(const std::vector<cv::Mat>& images) const {
+Tensor GraphModel::to_input(const std::vector<cv::Mat>& images) const {
   if (images.empty()) throw Error("backbone " + info_.name + ": no images to forward");
   const cv::Size size = images[0].size();
   Tensor x({int(images.size()), size.height, size.width, 3});
@@ -38,8 +37,11 @@ Tensor GraphBackbone::to_input(const std::vector<cv::Mat>& images) const {
   return x;
 }
 
-std::vector<FeatureMap> GraphBackbone::forward(const std::vector<cv::Mat>& images, bool stride8) {
-  const Tensor y = engine_->forward(to_input(images), {tap(stride8)})[0];
+GraphBackbone::GraphBackbone(std::shared_ptr<const GraphModel> model)
+    : model_(std::move(model)), engine_(model_->graph_, model_->shared_) {}
+
+std::vector<FeatureMap> GraphBackbone::forward(const std::vector<cv::Mat>& images) {
+  const Tensor y = engine_.forward(to_input(images), {tap()})[0];
   std::vector<FeatureMap> maps(y.shape.n);
   const std::size_t per = std::size_t(y.shape.h) * y.shape.w * y.shape.c;
   for (int n = 0; n < y.shape.n; ++n) {
@@ -49,16 +51,14 @@ std::vector<FeatureMap> GraphBackbone::forward(const std::vector<cv::Mat>& image
   return maps;
 }
 
-cv::Size GraphBackbone::output_size(cv::Size input, bool stride8) const {
-  const int t = tap(stride8);
-  const Shape s = graph_.infer_shapes({1, input.height, input.width, 3}, t)[t];
+cv::Size GraphBackbone::output_size(cv::Size input) const {
+  const Shape s = graph().infer_shapes({1, input.height, input.width, 3}, tap())[tap()];
   return {s.w, s.h};
 }
 
-cv::Point2d GraphBackbone::cell_center(int row, int col, cv::Size input, bool stride8) const {
+cv::Point2d GraphBackbone::cell_center(int row, int col, cv::Size input) const {
   const Shape in{1, input.height, input.width, 3};
-  const int t = tap(stride8);
-  return {input_position(graph_, t, in, col, false), input_position(graph_, t, in, row, true)};
+  return {input_position(graph(), tap(), in, col, false), input_position(graph(), tap(), in, row, true)};
 }
 
 }  // namespace ilnet::nn

@@ -1,5 +1,6 @@
 #pragma once
-// A Backbone made of a Graph, its taps and its input normalisation.
+// A Model made of a Graph, its output tap and its input normalisation, and
+// the Backbones that run it.
 #include <memory>
 
 #include "engine.hpp"
@@ -16,31 +17,52 @@ struct InputFormat {
   float scale = 1.f;
 };
 
-class GraphBackbone : public Backbone {
+class GraphBackbone;
+
+class GraphModel : public Model, public std::enable_shared_from_this<GraphModel> {
  public:
-  // Requires: tap16 (and tap8 when >= 0) are nodes of `graph`.
-  GraphBackbone(BackboneInfo info, Graph graph, int tap16, int tap8, InputFormat format);
-  // The engine refers to graph_: a copy or move would leave it pointing at the old one.
-  GraphBackbone(const GraphBackbone&) = delete;
-  GraphBackbone& operator=(const GraphBackbone&) = delete;
+  // Requires: tap is a node of `graph`. Build with std::make_shared (the
+  // backbones keep the model alive through shared_from_this()).
+  GraphModel(BackboneInfo info, Graph graph, int tap, InputFormat format);
 
   const BackboneInfo& info() const override { return info_; }
-  std::vector<FeatureMap> forward(const std::vector<cv::Mat>& images, bool stride8 = false) override;
-  cv::Size output_size(cv::Size input, bool stride8 = false) const override;
-  cv::Point2d cell_center(int row, int col, cv::Size input, bool stride8 = false) const override;
+  std::unique_ptr<Backbone> new_backbone() const override;
+  std::unique_ptr<GraphBackbone> new_graph_backbone() const;
 
   const Graph& graph() const { return graph_; }
-  // The graph node of the stride-16 (or stride-8) tap.
-  int tap(bool stride8) const;
+  int tap() const { return tap_; }
   // The network input tensor for a batch of images (what forward() feeds).
   Tensor to_input(const std::vector<cv::Mat>& images) const;
 
  private:
   BackboneInfo info_;
   Graph graph_;
-  int tap16_, tap8_;
+  int tap_;
   InputFormat format_;
-  std::unique_ptr<Engine> engine_;
+  std::shared_ptr<EngineShared> shared_ = std::make_shared<EngineShared>();
+  friend class GraphBackbone;
+};
+
+class GraphBackbone : public Backbone {
+ public:
+  explicit GraphBackbone(std::shared_ptr<const GraphModel> model);
+  // The engine refers to the model's graph and holds its plans.
+  GraphBackbone(const GraphBackbone&) = delete;
+  GraphBackbone& operator=(const GraphBackbone&) = delete;
+
+  const BackboneInfo& info() const override { return model_->info(); }
+  std::vector<FeatureMap> forward(const std::vector<cv::Mat>& images) override;
+  cv::Size output_size(cv::Size input) const override;
+  cv::Point2d cell_center(int row, int col, cv::Size input) const override;
+
+  const GraphModel& model() const { return *model_; }
+  const Graph& graph() const { return model_->graph(); }
+  int tap() const { return model_->tap(); }
+  Tensor to_input(const std::vector<cv::Mat>& images) const { return model_->to_input(images); }
+
+ private:
+  std::shared_ptr<const GraphModel> model_;
+  Engine engine_;
 };
 
 }  // namespace ilnet::nn

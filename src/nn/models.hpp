@@ -13,7 +13,7 @@ namespace ilnet::nn {
 struct VggmWeights {
   ConvParams conv1, conv2, conv3;  // weights and biases only; geometry is set by make_vggm
 };
-std::unique_ptr<GraphBackbone> make_vggm(VggmWeights weights, const std::string& source);
+std::shared_ptr<GraphModel> make_vggm(VggmWeights weights, const std::string& source);
 
 // MatConvNet simplenn model (imagenet-vgg-m.mat): layers{i} with weights = {W
 // (h x w x cin x cout), b}. Takes the first three conv layers. Throws

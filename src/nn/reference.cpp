@@ -159,14 +159,6 @@ Tensor forward(const Graph& g, const Tensor& input, int last) {
         for (std::size_t i = 0; i < y.data.size(); ++i) y.data[i] *= in(1).data[(i / per_image) * c + i % c];
         break;
       }
-      case OpKind::kSqueezeExcite: {
-        const Tensor gate = conv(conv(global_avg_pool(in(0)), n.conv, n.name), n.conv2, n.name);
-        y = in(0);
-        const int c = y.shape.c;
-        const std::size_t per_image = std::size_t(y.shape.h) * y.shape.w * c;
-        for (std::size_t i = 0; i < y.data.size(); ++i) y.data[i] *= gate.data[(i / per_image) * c + i % c];
-        break;
-      }
       case OpKind::kSoftmax:
         y = softmax(in(0));
         break;

@@ -18,7 +18,7 @@ void set_geometry(ConvParams& p, int k, int stride, int cin, int cout) {
 
 }  // namespace
 
-std::unique_ptr<GraphBackbone> make_vggm(VggmWeights w, const std::string& source) {
+std::shared_ptr<GraphModel> make_vggm(VggmWeights w, const std::string& source) {
   set_geometry(w.conv1, 7, 2, 3, 96);
   set_geometry(w.conv2, 5, 2, 96, 256);
   set_geometry(w.conv3, 3, 1, 256, 512);
@@ -28,8 +28,8 @@ std::unique_ptr<GraphBackbone> make_vggm(VggmWeights w, const std::string& sourc
   x = g.add_lrn("norm1", x, LrnParams{5, 2.f, 1e-4f, 0.75f});
   x = g.add_max_pool("pool1", x, square(3, 2));
   x = g.add_conv("conv2", x, std::move(w.conv2));
-  const int stride8 = g.add_lrn("norm2", x, LrnParams{5, 2.f, 1e-4f, 0.75f});
-  x = g.add_max_pool("pool2", stride8, square(3, 2));
+  x = g.add_lrn("norm2", x, LrnParams{5, 2.f, 1e-4f, 0.75f});
+  x = g.add_max_pool("pool2", x, square(3, 2));
   const int conv3 = g.add_conv("conv3", x, std::move(w.conv3));
   BackboneInfo info;
   info.name = "vggm";
@@ -37,7 +37,7 @@ std::unique_ptr<GraphBackbone> make_vggm(VggmWeights w, const std::string& sourc
   info.source = source;
   info.stride = 16;
   info.valid_padding = true;
-  return std::make_unique<GraphBackbone>(info, std::move(g), conv3, stride8, InputFormat{true, 128.f, 1.f});
+  return std::make_shared<GraphModel>(info, std::move(g), conv3, InputFormat{true, 128.f, 1.f});
 }
 
 }  // namespace ilnet::nn

@@ -1,145 +1,21 @@
 #pragma once
 // ILNET (the paper) and its baseline MDNet_N on one backbone, heads and
-// samplers. Parameters default to the paper's (and py-MDNet's) values.
+// samplers; their parameters are public (ilnet/tracker_params.hpp).
 #include <memory>
-#include <string>
-#include <vector>
 
+#include "ilnet/backbone.hpp"
 #include "ilnet/tracker.hpp"
-#include "heads.hpp"
-#include "learner.hpp"
-#include "samples.hpp"
+#include "ilnet/tracker_params.hpp"
 
 namespace ilnet::track {
 
-// What both trackers share: backbone, heads training and the online update
-// (MDNet's long- and short-term memories, paper IV.D).
-struct OnlineParams {
-  std::string backbone = "mobilenetv3";  // see `ilnet models`
-  std::string backbone_model;            // model file; empty: the backbone's default
-  std::string models_dir;                // folder of the default model files; empty: default_models_dir()
-  SgdParams init_sgd{5e-4f};             // first frame
-  SgdParams update_sgd{1e-3f};           // online updates
-  LearnerParams learner;                 // mini-batches and hard negative mining
-  int update_iterations = 10;
-  int long_term_interval = 10;           // frames between long-term updates
-  int long_term_frames = 100;            // positives kept
-  int short_term_frames = 20;            // negatives kept; positives of a short-term update
-  double success_threshold = 0.5;        // object probability
-  // Positives, first frame and online: IoU >= 0.7 around the target.
-  SampleRule positives{{SampleKind::kGaussian, 0.1, 1.3}, 0.7, 1.0};
-  // Of the first frame's samples, these many are kept in the memory the
-  // online updates draw from (py-MDNet: as many as a later frame adds).
-  int first_frame_positives_kept = 50;
-  int first_frame_negatives_kept = 200;
-  // The first frame's positives (the one frame known to be right) stay in
-  // the memory for good and join every update, short-term ones included,
-  // instead of leaving it after long_term_frames (MDNet).
-  bool keep_first_frame = false;
-  // Bounding-box regression (MDNet's): a ridge regressor from the feature
-  // of the final box to the offsets onto the target, trained on the first
-  // frame; it moves the reported box of each located frame (the tracker's
-  // own state keeps the unregressed box, as MDNet does), within +-max_shift
-  // of the size and a factor of max_scale.
-  bool box_regression = false;
-  double box_regression_alpha = 1.0;  // ridge penalty, relative to the features' mean variance x samples
-  int box_regression_samples = 500;
-  SampleRule box_regression_rule{{SampleKind::kUniform, 0.3, 1.5}, 0.6, 1.0};  // py-MDNet's
-  double box_regression_max_shift = 0.2, box_regression_max_scale = 1.15;
-};
+using ilnet::IlnetParams;
+using ilnet::MdnetParams;
+using ilnet::OnlineParams;
 
-// Paper IV.B-D.
-struct IlnetParams : OnlineParams {
-  IlnetParams() { box_regression = true; }  // development set, seed 0: AUC 0.592 -> 0.642 (README, Accuracy)
-  int init_iterations = 90;
-  std::vector<double> init_scales = {1.0, 1.2, 1.0 / 1.2};  // maps of the first frame, one per scale
-  int map_input = 139;                   // first-frame and fine-step maps: 139x139 inputs
-  int init_positives = 500;
-  int init_localisation_per_class = 100;
-  int init_close_negatives = 3000;       // interpolated from the first frame's search-region map
-  int init_far_negatives = 96;           // forwarded 107x107 patches
-  int first_frame_localisation_kept = 50;
-  // Close negatives of the search map; a sixth as many again at other
-  // scales from the 139x139 maps; far ones anywhere outside the search map.
-  SampleRule close_negatives{{SampleKind::kUniform, 1.3, 0.0}, 0.0, 0.5};
-  SampleRule scaled_close_negatives{{SampleKind::kUniform, 0.4, 3.7}, 0.0, 0.5};
-  SampleRule far_negatives{{SampleKind::kWhole, 0.0, 1.2}, 0.0, 0.5};
-  SampleRule update_negative_rule{{SampleKind::kUniform, 1.3, 0.0}, 0.0, 0.3};
-  int far_negative_batch = 8;            // patches per forward pass
-  // Negatives anywhere in a larger map of the first frame (context_input
-  // pixels a side, twice the search region's side by default: four times
-  // its area) outside the search map: the look-alikes a few target sizes
-  // away that MDNet's whole-image negatives hold and ILNET's 96 forwarded
-  // patches rarely hit. 0: none.
-  int context_negatives = 0;
-  int context_input = 607;
-  double localisation_shift = 0.1;       // fraction of (w, h) a patch is moved for each class
-  double localisation_sigma = 0.03;      // spread of each class's Gaussian, fraction of the size
-  double search_factor = 299.0 / 75.0;   // search region (w, h) multiples: 299 px when the target spans 75
-  int search_input = 299;
-  int grid_radius = 6;                   // 13 x 13 = 169 candidates, k = -6..6 cells
-  int coarse_top = 5;                    // vote among the 5 best object candidates (0: all of them, the paper)
-  double fine_scale = 1.05;              // fine-step maps at 1.05 and 1/1.05 (scale 1: the search map)
-  int fine_grid = 10;                    // 10 x 10 = 100 fine samples
-  double fine_extent = 0.6;              // fine displacements span +-0.6 cell
-  int fine_top = 3;                      // mean of the 3 best
-  // Each fine sample's width times a and height divided by a, a =
-  // fine_aspect^clip(N(0, 0.5), -1, 1): the box's aspect follows a deforming
-  // target, by at most this factor a frame. 1: the first frame's aspect kept.
-  double fine_aspect = 1.0;
-  int update_positives = 30, update_localisation = 30, update_negatives = 100;
-  // Coarse candidates the object head scored above success_threshold that
-  // overlap the frame's box by less than update_negative_rule.iou_max (a
-  // look-alike beside the target) join the frame's negatives: hard negatives
-  // the uniform draw rarely hits.
-  bool distractor_negatives = true;     // development set, seed 0: 0.592 -> 0.624 alone, 0.642 -> 0.661 with regression
-  int max_search_input = 491;            // the search widens by 64 px per lost frame up to this
-  // Re-detection (redetection.hpp): lost, the search also scans the whole
-  // frame once widened to max_search_input, and only reacquire_frames
-  // confident detections in a row, one mean size apart at most, end the
-  // loss. Off: the first object candidate anywhere in the widened region
-  // ends it.
-  bool redetection = true;               // development set, 3 seeds: AUC 0.633 -> 0.637, seq. std 0.069 -> 0.050
-  int reacquire_frames = 2;
-  // Drift control: a located frame's samples are stored (its fine score
-  // passing success_threshold) only when its box's centre moved at most
-  // max_update_jump widths (and heights) from the last box (0: any jump). A
-  // switch to a look-alike shows as such a jump, real motion seldom does:
-  // the OTB-100 ground truth moves more than one size in 0.04% of its frames.
-  double max_update_jump = 1.0;          // development set, 3 seeds: AUC 0.637 -> 0.645, seq. std 0.050 -> 0.035
-  // Swap ablation (issue #9): each of ILNET's parts replaced by MDNet_N's.
-  // All off (true for the two steps) is ILNET; none is meant for tracking.
-  bool forward_candidates = false;       // candidates' features forwarded as patches, not interpolated
-  bool forward_samples = false;          // training samples' features forwarded as patches
-  int gaussian_candidates = 0;           // > 0: this many Gaussian candidates (MDNet's) instead of the grid
-  double gaussian_candidate_trans = 0.6; // their spread, fraction of the mean size (MDNet's)
-  bool localisation_move = true;         // the localisation head moves the coarse candidates
-  bool fine_step = true;                 // the fine step; off: the coarse location and its best score
-  // The reported confidence: sigmoid(confidence_slope * m + confidence_offset)
-  // of the final box's margin m (the fine step's best three), Platt-scaled so
-  // that it is the frequency of frames on the target (overlap > 0) at that
-  // score: fitted on the development set (3 seeds, 17,826 frames with a
-  // candidate). Monotone in m: the ranking and `located` do not depend on it.
-  double confidence_slope = 0.0675, confidence_offset = 0.99;
-};
-
-// MDNet without offline training and bounding-box regression (MDNet_N; the
-// regression is there with box_regression = true).
-struct MdnetParams : OnlineParams {
-  int init_iterations = 30;
-  int init_positives = 500, init_negatives = 5000;  // negatives: half near the target, half anywhere
-  SampleRule near_negatives{{SampleKind::kUniform, 1.0, 1.6}, 0.0, 0.5};
-  SampleRule whole_negatives{{SampleKind::kWhole, 0.0, 1.2}, 0.0, 0.5};
-  SampleRule update_negative_rule{{SampleKind::kUniform, 1.5, 1.2}, 0.0, 0.3};
-  int candidates = 256;                  // Gaussian, trans 0.6, scale 1.05
-  double candidate_trans = 0.6, candidate_trans_limit = 1.5;
-  double candidate_scale = 1.05;         // sizes vary by 1.05^(candidate_scale * N(0, 0.5))
-  int top = 5;
-  int update_positives = 50, update_negatives = 200;
-  int batch_forward = 8;                 // patches per forward pass (bounds memory)
-};
-
-std::unique_ptr<Tracker> make_ilnet(const IlnetParams& params, std::uint64_t seed);
-std::unique_ptr<Tracker> make_mdnet(const MdnetParams& params, std::uint64_t seed);
+// `model`: the network to run (shared, immutable); null: the one that
+// params.backbone / backbone_model / models_dir name, loaded here.
+std::unique_ptr<Tracker> make_ilnet(const IlnetParams& params, std::uint64_t seed, std::shared_ptr<const Model> model);
+std::unique_ptr<Tracker> make_mdnet(const MdnetParams& params, std::uint64_t seed, std::shared_ptr<const Model> model);
 
 }  // namespace ilnet::track

@@ -1,4 +1,5 @@
-// The tracker factory: names -> constructors.
+// The tracker factories: typed ones for the CNN trackers, and names ->
+// constructors.
 #include <functional>
 #include <mutex>
 #include <optional>
@@ -17,7 +18,7 @@ namespace {
 struct Entry {
   std::string name;
   TrackerMaker make;
-  int randomised = -1;  // 1 / 0 when known without building one; -1: ask an instance
+  TrackerInfo info;
   // The built-in trackers' parameters, and their check without building one;
   // empty for registered trackers (their makers see TrackerOptions::params).
   std::function<std::vector<TrackerParam>()> params;
@@ -39,6 +40,9 @@ std::map<std::string, std::string> params_for(const std::string& tracker, const 
 template <typename P>
 P params_of(const std::string& tracker, const TrackerOptions& o) {
   P p;
+  if (o.model && !o.backbone.empty() && o.backbone != o.model->info().name)
+    throw Error("tracker " + tracker + ": backbone '" + o.backbone + "' asked for, but the model given is '" +
+                o.model->info().name + "'");
   if (!o.backbone.empty()) p.backbone = o.backbone;
   p.backbone_model = o.backbone_model;
   p.models_dir = o.models_dir;
@@ -58,8 +62,10 @@ void no_params(const std::string& tracker, const TrackerOptions& o) {
 
 // A CNN tracker's registry entry: built from P with the options' parameters.
 template <typename P>
-Entry cnn_entry(const std::string& name, std::unique_ptr<Tracker> (*make)(const P&, std::uint64_t)) {
-  return {name, [name, make](const TrackerOptions& o) { return make(params_of<P>(name, o), o.seed); }, 1,
+Entry cnn_entry(const std::string& name, std::unique_ptr<Tracker> (*make)(const P&, std::uint64_t, std::shared_ptr<const Model>),
+                const std::string& baseline) {
+  return {name, [name, make](const TrackerOptions& o) { return make(params_of<P>(name, o), o.seed, o.model); },
+          {true, "", P{}.backbone, baseline},
           [] {
             std::vector<TrackerParam> out;
             for (const auto& i : track::describe_params(P{})) out.push_back({i.name, i.value, i.help});
@@ -74,7 +80,8 @@ Entry opencv_entry(const std::string& name, OpenCvTrackerKind kind) {
             no_params(name, o);
             return make_opencv_tracker({kind, {}, {}});
           },
-          0, [] { return std::vector<TrackerParam>(); }, [name](const TrackerOptions& o) { no_params(name, o); }};
+          {false, opencv_score_note(kind), "", ""}, [] { return std::vector<TrackerParam>(); },
+          [name](const TrackerOptions& o) { no_params(name, o); }};
 }
 
 // Runs every call of the tracker it wraps, and its construction, with an
@@ -94,10 +101,7 @@ class ThreadCountTracker : public Tracker {
   }
   std::string name() const override { return inner_->name(); }
   bool provides_score() const override { return inner_->provides_score(); }
-  bool randomised() const override { return inner_->randomised(); }
-  std::string score_note() const override { return inner_->score_note(); }
-  StageTimes stage_times() const override { return inner_->stage_times(); }
-  std::vector<ScoreMap> score_maps() const override { return inner_->score_maps(); }
+  const TrackerDiagnostics* diagnostics() const override { return inner_->diagnostics(); }
 
  private:
   int team() { return adaptive_ ? team_.next() : threads_; }
@@ -112,10 +116,23 @@ std::mutex& registry_mutex() {
   return m;
 }
 
+// Builds a tracker with `threads` OpenMP threads (0: the caller's setting).
+std::unique_ptr<Tracker> with_threads(const std::function<std::unique_ptr<Tracker>()>& make, int threads,
+                                      bool adaptive) {
+  if (threads < 0) throw Error("threads must be 0 (keep the current setting) or more, got " + std::to_string(threads));
+  if (threads == 0) return make();
+  std::unique_ptr<Tracker> inner;
+  {
+    OmpThreadScope scope(threads);  // CNN trackers build their primitives here
+    inner = make();
+  }
+  return std::make_unique<ThreadCountTracker>(std::move(inner), threads, adaptive);
+}
+
 std::vector<Entry>& registry() {
   static std::vector<Entry> entries = {
-      cnn_entry<track::IlnetParams>("ilnet", track::make_ilnet),
-      cnn_entry<track::MdnetParams>("mdnet", track::make_mdnet),
+      cnn_entry<IlnetParams>("ilnet", track::make_ilnet, "mdnet"),  // the paper's comparison
+      cnn_entry<MdnetParams>("mdnet", track::make_mdnet, ""),
       opencv_entry("csrt", OpenCvTrackerKind::kCsrt),
       opencv_entry("kcf", OpenCvTrackerKind::kKcf),
   };
@@ -124,14 +141,24 @@ std::vector<Entry>& registry() {
 
 }  // namespace
 
-void register_tracker(const std::string& name, TrackerMaker make) {
+std::unique_ptr<Tracker> create_ilnet(const IlnetParams& params, std::uint64_t seed, std::shared_ptr<const Model> model,
+                                      int threads, bool adaptive_threads) {
+  return with_threads([&] { return track::make_ilnet(params, seed, model); }, threads, adaptive_threads);
+}
+
+std::unique_ptr<Tracker> create_mdnet(const MdnetParams& params, std::uint64_t seed, std::shared_ptr<const Model> model,
+                                      int threads, bool adaptive_threads) {
+  return with_threads([&] { return track::make_mdnet(params, seed, model); }, threads, adaptive_threads);
+}
+
+void register_tracker(const std::string& name, TrackerMaker make, TrackerInfo info) {
   std::lock_guard<std::mutex> lock(registry_mutex());
   for (auto& e : registry())
     if (e.name == name) {
-      e = {name, std::move(make), -1, {}, {}};
+      e = {name, std::move(make), std::move(info), {}, {}};
       return;
     }
-  registry().push_back({name, std::move(make), -1, {}, {}});
+  registry().push_back({name, std::move(make), std::move(info), {}, {}});
 }
 
 std::vector<std::string> tracker_names() {
@@ -143,14 +170,6 @@ std::vector<std::string> tracker_names() {
 
 std::string default_tracker_name() { return "ilnet"; }
 
-bool is_randomised(const std::string& name) {
-  {
-    std::lock_guard<std::mutex> lock(registry_mutex());
-    for (const auto& e : registry())
-      if (e.name == name && e.randomised >= 0) return e.randomised == 1;
-  }
-  return create_tracker(name)->randomised();
-}
 
 std::unique_ptr<Tracker> create_tracker(const std::string& name, const TrackerOptions& options) {
   TrackerMaker make;
@@ -163,14 +182,7 @@ std::unique_ptr<Tracker> create_tracker(const std::string& name, const TrackerOp
     }
   }
   if (!make) throw Error("unknown tracker '" + name + "' (available: " + available + ")");
-  if (options.threads < 0) throw Error("threads must be 0 (keep the current setting) or more, got " + std::to_string(options.threads));
-  if (options.threads == 0) return make(options);
-  std::unique_ptr<Tracker> inner;
-  {
-    OmpThreadScope scope(options.threads);  // CNN trackers build their primitives here
-    inner = make(options);
-  }
-  return std::make_unique<ThreadCountTracker>(std::move(inner), options.threads, options.adaptive_threads);
+  return with_threads([&] { return make(options); }, options.threads, options.adaptive_threads);
 }
 
 namespace {
@@ -185,6 +197,14 @@ std::optional<Entry> entry_of(const std::string& name) {
 
 }  // namespace
 
+TrackerInfo tracker_info(const std::string& name) {
+  const auto e = entry_of(name);
+  if (!e) throw Error("unknown tracker '" + name + "'");
+  return e->info;
+}
+
+bool is_randomised(const std::string& name) { return tracker_info(name).randomised; }
+
 std::vector<TrackerParam> tracker_params(const std::string& tracker) {
   const auto e = entry_of(tracker);
   if (!e) throw Error("unknown tracker '" + tracker + "'");
@@ -198,14 +218,14 @@ void check_tracker_params(const std::string& tracker, const TrackerOptions& opti
 
 void check_init_box(const Box& box, int width, int height, const std::string& what) {
   if (!box.valid())
-    throw Error(what + ": box " + format_box(box) + " must have finite coordinates and positive width and height");
+    throw Error(what + ": box " + format_file_box(box) + " must have finite coordinates and positive width and height");
   if (area_inside(box, width, height) <= 0)
-    throw Error(what + ": box " + format_box(box) + " lies outside the " + std::to_string(width) + "x" +
-                std::to_string(height) + " frame");
+    throw Error(what + ": box " + format_file_box(box) + " lies outside the " + std::to_string(width) + "x" +
+                std::to_string(height) + " frame (box files count pixels from 1)");
   // A target larger than the whole frame is a mistake (and the CNN trackers'
   // context crops grow with it: 8000 px asked for gigabytes).
   if (box.w > width || box.h > height)
-    throw Error(what + ": box " + format_box(box) + " is larger than the " + std::to_string(width) + "x" +
+    throw Error(what + ": box " + format_file_box(box) + " is larger than the " + std::to_string(width) + "x" +
                 std::to_string(height) + " frame");
 }
 

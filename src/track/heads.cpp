@@ -12,6 +12,7 @@
 #include <oneapi/dnnl/dnnl.hpp>
 
 #include "ilnet/error.hpp"
+#include "util/cpu_dispatch.hpp"
 
 namespace ilnet::track {
 
@@ -27,9 +28,36 @@ std::uint16_t to_bf16(float f) {  // round to nearest even; inputs are finite
   return std::uint16_t(u >> 16);
 }
 
-void convert_to_bf16(const float* x, std::size_t n, std::uint16_t* y) {
+ILNET_CPU_DISPATCH void convert_to_bf16(const float* x, std::size_t n, std::uint16_t* y) {
 #pragma omp simd
   for (std::size_t i = 0; i < n; ++i) y[i] = to_bf16(x[i]);
+}
+
+// Inverted dropout with p = 0.5 on 64 units: unit j kept (x2) when bit j of
+// `bits` is set, else zeroed.
+ILNET_CPU_DISPATCH void drop_units(float* h, std::size_t n, std::uint64_t bits) {
+  for (std::size_t j = 0; j < n; ++j) h[j] *= ((bits >> j) & 1u) ? 2.f : 0.f;
+}
+
+// dh = h > 0 ? dh * gain : 0 (the ReLU's, and dropout's, backward pass).
+ILNET_CPU_DISPATCH void relu_backward(float* dh, const float* h, std::size_t n, float gain) {
+  for (std::size_t i = 0; i < n; ++i) dh[i] = h[i] > 0 ? dh[i] * gain : 0.f;
+}
+
+// sum[o] += dy[i * out + o] over the n rows (a layer's bias gradient).
+ILNET_CPU_DISPATCH void add_rows(const float* dy, int n, int out, float* sum) {
+  for (int i = 0; i < n; ++i)
+    for (int o = 0; o < out; ++o) sum[o] += dy[std::size_t(i) * out + o];
+}
+
+// SGD with momentum and weight decay on w[0..count), as MDNet's.
+ILNET_CPU_DISPATCH void sgd_update(float* w, float* v, const float* g, long count, float momentum, float clip,
+                                   float decay, float lr) {
+#pragma omp simd
+  for (long i = 0; i < count; ++i) {
+    v[i] = momentum * v[i] + g[i] * clip + decay * w[i];
+    w[i] -= lr * v[i];
+  }
 }
 
 double sum_of_squares(const std::vector<float>& v) {
@@ -234,9 +262,7 @@ float Mlp::forward_backward(const float* x, const int* labels, int n, std::mt199
     const std::size_t blocks = h.size() / 64;
     for (std::size_t b = 0; b <= blocks; ++b) {
       const std::uint64_t bits = (*dropout_rng)();
-      const std::size_t end = std::min<std::size_t>(64, h.size() - b * 64);
-      float* hb = h.data() + b * 64;
-      for (std::size_t j = 0; j < end; ++j) hb[j] *= ((bits >> j) & 1u) ? 2.f : 0.f;
+      drop_units(h.data() + b * 64, std::min<std::size_t>(64, h.size() - b * 64), bits);
     }
   };
   affine(0, x, n, true, false, false, h1.data());
@@ -272,8 +298,7 @@ float Mlp::forward_backward(const float* x, const int* labels, int n, std::mt199
     kernels_->run(L.out, L.in, n, dy.data(), true, input, false, nullptr, false, DataType::f32, DataType::f32,
                   g[gi].data());  // dW = dY^T X
     g[gi + 1].assign(L.out, 0.f);
-    for (int i = 0; i < n; ++i)
-      for (int o = 0; o < L.out; ++o) g[gi + 1][o] += dy[std::size_t(i) * L.out + o];
+    add_rows(dy.data(), n, L.out, g[gi + 1].data());
   };
   // dX = dY W through the ReLU (and dropout: a kept unit passes 2x, a dropped
   // one is 0 after dropout, so h > 0 tells both).
@@ -282,7 +307,7 @@ float Mlp::forward_backward(const float* x, const int* labels, int n, std::mt199
     dh.resize(h.size());
     kernels_->run(n, L.in, L.out, dy.data(), false, L.w.data(), false, nullptr, false, DataType::f32, DataType::f32,
                   dh.data());
-    for (std::size_t i = 0; i < dh.size(); ++i) dh[i] = h[i] > 0 ? dh[i] * keep_gain : 0.f;
+    relu_backward(dh.data(), h.data(), dh.size(), keep_gain);
   };
   layer_grads(L2, h2.data(), dz, 4);
   back(L2, dz, h2, dh2_);
@@ -308,14 +333,14 @@ float Mlp::train_step(const float* x, const int* labels, int n, const SgdParams&
     Layer& L = layers_[l];
     const float lr = p.learning_rate * (l == 2 ? p.last_layer_multiplier : 1.f);
     auto step = [&](std::vector<float>& w, std::vector<float>& v, const std::vector<float>& grad) {
-      float* wp = w.data();
-      float* vp = v.data();
-      const float* gp = grad.data();
       const long count = long(w.size());
-#pragma omp parallel for simd schedule(static) if (count > 65536)
-      for (long i = 0; i < count; ++i) {
-        vp[i] = p.momentum * vp[i] + gp[i] * clip + p.weight_decay * wp[i];
-        wp[i] -= lr * vp[i];
+      // Each thread updates one contiguous part (the same arithmetic as one pass).
+#pragma omp parallel if (count > 65536)
+      {
+        const long parts = omp_get_num_threads(), part = omp_get_thread_num();
+        const long begin = count * part / parts, end = count * (part + 1) / parts;
+        sgd_update(w.data() + begin, v.data() + begin, grad.data() + begin, end - begin, p.momentum, clip,
+                   p.weight_decay, lr);
       }
     };
     step(L.w, L.vw, g[2 * l]);

@@ -12,15 +12,10 @@
 #include <random>
 #include <vector>
 
+#include "ilnet/tracker_params.hpp"
+
 namespace ilnet::track {
 
-struct SgdParams {
-  float learning_rate = 5e-4f;  // MDNet's lr_init (lr_update 1e-3 online)
-  float last_layer_multiplier = 10.f;  // MDNet: fc6 learns 10x faster
-  float momentum = 0.9f;
-  float weight_decay = 5e-4f;
-  float gradient_clip = 10.f;  // on the gradient's global L2 norm, as py-MDNet
-};
 
 // Not thread-safe: one instance per tracker (instances may run in parallel).
 class Mlp {

@@ -19,13 +19,14 @@ enum LocClass { kUp = 0, kDown, kLeft, kRight, kMiddle };
 
 class IlnetTracker : public OnlineTracker {
  public:
-  IlnetTracker(const IlnetParams& p, std::uint64_t seed)
+  IlnetTracker(const IlnetParams& p, std::uint64_t seed, std::shared_ptr<const Model> model)
       : OnlineTracker(p, seed, true,
                       {{p.search_input, 1},
                        {p.context_negatives > 0 ? p.context_input : p.search_input, 1},
                        {p.map_input, int(p.init_scales.size())},
                        {p.map_input, 2},
-                       {kPatchInput, p.far_negative_batch}}),
+                       {kPatchInput, p.far_negative_batch}},
+                      std::move(model)),
         p_(p),
         redetection_(redetection_params(p)) {
     init_loc_.dim = dim_;
@@ -39,7 +40,7 @@ class IlnetTracker : public OnlineTracker {
 
   void init(const cv::Mat& frame, const Box& box) override {
     times_.clear();
-    StageTimer total(times_, kFirstFrame);
+    StageTimer total(times_, stage::kFirstFrame);
     begin(frame, box);
     frame_ = &frame;
     redetection_.reset();
@@ -95,7 +96,7 @@ class IlnetTracker : public OnlineTracker {
 
   TrackResult update(const cv::Mat& frame) override {
     if (!initialised_) throw Error("ilnet: update() called before init()");
-    StageTimer total(times_, kFrames);
+    StageTimer total(times_, stage::kFrames);
     ++frame_index_;
     frame_ = &frame;
     maps_.clear();
@@ -195,7 +196,7 @@ class IlnetTracker : public OnlineTracker {
   // candidate's margin.
   std::pair<std::vector<Box>, float> coarse_candidates(const cv::Mat& frame, const Redetection::Search& search,
                                                       ScaleSpace& space) {
-    StageTimer t(times_, kCandidates);
+    StageTimer t(times_, stage::kCandidates);
     const cv::Point2d at = search.centre;
     Region region = forward_regions(*net_, frame, at, box_.w, box_.h, {1.0}, {search.input, search.input})[0];
     const cv::Point2d c0 = region.cell_of(at.x, at.y);
@@ -259,7 +260,7 @@ class IlnetTracker : public OnlineTracker {
   // location (added to `space`), fine_grid^2 displaced and rescaled boxes;
   // the mean of the fine_top best and their mean margin.
   std::pair<Box, double> fine_step(const cv::Mat& frame, const Box& coarse, ScaleSpace& space) {
-    StageTimer t(times_, kCandidates);
+    StageTimer t(times_, stage::kCandidates);
     for (auto& r : forward_regions(*net_, frame, {coarse.center_x(), coarse.center_y()}, box_.w, box_.h,
                                    {1.0 / p_.fine_scale, p_.fine_scale}, {p_.map_input, p_.map_input}))
       space.add(std::move(r));
@@ -331,7 +332,7 @@ class IlnetTracker : public OnlineTracker {
 
   // IV.D: training samples of this frame, all by interpolation.
   void collect(const ScaleSpace& space) {
-    StageTimer t(times_, kTrainingData);
+    StageTimer t(times_, stage::kTrainingData);
     auto covered = [&](const Box& b) { return space.covers(b); };
     FrameMemory m(dim_);
     sample_features(space, draw_samples(box_, p_.update_positives, online_.positives, image_, rng_, covered),
@@ -359,8 +360,8 @@ class IlnetTracker : public OnlineTracker {
 
 }  // namespace
 
-std::unique_ptr<Tracker> make_ilnet(const IlnetParams& params, std::uint64_t seed) {
-  return std::make_unique<IlnetTracker>(params, seed);
+std::unique_ptr<Tracker> make_ilnet(const IlnetParams& params, std::uint64_t seed, std::shared_ptr<const Model> model) {
+  return std::make_unique<IlnetTracker>(params, seed, std::move(model));
 }
 
 }  // namespace ilnet::track

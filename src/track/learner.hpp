@@ -8,16 +8,11 @@
 #include <vector>
 
 #include "heads.hpp"
+#include "ilnet/tracker_params.hpp"
 #include "sample_store.hpp"
 
 namespace ilnet::track {
 
-struct LearnerParams {
-  int batch_positives = 32;        // mini-batch: 32 positives + 96 mined negatives = 128
-  int batch_negatives = 96;
-  int negative_candidates = 1024;  // hard negative mining pool per iteration
-  int batch_localisation = 65;     // fc7-9 mini-batch (13 per class)
-};
 
 class HeadLearner {
  public:

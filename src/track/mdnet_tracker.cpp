@@ -10,8 +10,8 @@ namespace {
 
 class MdnetTracker : public OnlineTracker {
  public:
-  MdnetTracker(const MdnetParams& p, std::uint64_t seed)
-      : OnlineTracker(p, seed, false, {{kPatchInput, p.batch_forward}}), p_(p) {
+  MdnetTracker(const MdnetParams& p, std::uint64_t seed, std::shared_ptr<const Model> model)
+      : OnlineTracker(p, seed, false, {{kPatchInput, p.batch_forward}}, std::move(model)), p_(p) {
     init_pos_.reserve_touched(p_.init_positives);
     init_neg_.reserve_touched(p_.init_negatives);
   }
@@ -19,7 +19,7 @@ class MdnetTracker : public OnlineTracker {
 
   void init(const cv::Mat& frame, const Box& box) override {
     times_.clear();
-    StageTimer total(times_, kFirstFrame);
+    StageTimer total(times_, stage::kFirstFrame);
     begin(frame, box);
     trans_ = p_.candidate_trans;
     Samples &pos = init_pos_, &neg = init_neg_;
@@ -47,12 +47,12 @@ class MdnetTracker : public OnlineTracker {
 
   TrackResult update(const cv::Mat& frame) override {
     if (!initialised_) throw Error("mdnet: update() called before init()");
-    StageTimer total(times_, kFrames);
+    StageTimer total(times_, stage::kFrames);
     ++frame_index_;
     std::vector<Box> candidates;
     std::vector<float> obj;
     {
-      StageTimer t(times_, kCandidates);
+      StageTimer t(times_, stage::kCandidates);
       candidates = draw_samples(box_, p_.candidates, {SampleKind::kGaussian, trans_, p_.candidate_scale}, image_, 0.0,
                                 1.0, rng_);
       if (candidates.empty()) candidates.push_back(box_);
@@ -68,7 +68,7 @@ class MdnetTracker : public OnlineTracker {
     if (result.located) {
       box_ = clamp_box(mean, image_);
       trans_ = p_.candidate_trans;
-      StageTimer t(times_, kTrainingData);
+      StageTimer t(times_, stage::kTrainingData);
       FrameMemory m(dim_);
       features_->forward(frame, draw_samples(box_, p_.update_positives, online_.positives, image_, rng_),
                          p_.batch_forward, m.positives);
@@ -98,8 +98,8 @@ class MdnetTracker : public OnlineTracker {
 
 }  // namespace
 
-std::unique_ptr<Tracker> make_mdnet(const MdnetParams& params, std::uint64_t seed) {
-  return std::make_unique<MdnetTracker>(params, seed);
+std::unique_ptr<Tracker> make_mdnet(const MdnetParams& params, std::uint64_t seed, std::shared_ptr<const Model> model) {
+  return std::make_unique<MdnetTracker>(params, seed, std::move(model));
 }
 
 }  // namespace ilnet::track

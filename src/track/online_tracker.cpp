@@ -7,9 +7,11 @@
 namespace ilnet::track {
 
 OnlineTracker::OnlineTracker(const OnlineParams& p, std::uint64_t seed, bool localisation,
-                             const std::vector<std::pair<int, int>>& warm)
+                             const std::vector<std::pair<int, int>>& warm, std::shared_ptr<const Model> model)
     : online_(p), seed_(seed), regressor_(p.box_regression_alpha) {
-  net_ = load_backbone(online_.backbone, online_.backbone_model, online_.models_dir);
+  if (!model) model = load_model(online_.backbone, online_.backbone_model, online_.models_dir);
+  online_.backbone = model->info().name;
+  net_ = model->new_backbone();
   for (auto [size, batch] : warm)
     net_->forward(std::vector<cv::Mat>(batch, cv::Mat(size, size, CV_8UC3, cv::Scalar::all(0))));
   features_ = std::make_unique<PatchFeatures>(*net_);
@@ -54,7 +56,7 @@ void OnlineTracker::remember(FrameMemory m) {
 void OnlineTracker::schedule_update(double score) {
   const bool short_term = score < online_.success_threshold;
   if (!short_term && frame_index_ % online_.long_term_interval != 0) return;
-  StageTimer t(times_, kUpdate);
+  StageTimer t(times_, stage::kUpdate);
   RowSet pos, neg, loc;
   const std::size_t newest = memory_.empty() ? 0 : memory_.back().frame;
   for (const auto& m : memory_) {

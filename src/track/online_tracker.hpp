@@ -12,21 +12,22 @@
 #include "ilnet/backbone.hpp"
 #include "learner.hpp"
 #include "patch_features.hpp"
+#include "samples.hpp"
 #include "sample_store.hpp"
 #include "stage_timer.hpp"
 
 namespace ilnet::track {
 
-class OnlineTracker : public Tracker {
+class OnlineTracker : public Tracker, public TrackerDiagnostics {
  public:
-  // Loads the backbone and builds its plans for the (input size, batch)
-  // pairs in `warm`, so that the first frame pays for tracking, not for
-  // model loading.
+  // Makes a backbone of `model` (null: loads the one p names) and builds its
+  // plans for the (input size, batch) pairs in `warm`, so that the first
+  // frame pays for tracking, not for model loading.
   OnlineTracker(const OnlineParams& p, std::uint64_t seed, bool localisation,
-                const std::vector<std::pair<int, int>>& warm);
+                const std::vector<std::pair<int, int>>& warm, std::shared_ptr<const Model> model);
 
   bool provides_score() const override { return true; }
-  bool randomised() const override { return true; }
+  const TrackerDiagnostics* diagnostics() const override { return this; }
   StageTimes stage_times() const override { return times_; }
 
  protected:

@@ -33,11 +33,6 @@ class OpenCvTracker : public Tracker {
 
   std::string name() const override { return params_.kind == OpenCvTrackerKind::kCsrt ? "csrt" : "kcf"; }
   bool provides_score() const override { return false; }
-  bool randomised() const override { return false; }
-  std::string score_note() const override {
-    return std::string("OpenCV's Tracker") + (params_.kind == OpenCvTrackerKind::kCsrt ? "CSRT" : "KCF") +
-           " gives no confidence score, only whether it located the target";
-  }
 
  private:
   cv::Ptr<cv::Tracker> create() const {
@@ -58,6 +53,11 @@ class OpenCvTracker : public Tracker {
 
 std::unique_ptr<Tracker> make_opencv_tracker(const OpenCvTrackerParams& params) {
   return std::make_unique<OpenCvTracker>(params);
+}
+
+std::string opencv_score_note(OpenCvTrackerKind kind) {
+  return std::string("OpenCV's Tracker") + (kind == OpenCvTrackerKind::kCsrt ? "CSRT" : "KCF") +
+         " gives no confidence score, only whether it located the target";
 }
 
 }  // namespace ilnet

@@ -25,4 +25,7 @@ struct OpenCvTrackerParams {
 
 std::unique_ptr<Tracker> make_opencv_tracker(const OpenCvTrackerParams& params);
 
+// Why the tracker gives no score (TrackerInfo::score_note).
+std::string opencv_score_note(OpenCvTrackerKind kind);
+
 }  // namespace ilnet

@@ -45,9 +45,9 @@ cv::Rect2d to_rect(const Box& b) { return {b.x, b.y, b.w, b.h}; }
 
 void annotate(cv::Mat& frame, std::size_t index, const FrameStat& stat, const Box& box, const Box* gt,
               double fps, const std::string& tracker) {
-  if (gt && gt->valid()) cv::rectangle(frame, to_rect(from_otb(*gt)), cv::Scalar(0, 200, 0), 2);
+  if (gt && gt->valid()) cv::rectangle(frame, to_rect(*gt), cv::Scalar(0, 200, 0), 2);
   const cv::Scalar color = stat.located ? cv::Scalar(0, 220, 255) : cv::Scalar(0, 0, 255);
-  cv::rectangle(frame, to_rect(from_otb(box)), color, 2);
+  cv::rectangle(frame, to_rect(box), color, 2);
   char text[160];
   const std::string score = stat.score ? cv::format("%.2f", *stat.score) : std::string("n/a");
   std::snprintf(text, sizeof text, "%s  #%zu  score %s  %.1f fps%s", tracker.c_str(), index, score.c_str(), fps,
@@ -160,7 +160,7 @@ nlohmann::json stats_json(const RunSummary& s, const Tracker& tracker, const Run
   if (s.frames_declared) summary["frames_declared"] = *s.frames_declared;
   nlohmann::json j = {{"tracker", s.tracker},    {"input", options.input}, {"seed", options.seed},
                       {"score_available", tracker.provides_score()}, {"summary", summary}, {"per_frame", frames}};
-  if (!tracker.provides_score()) j["score_note"] = tracker.score_note();
+  if (!tracker.provides_score() && !options.score_note.empty()) j["score_note"] = options.score_note;
   return j;
 }
 
@@ -224,7 +224,7 @@ RunSummary run_tracker(Tracker& tracker, FrameSource& frames, const Box& initial
 
   auto finish = [&](const std::string& error) {
     finish_summary(summary);
-    summary.stage_times = tracker.stage_times();
+    if (const TrackerDiagnostics* d = tracker.diagnostics()) summary.stage_times = d->stage_times();
     if (options.stats_out.empty()) return;
     auto j = stats_json(summary, tracker, options);
     if (!error.empty()) j["error"] = error;
@@ -262,13 +262,13 @@ RunSummary run_tracker(Tracker& tracker, FrameSource& frames, const Box& initial
       Box box;
       const auto start = Clock::now();
       if (index == 1) {
-        check_file_box(initial_box, frame.cols, frame.rows, options.init_source);
+        check_init_box(initial_box, frame.cols, frame.rows, options.init_source);
         try {
-          tracker.init(frame, from_otb(initial_box));
+          tracker.init(frame, initial_box);
         } catch (const Error&) {
           throw;
         } catch (const std::exception& e) {
-          throw Error(options.init_source + ": " + tracker.name() + " cannot start on box " + format_box(initial_box) +
+          throw Error(options.init_source + ": " + tracker.name() + " cannot start on box " + format_file_box(initial_box) +
                       ": " + describe(e));
         }
         stat.ms = seconds_since(start) * 1000;
@@ -280,18 +280,19 @@ RunSummary run_tracker(Tracker& tracker, FrameSource& frames, const Box& initial
         summary.tracking_s += stat.ms / 1000;
         stat.score = r.score;
         stat.located = r.located;
-        box = to_otb(r.box);
+        box = r.box;
       }
       const auto& ranges = options.score_map_frames;
       if (!options.score_map_dir.empty() &&
           (ranges.empty() || std::any_of(ranges.begin(), ranges.end(),
                                          [&](const auto& r) { return r.first <= index && index <= r.second; })))
-        write_score_maps(options.score_map_dir, index, frame, tracker.score_maps(), from_otb(box));
+        write_score_maps(options.score_map_dir, index, frame,
+                         tracker.diagnostics() ? tracker.diagnostics()->score_maps() : std::vector<ScoreMap>(), box);
       if (!stat.located) ++summary.lost_frames;
       if (stat.located && !summary.frames.empty() && !summary.frames.back().located) ++summary.reacquisitions;
       summary.boxes.push_back(box);
       summary.frames.push_back(stat);
-      if (boxes_out.is_open()) boxes_out.write_line(format_box(box));
+      if (boxes_out.is_open()) boxes_out.write_line(format_file_box(box));
       if (video) {
         const Box* gt = index <= options.groundtruth.size() ? &options.groundtruth[index - 1] : nullptr;
         const double fps = index > 1 ? double(index - 1) / std::max(summary.tracking_s, 1e-9) : 0;

@@ -1,16 +1,10 @@
 #pragma once
-// Per-stage wall time of the CNN trackers (the rows of the paper's Table I).
+// Per-stage wall time of the CNN trackers (stage::, the rows of the paper's Table I).
 #include <chrono>
 
 #include "ilnet/tracker.hpp"
 
 namespace ilnet::track {
-
-constexpr const char* kCandidates = "candidate_processing";
-constexpr const char* kTrainingData = "training_data_processing";
-constexpr const char* kUpdate = "network_update";
-constexpr const char* kFirstFrame = "first_frame_training";
-constexpr const char* kFrames = "frame_processing";
 
 // Adds the wall time of its scope to one stage.
 class StageTimer {

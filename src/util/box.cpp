@@ -42,17 +42,6 @@ std::string format_box(const Box& b) {
   return format_number(b.x) + "," + format_number(b.y) + "," + format_number(b.w) + "," + format_number(b.h);
 }
 
-void check_file_box(const Box& file_box, int width, int height, const std::string& what) {
-  if (!file_box.valid())
-    throw Error(what + ": box " + format_box(file_box) + " must have finite coordinates and positive width and height");
-  if (area_inside(from_otb(file_box), width, height) <= 0)
-    throw Error(what + ": box " + format_box(file_box) + " lies outside the " + std::to_string(width) + "x" +
-                std::to_string(height) + " frame (box files count pixels from 1)");
-  // A target larger than the whole frame is a mistake (and the CNN trackers'
-  // context crops grow with it: 8000 px asked for gigabytes).
-  if (file_box.w > width || file_box.h > height)
-    throw Error(what + ": box " + format_box(file_box) + " is larger than the " + std::to_string(width) + "x" +
-                std::to_string(height) + " frame");
-}
+std::string format_file_box(const Box& b) { return format_box(to_otb(b)); }
 
 }  // namespace ilnet

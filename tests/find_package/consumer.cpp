@@ -1,5 +1,5 @@
-// Tracks a bright square across a synthetic frame sequence with the default
-// tracker, its model found where the package installed it, and scores the
+// Tracks a bright square across a synthetic frame sequence with ILNET, its
+// model found where the package installed it, and scores the
 // boxes with the OTB scorer: exit 0 when it kept the square.
 #include <cstdio>
 
@@ -16,7 +16,12 @@ int main() {
       return f;
     };
     std::printf("models: %s\n", ilnet::default_models_dir().c_str());
-    auto tracker = ilnet::create_tracker(ilnet::default_tracker_name(), ilnet::TrackerOptions(0));
+    // The typed factory with public parameters and a model loaded once (as
+    // an application running several trackers would share it).
+    ilnet::IlnetParams params;
+    params.redetection = true;
+    const auto model = ilnet::load_model(params.backbone);
+    auto tracker = ilnet::create_ilnet(params, /*seed*/ 0, model);
     tracker->init(frame_at(0), ilnet::Box{100, 90, 40, 40});
     std::vector<ilnet::Box> boxes{{100, 90, 40, 40}}, truth{{100, 90, 40, 40}};
     for (int t = 1; t < 8; ++t) {

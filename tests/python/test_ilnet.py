@@ -98,11 +98,14 @@ class TrackerTest(unittest.TestCase):
                 cli = [line.strip() for line in f if line.strip()]
         self.assertEqual(cli, [ilnet.format_box(b) for b in boxes])
 
-    def test_two_trackers_in_two_threads_give_the_boxes_of_one_alone(self):
+    def test_two_trackers_sharing_one_model_in_two_threads_give_the_boxes_of_one_alone(self):
+        model = ilnet.load_model("mobilenetv3")
+        self.assertEqual(model.name, "mobilenetv3")
         results = [None, None]
 
         def run(k):
-            results[k] = track_all(ilnet.create_tracker("ilnet", seed=3, threads=1), self.frames, self.box)
+            results[k] = track_all(ilnet.create_tracker("ilnet", seed=3, threads=1, model=model), self.frames,
+                                   self.box)
         threads = [threading.Thread(target=run, args=(k,)) for k in range(2)]
         for t in threads:
             t.start()
