@@ -2,6 +2,8 @@
 // summary.md and plots (see ilnet/evaluate.hpp).
 #include <cstdio>
 
+#include <opencv2/core/utility.hpp>
+
 #include "commands.hpp"
 #include "ilnet/error.hpp"
 #include "ilnet/evaluate.hpp"

@@ -214,7 +214,7 @@ int run_track(const TrackArgs& a, const std::string& default_out) {
   else if (!seq.groundtruth.empty()) init = seq.groundtruth.front();
   else throw Error(input + ": no ground truth to start from; give --init x,y,w,h");
   const std::string what = a.init.empty() ? seq.groundtruth_file.string() + ":1" : std::string("--init");
-  if (!init.valid()) check_init_box(init, 1, 1, what);  // throws with the box and where it came from
+  if (!init.valid()) check_init_box(init, 1, 1, what, BoxShown::kAsInFile);  // throws with the box and where it came from
 
   TrackerOptions tracker_options{a.seed, a.backbone, a.backbone_model, threads.threads, threads.adaptive};
   tracker_options.params = parse_params(a.params);

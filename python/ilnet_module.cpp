@@ -8,6 +8,7 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "ilnet/ilnet.hpp"
@@ -55,20 +56,22 @@ struct PyModel {
 class PyTracker {
  public:
   PyTracker(const std::string& name, std::uint64_t seed, const std::map<std::string, std::string>& params,
-            const std::string& backbone, const std::string& models_dir, int threads, const PyModel* model)
-      : info_(ilnet::tracker_info(name)) {
+            const std::string& backbone, const std::string& models_dir, int threads, const PyModel* model) {
     ilnet::TrackerOptions o(seed, backbone, {}, threads, false);
     o.params = params;
     o.models_dir = models_dir;
     if (model) o.model = model->model;
-    py::gil_scoped_release release;
-    tracker_ = ilnet::create_tracker(name, o);
+    {
+      py::gil_scoped_release release;
+      tracker_ = ilnet::create_tracker(name, o);  // an unknown name: the error lists the known ones
+    }
+    info_ = ilnet::tracker_info(name);
   }
   void init(const py::array& frame, const FileBox& box, bool rgb) {
     cv::Mat storage;
     const cv::Mat image = frame_of(frame, rgb, storage);
     const ilnet::Box start = ilnet::from_otb(to_box(box));
-    ilnet::check_init_box(start, image.cols, image.rows, "init box");
+    ilnet::check_init_box(start, image.cols, image.rows, "init box", ilnet::BoxShown::kAsInFile);
     py::gil_scoped_release release;
     tracker_->init(image, start);
     size_ = image.size();
@@ -189,7 +192,16 @@ PYBIND11_MODULE(_ilnet, m) {
         ilnet::EvalReport report;
         {
           py::gil_scoped_release release;
-          report = ilnet::run_evaluation(o);
+          // As the CLI: OpenCV's pool is parallel over sequences, not inside a tracker.
+          const int opencv_threads = cv::getNumThreads();
+          if (jobs > 1) cv::setNumThreads(1);
+          try {
+            report = ilnet::run_evaluation(o);
+          } catch (...) {
+            cv::setNumThreads(opencv_threads);
+            throw;
+          }
+          cv::setNumThreads(opencv_threads);
         }
         return json_loads(ilnet::summary_json(report.trackers, report.annotations, report.failed));
       },

@@ -169,13 +169,16 @@ TEST(Box, FormatPrintsHugeNumbersInFull) {
 TEST(Box, FirstBoxErrorsPrintFileCoordinates) {
   // The line "1000,1000,50,50" of a box file (1-based) used to be reported as
   // "box 999,999,50,50".
-  const std::string msg = error_of([] { check_init_box(from_otb({1000, 1000, 50, 50}), 160, 120, "gt.txt:1"); });
+  const std::string msg = error_of([] { check_init_box(from_otb({1000, 1000, 50, 50}), 160, 120, "gt.txt:1", BoxShown::kAsInFile); });
   EXPECT_EQ(msg.rfind("gt.txt:1: box 1000,1000,50,50 lies outside the 160x120 frame", 0), 0u) << msg;
-  EXPECT_NE(error_of([] { check_init_box(from_otb({1, 1, 0, 5}), 160, 120, "--init"); }).find("box 1,1,0,5 must have"),
+  EXPECT_NE(error_of([] { check_init_box(from_otb({1, 1, 0, 5}), 160, 120, "--init", BoxShown::kAsInFile); }).find("box 1,1,0,5 must have"),
             std::string::npos);
   // 1-based: x = 161 is the first column past a 160-wide frame, x = 160 its last.
   EXPECT_NE(error_of([] { check_init_box(from_otb({161, 1, 5, 5}), 160, 120, "--init"); }), "");
   EXPECT_EQ(error_of([] { check_init_box(from_otb({160, 120, 5, 5}), 160, 120, "--init"); }), "");
+  // A library caller's box (0-based) is printed as given.
+  const std::string given = error_of([] { check_init_box({-100, -100, 10, 10}, 160, 120, "init"); });
+  EXPECT_NE(given.find("box -100,-100,10,10 lies outside the 160x120 frame (0-based)"), std::string::npos) << given;
 }
 
 TEST(Box, RunReportsTheFirstBoxAsTheFileWroteIt) {

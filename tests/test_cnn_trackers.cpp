@@ -240,6 +240,15 @@ TEST(CnnTrackers, IlnetStoresNoSamplesFromFramesThatJumpedTooFar) {
   EXPECT_GT(training_time("0"), 0.0) << "0: no bound";
 }
 
+TEST(CnnTrackers, TypedFactoriesCheckTheParameterRanges) {
+  IlnetParams p;
+  p.grid_radius = -1;
+  EXPECT_NE(error_of([&] { create_ilnet(p); }).find("create_ilnet: parameter grid_radius"), std::string::npos);
+  MdnetParams m;
+  m.candidates = 0;
+  EXPECT_NE(error_of([&] { create_mdnet(m); }).find("create_mdnet: parameter candidates"), std::string::npos);
+}
+
 TEST(CnnTrackers, BadBackboneIsAnError) {
   EXPECT_NE(error_of([] { create_tracker("ilnet", TrackerOptions{0, "nosuch", ""}); }).find("unknown backbone"),
             std::string::npos);

@@ -106,11 +106,26 @@ TEST(Evaluate, ChecksNamesAndExternalFoldersBeforeWork) {
     EXPECT_NE(std::string(e.what()).find("missing: no such results folder"), std::string::npos) << e.what();
   }
   EXPECT_FALSE(fs::exists(dir / "out"));
-  // A CNN tracker's model is read once, before any run: a bad one stops the
-  // evaluation before it writes anything (a non-CNN tracker needs none).
-  o.external.clear();
+}
+
+// A CNN tracker's model is read once for all its runs; one that cannot be
+// read fails that tracker's runs with its error, and the others still run.
+TEST(Evaluate, AnUnreadableModelFailsItsTrackersRunsOnly) {
+  TempDir dir;
+  SyntheticScene scene;
+  scene.frames = 3;
+  scene.write_otb(dir / "data" / "A");
+  scene.write_otb(dir / "data" / "B");
+  EvalOptions o = options_for(dir / "data", dir / "out");
   o.trackers = {"kcf", "ilnet"};
+  o.seeds = 1;
   o.backbone_model = (dir / "none.json").string();
-  EXPECT_NE(error_of([&] { run_evaluation(o); }).find("none.json"), std::string::npos);
-  EXPECT_FALSE(fs::exists(dir / "out" / "kcf" / "A.txt"));
+  const EvalReport report = run_evaluation(o);
+  ASSERT_EQ(report.failed.size(), 2u);
+  for (const auto& f : report.failed) {
+    EXPECT_EQ(f.tracker, "ilnet");
+    EXPECT_NE(f.error.find("none.json"), std::string::npos) << f.error;
+  }
+  EXPECT_TRUE(fs::exists(dir / "out" / "kcf" / "A.txt"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "summary.json"));
 }

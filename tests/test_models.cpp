@@ -120,8 +120,6 @@ TEST(Backbones, FactoryListsAndNamesTheUnknown) {
             std::string::npos);
 }
 
-// Moving the input by one stride moves the map by one cell, and cell_center
-// says where each cell looks (valid-padding VGG-M: exactly).
 // ncnn's Net / Extractor split: backbones made from one Model compute the
 // same maps, and the model lives as long as the last of them.
 TEST(Backbones, BackbonesOfOneModelShareItAndComputeTheSame) {
@@ -140,6 +138,8 @@ TEST(Backbones, BackbonesOfOneModelShareItAndComputeTheSame) {
   EXPECT_TRUE(weak.expired());
 }
 
+// Moving the input by one stride moves the map by one cell, and cell_center
+// says where each cell looks (valid-padding VGG-M: exactly).
 TEST(Geometry, VggmShapesCentresAndShifts) {
   auto vggm = nn::make_vggm(nn::random_vggm_weights(5), "random")->new_graph_backbone();
   EXPECT_EQ(vggm->info().receptive_field, 75);

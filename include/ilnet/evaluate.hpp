@@ -49,9 +49,9 @@ std::filesystem::path result_dir(const std::filesystem::path& out, const std::st
 // Checks before any work: tracker names (known, none twice), external results
 // (parsed and counted against the ground truth, no name shared with a
 // tracker), and that `out` is no input. Then reads each CNN tracker's model
-// once (TrackerInfo::backbone, or `backbone`), shared by all its runs; a model
-// that cannot be read is an error before any run. OpenCV's own thread pool is
-// the caller's to set (the CLI sets 1 thread with jobs > 1). The OpenMP threads are divided among
+// once (TrackerInfo::backbone, or `backbone`), shared by all its runs; when it
+// cannot be read, each run of that tracker fails with that error. OpenCV's own
+// thread pool is the caller's to set (the CLI sets 1 thread with jobs > 1). The OpenMP threads are divided among
 // the jobs: run k (from 0) of n gets max(1, threads / J) with J = jobs for the
 // first `jobs` runs and min(jobs, n - k) after them, so that the last runs
 // take the share of the jobs that are done. Writes <Seq>.txt and

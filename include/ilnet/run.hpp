@@ -42,7 +42,7 @@ struct RunOptions {
   std::filesystem::path stats_out;   // JSON stats, written at the end and on error
   std::filesystem::path video_out;   // annotated video (.avi: MJPG, .mp4: mp4v)
   std::vector<Box> groundtruth;      // drawn on the video when given
-  // The tracker's score maps (Tracker::score_maps) of the frames in
+  // The tracker's score maps (Tracker::diagnostics()->score_maps()) of the frames in
   // score_map_frames (inclusive 1-based ranges; empty: every frame), drawn
   // over the frame as score_map_dir/frame_NNNNNN_<map>.png.
   std::filesystem::path score_map_dir;

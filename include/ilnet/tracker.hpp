@@ -81,8 +81,9 @@ class Tracker {
   virtual const TrackerDiagnostics* diagnostics() const { return nullptr; }
 };
 
-// ILNET (paper Sections III-IV) and MDNet_N. Requires: params in their
-// documented ranges (the name-based factory checks them). `model`: the
+// ILNET (paper Sections III-IV) and MDNet_N. Throws ilnet::Error naming the
+// first parameter outside its range (the ranges `ilnet trackers --params`
+// lists). `model`: the
 // network the tracker runs, shared with any others and never changed
 // (load_model()); when given it is what runs, whatever params.backbone says;
 // null: the one params.backbone / backbone_model / models_dir name, loaded
@@ -153,7 +154,9 @@ struct TrackerInfo {
 };
 
 // Adds a tracker to the factory under `name` (replacing one of that name), so
-// that applications can plug their own trackers into track / eval.
+// that applications can plug their own trackers into track / eval. The info
+// is all the evaluator learns without building one: a randomised tracker
+// must say so (info.randomised defaults to false, and eval then runs it once).
 void register_tracker(const std::string& name, TrackerMaker make, TrackerInfo info = {});
 
 // The registration info of a tracker. Throws ilnet::Error for an unknown name.
@@ -172,9 +175,14 @@ std::unique_ptr<Tracker> create_tracker(const std::string& name, const TrackerOp
 // tracker_info(name).randomised. Throws ilnet::Error for an unknown name.
 bool is_randomised(const std::string& name);
 
+// How a message prints a box: as given (0-based), or as box files and --init
+// write it (1-based), for a box that came from one.
+enum class BoxShown { kAsGiven, kAsInFile };
+
 // Throws ilnet::Error unless box (0-based) is valid and overlaps a width x
 // height frame. `what` names the box in the message (a file:line or
-// "--init"), which prints it as box files and --init write it (1-based).
-void check_init_box(const Box& box, int width, int height, const std::string& what);
+// "--init").
+void check_init_box(const Box& box, int width, int height, const std::string& what,
+                    BoxShown shown = BoxShown::kAsGiven);
 
 }  // namespace ilnet

@@ -89,16 +89,29 @@ SequenceScore score_partial_run(const fs::path& file, const Annotation& a) {
   return score_sequence(a.groundtruth, boxes);
 }
 
-// The networks of the CNN trackers, each read once and shared by all their
-// runs: tracker name -> model.
-std::map<std::string, std::shared_ptr<const Model>> load_models(const EvalOptions& o) {
-  std::map<std::string, std::shared_ptr<const Model>> by_backbone, out;
+// A CNN tracker's network, read once and shared by all its runs, or why it
+// could not be read (each of the tracker's runs then fails with that, as a
+// run that cannot build its tracker does; the other trackers still run).
+struct LoadedModel {
+  std::shared_ptr<const Model> model;
+  std::string error;
+};
+
+// Tracker name -> its model, for the CNN trackers (TrackerInfo::backbone).
+std::map<std::string, LoadedModel> load_models(const EvalOptions& o) {
+  std::map<std::string, LoadedModel> by_backbone, out;
   for (const auto& name : o.trackers) {
-    const std::string backbone = o.backbone.empty() ? tracker_info(name).backbone : o.backbone;
     if (tracker_info(name).backbone.empty()) continue;  // not a CNN tracker
-    auto& model = by_backbone[backbone];
-    if (!model) model = load_model(backbone, o.backbone_model, o.models_dir);
-    out[name] = model;
+    const std::string backbone = o.backbone.empty() ? tracker_info(name).backbone : o.backbone;
+    if (!by_backbone.count(backbone)) {
+      LoadedModel& loaded = by_backbone[backbone];
+      try {
+        loaded.model = load_model(backbone, o.backbone_model, o.models_dir);
+      } catch (const Error& e) {
+        loaded.error = e.what();
+      }
+    }
+    out[name] = by_backbone.at(backbone);
   }
   return out;
 }
@@ -141,7 +154,7 @@ EvalReport run_evaluation(const EvalOptions& o) {
       if (o.log) o.log("warning: " + w);
     external.push_back(summarize(results, report.annotations));
   }
-  const auto models = load_models(o);  // before anything is removed or written
+  const auto models = load_models(o);
   for (const auto& name : o.trackers) remove_stale_seed_folders(o.out / name, seeds_of.at(name), o.log);
 
   std::vector<Job> jobs;
@@ -172,7 +185,10 @@ EvalReport run_evaluation(const EvalOptions& o) {
         TrackerOptions options{job.seed, o.backbone, o.backbone_model, threads_for(i), o.adaptive_threads};
         options.params = o.params;
         options.models_dir = o.models_dir;
-        if (const auto m = models.find(job.tracker); m != models.end()) options.model = m->second;
+        if (const auto m = models.find(job.tracker); m != models.end()) {
+          if (!m->second.error.empty()) throw Error(m->second.error);
+          options.model = m->second.model;
+        }
         auto tracker = create_tracker(job.tracker, options);
         auto frames = open_frames(*job.sequence);
         const fs::path dir = result_dir(o.out, job.tracker, job.seed_index);

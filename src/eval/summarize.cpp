@@ -7,6 +7,7 @@
 
 #include "ilnet/error.hpp"
 #include "ilnet/report.hpp"
+#include "ilnet/tracker.hpp"
 
 namespace ilnet {
 
@@ -158,7 +159,7 @@ TrackerSummary summarize(const TrackerResults& results, const std::vector<Annota
       for (const auto& [stage, secs] : run.stage_s) s.stage_s[stage] += secs;
     }
   for (auto& [stage, secs] : s.stage_s)
-    secs /= stage == "first_frame_training" ? double(std::max<std::size_t>(runs, 1)) : std::max(frames_total, 1.0);
+    secs /= stage == stage::kFirstFrame ? double(std::max<std::size_t>(runs, 1)) : std::max(frames_total, 1.0);
   for (const auto& code : attribute_codes(annotations)) {
     std::vector<Curves> with;
     for (const auto* a : scored)

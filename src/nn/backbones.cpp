@@ -43,7 +43,7 @@ std::shared_ptr<const Model> tfjs_model(const fs::path& file, const char* name, 
   info.description = description;
   info.source = file.string();
   info.stride = 16;
-  return std::make_shared<nn::GraphModel>(info, std::move(g.graph), g.outputs[0], format);
+  return nn::GraphModel::create(info, std::move(g.graph), g.outputs[0], format);
 }
 
 const std::vector<Spec>& specs() {
@@ -68,7 +68,7 @@ const std::vector<Spec>& specs() {
          info.name = "mobilenetv1";
          info.description = "MobileNetV1-1.0 ImageNet (Coral uint8 TFLite, dequantised)";
          info.source = f.string();
-         return std::make_shared<nn::GraphModel>(info, std::move(g.graph), g.outputs[0],
+         return nn::GraphModel::create(info, std::move(g.graph), g.outputs[0],
                                                  nn::InputFormat{true, 128.f, 1.f / 128.f});
        }},
       {"vggm", "VGG-M conv1-3 from MatConvNet's imagenet-vgg-m.mat (MDNet's network), input RGB - 128",

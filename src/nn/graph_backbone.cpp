@@ -6,7 +6,7 @@
 
 namespace ilnet::nn {
 
-GraphModel::GraphModel(BackboneInfo info, Graph graph, int tap, InputFormat format)
+GraphModel::GraphModel(Key, BackboneInfo info, Graph graph, int tap, InputFormat format)
     : info_(std::move(info)), graph_(std::move(graph)), tap_(tap), format_(format) {
   const Shape probe{1, 224, 224, 3};
   info_.channels = graph_.infer_shapes(probe, tap_)[tap_].c;

@@ -20,10 +20,17 @@ struct InputFormat {
 class GraphBackbone;
 
 class GraphModel : public Model, public std::enable_shared_from_this<GraphModel> {
+  struct Key {};  // only create() constructs one: its backbones hold it through shared_from_this()
+
  public:
-  // Requires: tap is a node of `graph`. Build with std::make_shared (the
-  // backbones keep the model alive through shared_from_this()).
-  GraphModel(BackboneInfo info, Graph graph, int tap, InputFormat format);
+  // Requires: tap is a node of `graph`.
+  static std::shared_ptr<GraphModel> create(BackboneInfo info, Graph graph, int tap, InputFormat format) {
+    return std::make_shared<GraphModel>(Key{}, std::move(info), std::move(graph), tap, format);
+  }
+  GraphModel(Key, BackboneInfo info, Graph graph, int tap, InputFormat format);
+  // The weight cache belongs to this graph (its convolutions' addresses).
+  GraphModel(const GraphModel&) = delete;
+  GraphModel& operator=(const GraphModel&) = delete;
 
   const BackboneInfo& info() const override { return info_; }
   std::unique_ptr<Backbone> new_backbone() const override;

@@ -37,7 +37,7 @@ std::shared_ptr<GraphModel> make_vggm(VggmWeights w, const std::string& source) 
   info.source = source;
   info.stride = 16;
   info.valid_padding = true;
-  return std::make_shared<GraphModel>(info, std::move(g), conv3, InputFormat{true, 128.f, 1.f});
+  return GraphModel::create(info, std::move(g), conv3, InputFormat{true, 128.f, 1.f});
 }
 
 }  // namespace ilnet::nn

@@ -143,11 +143,21 @@ std::vector<Entry>& registry() {
 
 std::unique_ptr<Tracker> create_ilnet(const IlnetParams& params, std::uint64_t seed, std::shared_ptr<const Model> model,
                                       int threads, bool adaptive_threads) {
+  try {
+    track::check_params(params);
+  } catch (const Error& e) {
+    throw Error(std::string("create_ilnet: ") + e.what());
+  }
   return with_threads([&] { return track::make_ilnet(params, seed, model); }, threads, adaptive_threads);
 }
 
 std::unique_ptr<Tracker> create_mdnet(const MdnetParams& params, std::uint64_t seed, std::shared_ptr<const Model> model,
                                       int threads, bool adaptive_threads) {
+  try {
+    track::check_params(params);
+  } catch (const Error& e) {
+    throw Error(std::string("create_mdnet: ") + e.what());
+  }
   return with_threads([&] { return track::make_mdnet(params, seed, model); }, threads, adaptive_threads);
 }
 
@@ -216,16 +226,18 @@ void check_tracker_params(const std::string& tracker, const TrackerOptions& opti
   if (e && e->check_params) e->check_params(options);  // an unknown name is create_tracker()'s to report
 }
 
-void check_init_box(const Box& box, int width, int height, const std::string& what) {
+void check_init_box(const Box& box, int width, int height, const std::string& what, BoxShown shown) {
+  const std::string text = shown == BoxShown::kAsInFile ? format_file_box(box) : format_box(box);
+  const std::string counting = shown == BoxShown::kAsInFile ? " (box files count pixels from 1)" : " (0-based)";
   if (!box.valid())
-    throw Error(what + ": box " + format_file_box(box) + " must have finite coordinates and positive width and height");
+    throw Error(what + ": box " + text + " must have finite coordinates and positive width and height");
   if (area_inside(box, width, height) <= 0)
-    throw Error(what + ": box " + format_file_box(box) + " lies outside the " + std::to_string(width) + "x" +
-                std::to_string(height) + " frame (box files count pixels from 1)");
+    throw Error(what + ": box " + text + " lies outside the " + std::to_string(width) + "x" +
+                std::to_string(height) + " frame" + counting);
   // A target larger than the whole frame is a mistake (and the CNN trackers'
   // context crops grow with it: 8000 px asked for gigabytes).
   if (box.w > width || box.h > height)
-    throw Error(what + ": box " + format_file_box(box) + " is larger than the " + std::to_string(width) + "x" +
+    throw Error(what + ": box " + text + " is larger than the " + std::to_string(width) + "x" +
                 std::to_string(height) + " frame");
 }
 

@@ -169,6 +169,18 @@ std::vector<ParamInfo> describe(const std::vector<Field<P>>& fields, const P& p)
 }
 
 template <class P>
+void set(const std::vector<Field<P>>& fields, P& p, const std::map<std::string, std::string>& values);
+
+// Every parameter by name through its own range check, on a copy.
+template <class P>
+void check(const std::vector<Field<P>>& fields, const P& p) {
+  std::map<std::string, std::string> values;
+  for (const auto& f : fields) values[f.name] = f.get(p);
+  P copy = p;
+  set(fields, copy, values);
+}
+
+template <class P>
 void set(const std::vector<Field<P>>& fields, P& p, const std::map<std::string, std::string>& values) {
   for (const auto& [name, value] : values) {
     const Field<P>* found = nullptr;
@@ -192,5 +204,7 @@ std::vector<ParamInfo> describe_params(const IlnetParams& p) { return describe(i
 std::vector<ParamInfo> describe_params(const MdnetParams& p) { return describe(mdnet_fields(), p); }
 void set_params(IlnetParams& p, const std::map<std::string, std::string>& v) { set(ilnet_fields(), p, v); }
 void set_params(MdnetParams& p, const std::map<std::string, std::string>& v) { set(mdnet_fields(), p, v); }
+void check_params(const IlnetParams& p) { check(ilnet_fields(), p); }
+void check_params(const MdnetParams& p) { check(mdnet_fields(), p); }
 
 }  // namespace ilnet::track

@@ -23,4 +23,9 @@ std::vector<ParamInfo> describe_params(const MdnetParams& p);
 void set_params(IlnetParams& p, const std::map<std::string, std::string>& values);
 void set_params(MdnetParams& p, const std::map<std::string, std::string>& values);
 
+// Throws the ilnet::Error set_params would for the first member by name that
+// lies outside its range (what the typed factories check).
+void check_params(const IlnetParams& p);
+void check_params(const MdnetParams& p);
+
 }  // namespace ilnet::track

@@ -262,7 +262,7 @@ RunSummary run_tracker(Tracker& tracker, FrameSource& frames, const Box& initial
       Box box;
       const auto start = Clock::now();
       if (index == 1) {
-        check_init_box(initial_box, frame.cols, frame.rows, options.init_source);
+        check_init_box(initial_box, frame.cols, frame.rows, options.init_source, BoxShown::kAsInFile);
         try {
           tracker.init(frame, initial_box);
         } catch (const Error&) {
