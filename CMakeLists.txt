@@ -100,6 +100,9 @@ add_library(ilnet_eval SHARED
   src/eval/summarize.cpp
   src/eval/plots.cpp
   src/eval/evaluate.cpp
+  src/eval/eval_runs.cpp
+  src/eval/run_files.cpp
+  src/eval/shards.cpp
 )
 add_library(ilnet::eval ALIAS ilnet_eval)
 set_target_properties(ilnet_eval PROPERTIES VERSION ${PROJECT_VERSION}

@@ -1,6 +1,7 @@
 // `ilnet eval`: several trackers over a dataset, then scores, summary.json /
 // summary.md and plots (see ilnet/evaluate.hpp).
 #include <cstdio>
+#include <tuple>
 
 #include <opencv2/core/utility.hpp>
 
@@ -14,13 +15,28 @@
 
 namespace ilnet::app {
 
+namespace {
+
+// "K/N" with 1 <= K <= N.
+std::pair<int, int> parse_shard(const std::string& text) {
+  const auto slash = text.find('/');
+  const auto k = slash == std::string::npos ? std::nullopt : whole_number(text.substr(0, slash));
+  const auto n = slash == std::string::npos ? std::nullopt : whole_number(text.substr(slash + 1));
+  if (!k || !n || *k < 1 || *n < 1 || *k > *n || *n > 100000)
+    throw Error("--shard: expected K/N with 1 <= K <= N (e.g. 2/8), got '" + text + "'");
+  return {int(*k), int(*n)};
+}
+
+}  // namespace
+
 Command add_eval_command(CLI::App& app) {
   auto o = std::make_shared<EvalOptions>();
   auto trackers = std::make_shared<std::string>(default_tracker_name());
   auto sequences = std::make_shared<std::string>();
   auto external = std::make_shared<std::vector<std::string>>();
   auto out = std::make_shared<std::string>("eval_out");
-  app.add_option("--dataset,-d", o->dataset, "Folder of OTB sequences (img/ + groundtruth_rect.txt)")->required();
+  app.add_option("--dataset,-d", o->dataset, "Folder of OTB sequences (img/ + groundtruth_rect.txt); with --merge: "
+                 "the shards' own unless given");
   app.add_option("--trackers", *trackers, "Trackers to run, comma-separated")->capture_default_str();
   app.add_option("--sequences", *sequences, "Only these sequences (comma-separated)");
   app.add_option("--out,-o", *out, "Output folder")->capture_default_str();
@@ -38,7 +54,15 @@ Command add_eval_command(CLI::App& app) {
   auto threads = std::make_shared<ThreadSetting>();
   add_threads_option(app, *threads);  // divided among the jobs
   app.add_flag("--strict", o->strict, "An external result shorter than its ground truth, or missing a sequence, is an error");
-  return [o, trackers, sequences, external, out, threads, params] {
+  app.add_flag("--resume", o->resume, "Skip the runs whose files in --out are complete (a killed evaluation, restarted)");
+  auto shard = std::make_shared<std::string>();
+  app.add_option("--shard", *shard, "K/N: run only the K-th of N parts of the runs (balanced by frames); "
+                                     "no summary (see --merge)");
+  app.add_option("--merge", o->merge, "Shard --out folders (repeatable, or several): no tracking; the one summary "
+                                      "of all their runs into --out");
+  return [o, trackers, sequences, external, out, threads, params, shard] {
+    if (o->merge.empty() && o->dataset.empty()) throw Error("--dataset: required (unless --merge)");
+    if (!shard->empty()) std::tie(o->shard, o->shards) = parse_shard(*shard);
     use_threads(*threads);
     if (o->jobs > 1) cv::setNumThreads(1);  // OpenCV's pool: parallel over sequences, not inside a tracker
     o->params = parse_params(*params);
@@ -55,9 +79,16 @@ Command add_eval_command(CLI::App& app) {
     o->stop = &stop_on_signals();
     const EvalReport report = run_evaluation(*o);
     if (report.interrupted_by) {
-      std::fprintf(stderr, "ilnet: interrupted; the runs finished so far are in %s, no summary written\n",
+      std::fprintf(stderr, "ilnet: interrupted; the runs finished so far are in %s (--resume goes on), no summary written\n",
                    o->out.c_str());
       return exit_code_for_signal(report.interrupted_by);
+    }
+    if (o->shards > 1 && o->merge.empty()) {
+      std::printf("wrote shard %d of %d to %s (merge the shards with --merge)\n", o->shard, o->shards, o->out.c_str());
+      for (const auto& f : report.failed)
+        std::fprintf(stderr, "ilnet: error: run %s on %s (seed %llu) failed: %s\n", f.tracker.c_str(),
+                     f.sequence.c_str(), static_cast<unsigned long long>(f.seed), f.error.c_str());
+      return report.failed.empty() ? 0 : 1;
     }
     print_overall(report.trackers, report.annotations.size());
     std::printf("wrote %s, %s and %s\n", (o->out / "summary.json").c_str(), (o->out / "summary.md").c_str(),

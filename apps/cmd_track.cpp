@@ -51,9 +51,6 @@ void add_threads_option(CLI::App& app, ThreadSetting& setting) {
       ->capture_default_str();
 }
 
-namespace {
-
-// Decimal digits only (no sign, no hex, no exponent), within 64 bits.
 std::optional<unsigned long long> whole_number(const std::string& text) {
   if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) return std::nullopt;
   try {
@@ -62,8 +59,6 @@ std::optional<unsigned long long> whole_number(const std::string& text) {
     return std::nullopt;  // beyond 64 bits
   }
 }
-
-}  // namespace
 
 void use_threads(ThreadSetting& s) {
   s.adaptive = s.text == "auto";

@@ -3,6 +3,7 @@
 // returns the callback that runs it (exit code).
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -49,6 +50,9 @@ std::map<std::string, std::string> parse_params(const std::vector<std::string>& 
 // Splits "a,b,c" into its parts. Throws ilnet::Error naming `option` for an
 // empty part or a part given twice.
 std::vector<std::string> split_list(const std::string& text, const std::string& option);
+
+// Decimal digits only (no sign, no hex, no exponent), within 64 bits.
+std::optional<unsigned long long> whole_number(const std::string& text);
 
 // Validators with a plain message (CLI11's number checks print a range of
 // 300-digit bounds and let "-1" wrap into an unsigned option).

@@ -22,6 +22,7 @@ add_executable(ilnet_tests
   test_threads.cpp
   test_box_regressor.cpp
   test_public_api.cpp
+  test_eval_shards.cpp
 )
 target_link_libraries(ilnet_tests PRIVATE ilnet ilnet_eval ilnet_testing DNNL::dnnl GTest::gtest_main OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json PkgConfig::MATIO ${OpenCV_LIBS})
 target_include_directories(ilnet_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})

@@ -103,13 +103,18 @@ TEST(CliFaults, SignalsKeepBoxesStatsAndAPlayableVideo) {
     ASSERT_TRUE(back.isOpened()) << "the video was not finalised";
     EXPECT_EQ(std::size_t(back.get(cv::CAP_PROP_FRAME_COUNT)), n);
   }
-  // eval: the run in progress keeps its stats, no summary is written.
+  // eval: the run in progress keeps its boxes and stats as .part files (not
+  // a finished run: --resume redoes it), and no summary is written.
   const int exit_code = interrupt_when({"eval", "-d", (dir / "data").string(), "--trackers", "csrt", "--out",
                                         (dir / "out").string()},
-                                       dir / "out/csrt/S.txt", 20, SIGINT, dir / "log.txt");
+                                       dir / "out/csrt/S.txt.part", 20, SIGINT, dir / "log.txt");
   EXPECT_EQ(exit_code, 130) << read_file(dir / "log.txt");
-  EXPECT_EQ(nlohmann::json::parse(read_file(dir / "out/csrt/S.stats.json")).at("interrupted"), "SIGINT");
+  EXPECT_EQ(nlohmann::json::parse(read_file(dir / "out/csrt/S.stats.json.part")).at("interrupted"), "SIGINT");
+  EXPECT_GE(count_lines(dir / "out/csrt/S.txt.part"), 20u);
+  EXPECT_FALSE(fs::exists(dir / "out/csrt/S.txt"));
+  EXPECT_FALSE(fs::exists(dir / "out/csrt/S.stats.json"));
   EXPECT_FALSE(fs::exists(dir / "out/summary.json"));
+  EXPECT_NE(read_file(dir / "log.txt").find("--resume goes on"), std::string::npos) << read_file(dir / "log.txt");
 }
 
 TEST(CliFaults, TrackerErrorsAreOneLineWithTheStatsWritten) {

@@ -32,6 +32,17 @@ struct EvalOptions {
   // Checked between frames and runs: a non-zero value (a signal number) stops
   // the evaluation; runs not started are skipped and no summary is written.
   const std::atomic<int>* stop = nullptr;
+  // Skip the runs whose files in `out` are complete and valid (written to the
+  // end, no error): a killed evaluation restarted with the same options does
+  // only what is left, and its summary is that of an uninterrupted one.
+  bool resume = false;
+  // Run only shard `shard` (1..shards) of the runs, dealt out by frame count
+  // (deterministic): the shard writes its runs and shard-K-of-N.json to
+  // `out`, and no summary; merge_evaluation() makes it from all N.
+  int shard = 1, shards = 1;
+  // Folders of shards to merge (merge_evaluation; run_evaluation merges
+  // when it is not empty).
+  std::vector<std::filesystem::path> merge;
 };
 
 struct EvalReport {
@@ -55,11 +66,24 @@ std::filesystem::path result_dir(const std::filesystem::path& out, const std::st
 // the jobs: run k (from 0) of n gets max(1, threads / J) with J = jobs for the
 // first `jobs` runs and min(jobs, n - k) after them, so that the last runs
 // take the share of the jobs that are done. Writes <Seq>.txt and
-// <Seq>.stats.json per run, then summary.json, summary.md and plots/ under
-// `out`. A run that fails (an unreadable frame, a tracker error) is recorded
+// <Seq>.stats.json per run (as .part files while it runs, renamed when it
+// ends, the stats last: a killed run leaves no file a reader could take for
+// a finished one), then shard-K-of-N.json (the runs and the options that
+// define them) and, for a whole evaluation (shards = 1), summary.json,
+// summary.md and plots/ under `out`. A run that fails (an unreadable frame, a tracker error) is recorded
 // in `failed` and in the summary, its missing frames count as failures, and
 // the other runs go on. Throws ilnet::Error on bad input; results written
 // before it are kept.
 EvalReport run_evaluation(const EvalOptions& options);
+
+// The summary of an evaluation run in shards (options.merge: their `out`
+// folders, several shards each if they shared one): from the shards'
+// manifests and result files, into options.out, as run_evaluation() would
+// have written it. The dataset is the manifests' unless options.dataset is
+// given; options.external adds published results. Throws ilnet::Error naming
+// the file or shard when a shard is missing or repeated, the manifests
+// belong to different evaluations, a run is missing, repeated or foreign,
+// or a run's files are missing or malformed.
+EvalReport merge_evaluation(const EvalOptions& options);
 
 }  // namespace ilnet

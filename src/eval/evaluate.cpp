@@ -1,4 +1,5 @@
-// Trackers x sequences x seeds, in parallel over sequences, then scoring.
+// Trackers x sequences x seeds (or one shard of them), in parallel over
+// sequences, then scoring.
 #include "ilnet/evaluate.hpp"
 
 #include <algorithm>
@@ -18,22 +19,13 @@
 #include "ilnet/run.hpp"
 #include "ilnet/threads.hpp"
 #include "ilnet/tracker.hpp"
+#include "eval_runs.hpp"
+#include "run_files.hpp"
 
 namespace fs = std::filesystem;
 
 namespace ilnet {
 
-namespace {
-
-struct Job {
-  std::string tracker;
-  const Sequence* sequence;
-  int seed_index;
-  std::uint64_t seed;
-  RunRecord record;
-};
-
-}  // namespace
 
 fs::path result_dir(const fs::path& out, const std::string& tracker, int seed_index) {
   return seed_index == 0 ? out / tracker : out / tracker / ("seed" + std::to_string(seed_index + 1));
@@ -77,16 +69,10 @@ void remove_stale_seed_folders(const fs::path& tracker_dir, int seeds, const std
   }
 }
 
-// What a failed run left: its boxes so far, scored with the rest as failures.
-SequenceScore score_partial_run(const fs::path& file, const Annotation& a) {
-  std::vector<Box> boxes;
-  try {
-    boxes = read_box_file(file);
-  } catch (const Error&) {
-    boxes.clear();  // missing or empty: every frame counts as a failure
-  }
-  if (boxes.size() > a.groundtruth.size()) boxes.resize(a.groundtruth.size());
-  return score_sequence(a.groundtruth, boxes);
+std::vector<std::string> names_of(const std::vector<Annotation>& annotations) {
+  std::vector<std::string> out;
+  for (const auto& a : annotations) out.push_back(a.name);
+  return out;
 }
 
 // A CNN tracker's network, read once and shared by all its runs, or why it
@@ -116,51 +102,55 @@ std::map<std::string, LoadedModel> load_models(const EvalOptions& o) {
   return out;
 }
 
-RunRecord record_of(const RunSummary& s) {
-  RunRecord r{s.frames.size(), s.tracking_s, s.first_frame_s, s.stage_times, {}, {}};
-  for (const auto& f : s.frames) {
-    r.scores.push_back(f.score ? *f.score : std::nan(""));
-    r.located.push_back(f.located);
-  }
-  return r;
-}
+
+}  // namespace
+
+namespace {
+
+// A run of this process: what it runs and on which sequence.
+struct Job {
+  eval::RunKey key;
+  const Sequence* sequence;
+};
 
 }  // namespace
 
 EvalReport run_evaluation(const EvalOptions& o) {
+  if (!o.merge.empty()) return merge_evaluation(o);
   check_names(o);
-  std::map<std::string, int> seeds_of;
-  for (const auto& name : o.trackers) seeds_of[name] = is_randomised(name) ? o.seeds : 1;
+  if (o.shards < 1 || o.shard < 1 || o.shard > o.shards)
+    throw Error("--shard: K/N needs 1 <= K <= N, got " + std::to_string(o.shard) + "/" + std::to_string(o.shards));
+  const auto seeds_of = eval::seeds_of_trackers(o.trackers, o.seeds);
   std::vector<NamedPath> inputs = {{"--dataset", o.dataset}, {"--backbone-model", o.backbone_model}};
   for (const auto& [name, dir] : o.external) inputs.push_back({"--external " + name, dir});
-  // What eval writes: a folder per tracker, the plots, the two summaries.
-  std::vector<NamedPath> outputs = {{"--out", o.out / "plots", true},
-                                    {"--out", o.out / "summary.json"},
-                                    {"--out", o.out / "summary.md"}};
+  // What eval writes: a folder per tracker, the manifest, the plots and the
+  // two summaries (a shard of several writes no summary).
+  std::vector<NamedPath> outputs = {{"--out", eval::manifest_path(o.out, o.shard, o.shards)}};
+  if (o.shards == 1) outputs = eval::summary_outputs(o.out), outputs.push_back({"--out", eval::manifest_path(o.out, 1, 1)});
   for (const auto& name : o.trackers) outputs.push_back({"--out", o.out / name, true});
-  check_plot_folder(o.out / "plots");
+  if (o.shards == 1) check_plot_folder(o.out / "plots");
   check_output_paths(outputs, inputs);
 
   const auto sequences = load_dataset(o.dataset, o.sequences);
-  EvalReport report;
-  for (const auto& seq : sequences)
-    report.annotations.push_back({seq.name, seq.groundtruth, seq.groundtruth_file, seq.attributes});
-  // Published results are read and checked before minutes of tracking.
-  std::vector<TrackerSummary> external;
-  for (const auto& [name, dir] : o.external) {
-    std::vector<std::string> warnings;
-    TrackerResults results{name, true, {score_result_files(dir, report.annotations, o.strict, warnings)}};
-    for (const auto& w : warnings)
-      if (o.log) o.log("warning: " + w);
-    external.push_back(summarize(results, report.annotations));
-  }
+  std::vector<Annotation> annotations;
+  for (const auto& seq : sequences) annotations.push_back({seq.name, seq.groundtruth, seq.groundtruth_file, seq.attributes});
+  const auto external = o.shards == 1 ? eval::external_summaries(o, annotations) : std::vector<TrackerSummary>();
   const auto models = load_models(o);
   for (const auto& name : o.trackers) remove_stale_seed_folders(o.out / name, seeds_of.at(name), o.log);
 
+  const auto runs = eval::all_runs(o.trackers, seeds_of, o.first_seed, annotations);
+  std::vector<eval::RunKey> mine;  // this shard's runs
   std::vector<Job> jobs;
-  for (const auto& name : o.trackers)
-    for (int s = 0; s < seeds_of.at(name); ++s)
-      for (const auto& seq : sequences) jobs.push_back({name, &seq, s, o.first_seed + s, {}});
+  for (std::size_t i : eval::shard_runs(runs, o.shard, o.shards)) {
+    mine.push_back(runs[i]);
+    const auto seq = std::find_if(sequences.begin(), sequences.end(), [&](const Sequence& s) { return s.name == runs[i].sequence; });
+    const eval::RunFiles files = eval::run_files(result_dir(o.out, runs[i].tracker, runs[i].seed_index), runs[i].sequence);
+    if (o.resume && eval::run_complete(files, runs[i].frames)) {
+      if (o.log) o.log("kept " + runs[i].describe() + " (complete; --resume)");
+      continue;
+    }
+    jobs.push_back({runs[i], &*seq});
+  }
   const int workers = std::min<int>(o.jobs, int(jobs.size()));
   const int total_threads = o.threads > 0 ? o.threads : available_cpus();
   // The threads are shared by the jobs running at once. A run started after
@@ -175,50 +165,61 @@ EvalReport run_evaluation(const EvalOptions& o) {
   std::atomic<std::size_t> next{0};
   std::size_t done = 0;
   std::mutex mutex;
-  std::set<std::size_t> failed_jobs;
+  std::vector<FailedRun> failed;  // this process's, for its report
   auto stopped = [&] { return o.stop && o.stop->load(); };
+  auto progress = [&](const Job& job, const std::string& what) {
+    if (!o.log) return;
+    const std::string seed_note = seeds_of.at(job.key.tracker) > 1 ? " seed " + std::to_string(job.key.seed) : "";
+    o.log("[" + std::to_string(++done) + "/" + std::to_string(jobs.size()) + "] " + job.key.tracker + " " +
+          job.sequence->name + seed_note + ": " + what);
+  };
   auto worker = [&] {
     for (std::size_t i; !stopped() && (i = next++) < jobs.size();) {
-      Job& job = jobs[i];
-      const std::string seed_note = seeds_of.at(job.tracker) > 1 ? " seed " + std::to_string(job.seed) : "";
+      const Job& job = jobs[i];
+      const eval::RunFiles files = eval::run_files(result_dir(o.out, job.key.tracker, job.key.seed_index), job.sequence->name);
+      RunOptions run;
+      run.boxes_out = files.boxes_part();
+      run.stats_out = files.stats_part();
+      run.seed = job.key.seed;
+      run.input = job.sequence->root.string();
+      run.init_source = job.sequence->groundtruth_file.string() + ":1";
+      run.score_note = tracker_info(job.key.tracker).score_note;
+      run.stop = o.stop;
+      run.warn = [&](const std::string& line) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (o.log) o.log("warning: " + line);
+      };
       try {
-        TrackerOptions options{job.seed, o.backbone, o.backbone_model, threads_for(i), o.adaptive_threads};
+        eval::forget_run(files);
+        TrackerOptions options{job.key.seed, o.backbone, o.backbone_model, threads_for(i), o.adaptive_threads};
         options.params = o.params;
         options.models_dir = o.models_dir;
-        if (const auto m = models.find(job.tracker); m != models.end()) {
+        if (const auto m = models.find(job.key.tracker); m != models.end()) {
           if (!m->second.error.empty()) throw Error(m->second.error);
           options.model = m->second.model;
         }
-        auto tracker = create_tracker(job.tracker, options);
+        auto tracker = create_tracker(job.key.tracker, options);
         auto frames = open_frames(*job.sequence);
-        const fs::path dir = result_dir(o.out, job.tracker, job.seed_index);
-        RunOptions run;
-        run.boxes_out = dir / (job.sequence->name + ".txt");
-        run.stats_out = dir / (job.sequence->name + ".stats.json");
-        run.seed = job.seed;
-        run.input = job.sequence->root.string();
-        run.init_source = job.sequence->groundtruth_file.string() + ":1";
-        run.score_note = tracker_info(job.tracker).score_note;
-        run.stop = o.stop;
-        run.warn = [&](const std::string& line) {
-          std::lock_guard<std::mutex> lock(mutex);
-          if (o.log) o.log("warning: " + line);
-        };
         const RunSummary s = run_tracker(*tracker, *frames, job.sequence->groundtruth.front(), run);
-        job.record = record_of(s);
+        if (s.interrupted_by) return;  // its .part files stay: not a finished run
+        eval::commit_run(files);
         std::lock_guard<std::mutex> lock(mutex);
-        if (s.interrupted_by) return;
         const std::string fps = s.fps ? cv::format("%.1f fps", *s.fps) : std::string("fps n/a");
-        if (o.log)
-          o.log("[" + std::to_string(++done) + "/" + std::to_string(jobs.size()) + "] " + job.tracker + " " +
-                job.sequence->name + seed_note + ": " + std::to_string(s.frames.size()) + " frames, " + fps);
+        progress(job, std::to_string(s.frames.size()) + " frames, " + fps);
       } catch (const std::exception& e) {
+        // The stats record the error (run_tracker wrote them, or they are
+        // written here for a run that never started), so that the report,
+        // a merge and --resume all see a failed run.
+        try {
+          std::error_code ec;
+          if (!fs::exists(run.stats_out, ec)) eval::write_failed_run(files, job.key.tracker, run.input, job.key.seed, e.what());
+          eval::commit_run(files);
+        } catch (const Error&) {
+          // the run's own error is the one to report
+        }
         std::lock_guard<std::mutex> lock(mutex);
-        failed_jobs.insert(i);
-        report.failed.push_back({job.tracker, job.sequence->name, job.seed, e.what()});
-        if (o.log)
-          o.log("[" + std::to_string(++done) + "/" + std::to_string(jobs.size()) + "] " + job.tracker + " " +
-                job.sequence->name + seed_note + ": FAILED: " + e.what());
+        failed.push_back({job.key.tracker, job.sequence->name, job.key.seed, e.what()});
+        progress(job, std::string("FAILED: ") + e.what());
       }
     }
   };
@@ -226,40 +227,24 @@ EvalReport run_evaluation(const EvalOptions& o) {
   for (int t = 0; t < workers; ++t) threads.emplace_back(worker);
   for (auto& t : threads) t.join();
   if (stopped()) {
+    EvalReport report;
+    report.annotations = std::move(annotations);
+    report.failed = std::move(failed);
     report.interrupted_by = o.stop->load();
     return report;
   }
-  std::sort(report.failed.begin(), report.failed.end(), [](const FailedRun& a, const FailedRun& b) {
-    return std::tie(a.tracker, a.seed, a.sequence) < std::tie(b.tracker, b.seed, b.sequence);
-  });
-
-  // Scores come from the files on disk, so what is reported is what was written.
-  for (const auto& name : o.trackers) {
-    TrackerResults results{name, false, {}};
-    for (int s = 0; s < seeds_of.at(name); ++s) {
-      std::vector<Annotation> finished;
-      SeedResults seed;
-      for (std::size_t i = 0; i < jobs.size(); ++i) {
-        const Job& job = jobs[i];
-        if (job.tracker != name || job.seed_index != s) continue;
-        const Annotation& a = report.annotations[std::size_t(job.sequence - sequences.data())];
-        if (failed_jobs.count(i)) seed.scores[a.name] = score_partial_run(result_dir(o.out, name, s) / (a.name + ".txt"), a);
-        else finished.push_back(a);
-        if (!failed_jobs.count(i)) seed.runs[job.sequence->name] = job.record;
-      }
-      if (!finished.empty()) {
-        std::vector<std::string> warnings;
-        SeedResults scored = score_result_files(result_dir(o.out, name, s), finished, true, warnings);
-        seed.scores.insert(scored.scores.begin(), scored.scores.end());
-      }
-      results.seeds.push_back(std::move(seed));
-    }
-    report.trackers.push_back(summarize(results, report.annotations));
+  eval::write_manifest(o.out, o.shard, o.shards, eval::eval_config(o, names_of(annotations)), mine);
+  if (o.shards > 1) {  // the summary is the merge's
+    EvalReport report;
+    report.annotations = std::move(annotations);
+    eval::sort_failed(failed);
+    report.failed = std::move(failed);
+    return report;
   }
-  report.trackers.insert(report.trackers.end(), external.begin(), external.end());
-  write_text_file(o.out / "summary.json", summary_json(report.trackers, report.annotations, report.failed));
-  write_text_file(o.out / "summary.md", summary_markdown(report.trackers, report.annotations, report.failed));
-  write_plots(o.out / "plots", report.trackers, report.annotations);
+  std::vector<fs::path> dirs;
+  for (const auto& r : runs) dirs.push_back(result_dir(o.out, r.tracker, r.seed_index));
+  EvalReport report = eval::report_from_files(runs, dirs, o.trackers, seeds_of, std::move(annotations), external);
+  eval::write_report(o.out, report);
   return report;
 }
 
