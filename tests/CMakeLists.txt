@@ -55,6 +55,13 @@ add_test(NAME Package.ConsumerBuildsAgainstTheInstalledTree
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/find_package_test -P ${CMAKE_SOURCE_DIR}/tests/find_package/check.cmake)
 set_tests_properties(Package.ConsumerBuildsAgainstTheInstalledTree PROPERTIES TIMEOUT 600)
 
+# scripts/slurm/eval.sbatch on a real single-node Slurm started by the test
+# (tests/slurm; exit 77 = skipped, with the reason, where it cannot start).
+add_test(NAME Slurm.TwoTaskArrayMergesIntoTheSingleProcessSummary
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_eval_test.sh $<TARGET_FILE:ilnet_launcher> ${CMAKE_SOURCE_DIR}
+          ${CMAKE_SOURCE_DIR}/../shared/data/otb ${CMAKE_CURRENT_BINARY_DIR}/slurm_test)
+set_tests_properties(Slurm.TwoTaskArrayMergesIntoTheSingleProcessSummary PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+
 # The Python module's tests (python/, tests/python). Not in sanitizer builds:
 # the interpreter is not instrumented, so the module cannot load there (the
 # C++ it wraps is covered by the suite above).
