@@ -21,13 +21,17 @@ add_library(ilnet_fuzz_parsers STATIC
   ${PROJECT_SOURCE_DIR}/src/nn/import_tfjs.cpp
   ${PROJECT_SOURCE_DIR}/src/nn/import_tflite.cpp
   ${PROJECT_SOURCE_DIR}/src/nn/import_matconvnet.cpp
+  ${PROJECT_SOURCE_DIR}/src/data/output_files.cpp
+  ${PROJECT_SOURCE_DIR}/src/eval/run_files.cpp
+  ${PROJECT_SOURCE_DIR}/src/eval/shards.cpp
 )
 target_include_directories(ilnet_fuzz_parsers PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(ilnet_fuzz_parsers PRIVATE -fsanitize=fuzzer-no-link,${ILNET_FUZZ_SANITIZERS} ${ILNET_FUZZ_FLAGS})
 target_link_libraries(ilnet_fuzz_parsers PUBLIC opencv_core opencv_imgcodecs opencv_videoio
   nlohmann_json::nlohmann_json PkgConfig::MATIO ZLIB::ZLIB)
 
-set(ILNET_FUZZ_TARGETS fuzz_box_file fuzz_otb_meta fuzz_toolkit_annotations fuzz_tfjs fuzz_tflite fuzz_matconvnet)
+set(ILNET_FUZZ_TARGETS fuzz_box_file fuzz_otb_meta fuzz_toolkit_annotations fuzz_tfjs fuzz_tflite fuzz_matconvnet
+  fuzz_eval_files)
 foreach(target IN LISTS ILNET_FUZZ_TARGETS)
   add_executable(${target} ${target}.cpp)
   target_compile_options(${target} PRIVATE -fsanitize=fuzzer,${ILNET_FUZZ_SANITIZERS} ${ILNET_FUZZ_FLAGS})
