@@ -102,11 +102,6 @@ std::map<std::string, LoadedModel> load_models(const EvalOptions& o) {
   return out;
 }
 
-
-}  // namespace
-
-namespace {
-
 // A run of this process: what it runs and on which sequence.
 struct Job {
   eval::RunKey key;
@@ -118,15 +113,14 @@ struct Job {
 EvalReport run_evaluation(const EvalOptions& o) {
   if (!o.merge.empty()) return merge_evaluation(o);
   check_names(o);
-  if (o.shards < 1 || o.shard < 1 || o.shard > o.shards)
-    throw Error("--shard: K/N needs 1 <= K <= N, got " + std::to_string(o.shard) + "/" + std::to_string(o.shards));
+  eval::check_shard(o.shard, o.shards);
   const auto seeds_of = eval::seeds_of_trackers(o.trackers, o.seeds);
   std::vector<NamedPath> inputs = {{"--dataset", o.dataset}, {"--backbone-model", o.backbone_model}};
   for (const auto& [name, dir] : o.external) inputs.push_back({"--external " + name, dir});
   // What eval writes: a folder per tracker, the manifest, the plots and the
   // two summaries (a shard of several writes no summary).
-  std::vector<NamedPath> outputs = {{"--out", eval::manifest_path(o.out, o.shard, o.shards)}};
-  if (o.shards == 1) outputs = eval::summary_outputs(o.out), outputs.push_back({"--out", eval::manifest_path(o.out, 1, 1)});
+  std::vector<NamedPath> outputs = o.shards == 1 ? eval::summary_outputs(o.out) : std::vector<NamedPath>();
+  outputs.push_back({"--out", eval::manifest_path(o.out, o.shard, o.shards)});
   for (const auto& name : o.trackers) outputs.push_back({"--out", o.out / name, true});
   if (o.shards == 1) check_plot_folder(o.out / "plots");
   check_output_paths(outputs, inputs);

@@ -18,8 +18,12 @@ std::string RunKey::describe() const {
   return tracker + " seed " + std::to_string(seed) + " " + sequence;
 }
 
-std::vector<std::size_t> shard_runs(const std::vector<RunKey>& runs, int k, int n) {
+void check_shard(int k, int n) {
   if (n < 1 || k < 1 || k > n) throw Error("--shard: K/N needs 1 <= K <= N, got " + std::to_string(k) + "/" + std::to_string(n));
+}
+
+std::vector<std::size_t> shard_runs(const std::vector<RunKey>& runs, int k, int n) {
+  check_shard(k, n);
   std::vector<std::size_t> order(runs.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return runs[a].frames > runs[b].frames; });

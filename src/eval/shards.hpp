@@ -26,6 +26,9 @@ struct RunKey {
   std::string describe() const;  // "ilnet seed 3 Couple"
 };
 
+// Throws ilnet::Error unless 1 <= k <= n.
+void check_shard(int k, int n);
+
 // The indices of the runs shard k (1..n) runs, in their order: the runs are
 // dealt out longest first (frames, then their order) each to the shard with
 // the fewest frames so far (the lowest-numbered of equals), so that the
