@@ -139,26 +139,30 @@ std::vector<Entry>& registry() {
   return entries;
 }
 
+// A CNN tracker from its typed parameters, their ranges checked first.
+template <typename P>
+std::unique_ptr<Tracker> create_checked(const char* factory, const P& params, std::uint64_t seed,
+                                        std::shared_ptr<const Model> model, int threads, bool adaptive,
+                                        std::unique_ptr<Tracker> (*make)(const P&, std::uint64_t,
+                                                                         std::shared_ptr<const Model>)) {
+  try {
+    track::check_params(params);
+  } catch (const Error& e) {
+    throw Error(std::string(factory) + ": " + e.what());
+  }
+  return with_threads([&] { return make(params, seed, model); }, threads, adaptive);
+}
+
 }  // namespace
 
 std::unique_ptr<Tracker> create_ilnet(const IlnetParams& params, std::uint64_t seed, std::shared_ptr<const Model> model,
                                       int threads, bool adaptive_threads) {
-  try {
-    track::check_params(params);
-  } catch (const Error& e) {
-    throw Error(std::string("create_ilnet: ") + e.what());
-  }
-  return with_threads([&] { return track::make_ilnet(params, seed, model); }, threads, adaptive_threads);
+  return create_checked("create_ilnet", params, seed, std::move(model), threads, adaptive_threads, track::make_ilnet);
 }
 
 std::unique_ptr<Tracker> create_mdnet(const MdnetParams& params, std::uint64_t seed, std::shared_ptr<const Model> model,
                                       int threads, bool adaptive_threads) {
-  try {
-    track::check_params(params);
-  } catch (const Error& e) {
-    throw Error(std::string("create_mdnet: ") + e.what());
-  }
-  return with_threads([&] { return track::make_mdnet(params, seed, model); }, threads, adaptive_threads);
+  return create_checked("create_mdnet", params, seed, std::move(model), threads, adaptive_threads, track::make_mdnet);
 }
 
 void register_tracker(const std::string& name, TrackerMaker make, TrackerInfo info) {
