@@ -183,11 +183,13 @@ PYBIND11_MODULE(_ilnet, m) {
          const std::filesystem::path& out, const std::vector<std::string>& sequences, int seeds,
          std::uint64_t first_seed, int jobs, int threads, const std::map<std::string, std::string>& params,
          const std::string& backbone, const std::string& models_dir,
-         const std::map<std::string, std::filesystem::path>& external) {
+         const std::map<std::string, std::filesystem::path>& external, bool resume, int shard, int shards,
+         const std::vector<std::filesystem::path>& merge) {
         ilnet::EvalOptions o;
         o.dataset = dataset, o.trackers = trackers, o.out = out, o.sequences = sequences;
         o.seeds = seeds, o.first_seed = first_seed, o.jobs = jobs, o.threads = threads;
         o.params = params, o.backbone = backbone, o.models_dir = models_dir;
+        o.resume = resume, o.shard = shard, o.shards = shards, o.merge = merge;
         for (const auto& e : external) o.external.push_back(e);
         ilnet::EvalReport report;
         {
@@ -208,5 +210,7 @@ PYBIND11_MODULE(_ilnet, m) {
       py::arg("dataset"), py::arg("trackers"), py::arg("out"), py::arg("sequences") = std::vector<std::string>{},
       py::arg("seeds") = 1, py::arg("first_seed") = 0, py::arg("jobs") = 1, py::arg("threads") = 0,
       py::arg("params") = std::map<std::string, std::string>{}, py::arg("backbone") = "",
-      py::arg("models_dir") = "", py::arg("external") = std::map<std::string, std::filesystem::path>{});
+      py::arg("models_dir") = "", py::arg("external") = std::map<std::string, std::filesystem::path>{},
+      py::arg("resume") = false, py::arg("shard") = 1, py::arg("shards") = 1,
+      py::arg("merge") = std::vector<std::filesystem::path>{});
 }

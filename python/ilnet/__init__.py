@@ -96,14 +96,21 @@ def score(results, dataset, sequences=(), strict=False):
 
 
 def evaluate(dataset, trackers, out, sequences=(), seeds=1, first_seed=0, jobs=1, threads=0, params=None,
-             backbone="", models_dir="", external=None):
+             backbone="", models_dir="", external=None, resume=False, shard=None, merge=None):
     """``ilnet eval``: runs the trackers over a dataset into ``out`` and returns
-    summary.json as a dict."""
+    summary.json as a dict.
+
+    resume: skip the runs already complete in ``out``; shard=(k, n): run only
+    the k-th of n parts (no summary is written; the dict has no trackers);
+    merge: shard folders to merge into ``out`` instead of tracking (dataset
+    and trackers may then be None: the shards' own are used)."""
     if isinstance(trackers, str):
         trackers = [trackers]
-    return _ilnet.evaluate(str(dataset), list(trackers), str(out), list(sequences), int(seeds), int(first_seed),
-                           int(jobs), int(threads), _params(params), backbone or "", str(models_dir or ""),
-                           {str(k): str(v) for k, v in (external or {}).items()})
+    shard_k, shard_n = shard if shard is not None else (1, 1)
+    return _ilnet.evaluate(str(dataset or ""), list(trackers or []), str(out), list(sequences), int(seeds),
+                           int(first_seed), int(jobs), int(threads), _params(params), backbone or "",
+                           str(models_dir or ""), {str(k): str(v) for k, v in (external or {}).items()},
+                           bool(resume), int(shard_k), int(shard_n), [str(d) for d in (merge or [])])
 
 
 def track(frames, init_box, tracker=None, seed=0, rgb=False, **options):

@@ -180,6 +180,19 @@ class EvaluateTest(unittest.TestCase):
                 cli = json.load(f)
             scored.pop("warnings")
             self.assertEqual(scored, cli)
+            # Two shards and their merge give that summary too, and --resume runs nothing new.
+            for k in (1, 2):
+                part = ilnet.evaluate(os.path.join(d, "data"), ["csrt", "kcf"], os.path.join(d, "s%d" % k),
+                                      shard=(k, 2))
+                self.assertEqual(part["trackers"], {})
+            merged = ilnet.evaluate(None, None, os.path.join(d, "merged"),
+                                    merge=[os.path.join(d, "s1"), os.path.join(d, "s2")])
+            self.assertEqual(merged["trackers"]["csrt"]["auc"], summary["trackers"]["csrt"]["auc"])
+            self.assertEqual(sorted(merged["trackers"]), ["csrt", "kcf"])
+            again = ilnet.evaluate(os.path.join(d, "data"), ["csrt"], os.path.join(d, "out"), resume=True)
+            self.assertEqual(again["trackers"]["csrt"]["auc"], summary["trackers"]["csrt"]["auc"])
+            with self.assertRaises(ilnet.Error):
+                ilnet.evaluate(None, None, os.path.join(d, "m2"), merge=[os.path.join(d, "s1")])
 
 
 if __name__ == "__main__":
