@@ -172,6 +172,17 @@ TEST(Shards, MergeRefusesMissingRepeatedAndForeignShards) {
     if (entry.path().extension() == ".json") fs::remove(entry.path());
   const std::string lost = error_of([&] { merge_evaluation(m); });
   EXPECT_NE(lost.find("stats.json: missing"), std::string::npos) << lost;
+  // A shard that did not finish (its manifest is written "complete": false
+  // when it starts) is refused; so is --resume under other options.
+  {
+    auto j = nlohmann::json::parse(read_file(dir / "s1" / "shard-1-of-2.json"));
+    j["complete"] = false;
+    write_file(dir / "s1" / "shard-1-of-2.json", j.dump());
+  }
+  EXPECT_NE(error_of([&] { merge_evaluation(m); }).find("did not finish"), std::string::npos);
+  o.resume = true;
+  o.first_seed = 7;
+  EXPECT_NE(error_of([&] { run_evaluation(o); }).find("other options: --resume would mix"), std::string::npos);
   m.merge = {dir / "nowhere"};
   EXPECT_NE(error_of([&] { merge_evaluation(m); }).find("no such folder"), std::string::npos);
   m.merge = {dir / "data"};

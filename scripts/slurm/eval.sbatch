@@ -10,20 +10,30 @@
 # It submits itself as an array of 8 tasks (sbatch --array=0-7). Task i runs
 #   ilnet eval ... --shard (i+1)/8 --threads $SLURM_CPUS_PER_TASK --resume --out OUT/shard-(i+1)
 # (--resume: a requeued or restarted task does only what its shard lacks),
-# and a job with --dependency=afterok on the array runs
-#   ilnet eval --merge OUT/shard-* --out OUT
-# which writes OUT/summary.json, summary.md and plots/. Logs: OUT/logs/.
+# and a job with --dependency=afterany on the array (a shard whose runs
+# failed still has a summary to give) runs
+#   ilnet eval --merge OUT/shard-1 ... OUT/shard-N --out OUT
+# which writes OUT/summary.json, summary.md and plots/, or says which shard
+# did not finish. Logs: OUT/logs/.
 set -euo pipefail
 ilnet="${ILNET:-ilnet}"
 
-if [ -n "${SLURM_ARRAY_TASK_ID:-}" ]; then
+if [ "${1:-}" = --task ]; then
   # An array task: shard K of N from Slurm's environment.
-  out="$1"
-  shift
-  k=$((SLURM_ARRAY_TASK_ID + 1))
+  out="$2"
+  shift 2
+  k=$((${SLURM_ARRAY_TASK_ID:?not an array task} + 1))
   n="${SLURM_ARRAY_TASK_COUNT:?not an array task}"
   exec "$ilnet" eval "$@" --shard "$k/$n" --threads "${SLURM_CPUS_PER_TASK:-1}" --resume \
     --out "$out/shard-$k"
+fi
+if [ "${1:-}" = --merge-task ]; then
+  # The merge job: every shard's folder into one summary.
+  out="$2"
+  n="$3"
+  merge=()
+  for k in $(seq 1 "$n"); do merge+=(--merge "$out/shard-$k"); done
+  exec "$ilnet" eval "${merge[@]}" --out "$out"
 fi
 
 shards="" out="" cpus=2 partition=()
@@ -44,11 +54,8 @@ fi
 mkdir -p "$out/logs"
 out="$(cd "$out" && pwd)"
 array=$(sbatch --parsable "${partition[@]}" --job-name=ilnet-eval --array="0-$((shards - 1))" \
-  --cpus-per-task="$cpus" --output="$out/logs/task-%a.log" "$0" "$out" "$@")
+  --cpus-per-task="$cpus" --output="$out/logs/task-%a.log" "$0" --task "$out" "$@")
 array="${array%%;*}"
-merge_inputs=()
-for k in $(seq 1 "$shards"); do merge_inputs+=("$out/shard-$k"); done
-merge=$(sbatch --parsable "${partition[@]}" --job-name=ilnet-eval-merge --dependency="afterok:$array" \
-  --cpus-per-task=1 --output="$out/logs/merge.log" \
-  --wrap="$(printf '%q ' "$ilnet" eval --merge "${merge_inputs[@]}" --out "$out")")
+merge=$(sbatch --parsable "${partition[@]}" --job-name=ilnet-eval-merge --dependency="afterany:$array" \
+  --cpus-per-task=1 --output="$out/logs/merge.log" "$0" --merge-task "$out" "$shards")
 echo "submitted array $array ($shards shards) and merge job ${merge%%;*}; summary: $out/summary.json"

@@ -116,16 +116,21 @@ EvalReport merge_evaluation(const EvalOptions& o) {
   }
   const nlohmann::json& config = manifests.front().config;
   std::vector<std::string> trackers, sequences;
-  std::map<std::string, std::string> params;
+  std::string config_dataset;
+  int seeds = 1;
+  std::uint64_t first_seed = 0;
   try {
     trackers = config.at("trackers").get<std::vector<std::string>>();
     sequences = config.at("sequences").get<std::vector<std::string>>();
-    params = config.at("params").get<std::map<std::string, std::string>>();
+    config_dataset = config.at("dataset").get<std::string>();
+    seeds = config.at("seeds").get<int>();
+    first_seed = config.at("first_seed").get<std::uint64_t>();
   } catch (const std::exception&) {
-    fail(manifests.front().file, "has no trackers, sequences or params in its config");
+    fail(manifests.front().file, "has no trackers, sequences, dataset, seeds or first_seed in its config");
   }
+  if (seeds < 1 || seeds > 1000) fail(manifests.front().file, "names " + std::to_string(seeds) + " seeds (1 to 1000)");
   for (const auto& name : trackers) tracker_info(name);  // a tracker this build does not know: an error here
-  const fs::path dataset = o.dataset.empty() ? fs::path(config.value("dataset", "")) : o.dataset;
+  const fs::path dataset = o.dataset.empty() ? fs::path(config_dataset) : o.dataset;
   inputs.push_back({"--dataset", dataset});
   check_plot_folder(o.out / "plots");
   check_output_paths(eval::summary_outputs(o.out), inputs);
@@ -133,8 +138,8 @@ EvalReport merge_evaluation(const EvalOptions& o) {
   const auto loaded = load_dataset(dataset, sequences);
   std::vector<Annotation> annotations;
   for (const auto& seq : loaded) annotations.push_back({seq.name, seq.groundtruth, seq.groundtruth_file, seq.attributes});
-  const auto seeds_of = eval::seeds_of_trackers(trackers, config.value("seeds", 1));
-  const auto runs = eval::all_runs(trackers, seeds_of, config.value("first_seed", std::uint64_t(0)), annotations);
+  const auto seeds_of = eval::seeds_of_trackers(trackers, seeds);
+  const auto runs = eval::all_runs(trackers, seeds_of, first_seed, annotations);
   const auto owners = eval::match_runs(manifests, runs);
   std::vector<fs::path> dirs;
   for (std::size_t i = 0; i < runs.size(); ++i) dirs.push_back(result_dir(owners[i]->dir, runs[i].tracker, runs[i].seed_index));

@@ -64,7 +64,8 @@ void remove_stale_seed_folders(const fs::path& tracker_dir, int seeds, const std
     if (name.find_first_not_of("0123456789", 4) != std::string::npos) continue;
     if (std::stoll(name.substr(4).substr(0, 9)) <= seeds) continue;
     fs::remove_all(entry.path(), ec);
-    if (ec) fail(entry.path(), "stale results of an earlier run cannot be removed: " + ec.message());
+    if (ec && ec != std::errc::no_such_file_or_directory)  // another shard may have removed it first
+      fail(entry.path(), "stale results of an earlier run cannot be removed: " + ec.message());
     if (log) log("removed " + entry.path().string() + " (an earlier evaluation's seed)");
   }
 }
@@ -133,18 +134,25 @@ EvalReport run_evaluation(const EvalOptions& o) {
   for (const auto& name : o.trackers) remove_stale_seed_folders(o.out / name, seeds_of.at(name), o.log);
 
   const auto runs = eval::all_runs(o.trackers, seeds_of, o.first_seed, annotations);
+  const nlohmann::json config = eval::eval_config(o, names_of(annotations));
+  const fs::path manifest = eval::manifest_path(o.out, o.shard, o.shards);
+  std::error_code ec;
+  if (o.resume && fs::exists(manifest, ec) && eval::read_manifest(manifest).config != config)
+    fail(manifest, "was written by an evaluation with other options: --resume would mix their runs (use another "
+                   "--out, or leave --resume out)");
   std::vector<eval::RunKey> mine;  // this shard's runs
   std::vector<Job> jobs;
   for (std::size_t i : eval::shard_runs(runs, o.shard, o.shards)) {
     mine.push_back(runs[i]);
     const auto seq = std::find_if(sequences.begin(), sequences.end(), [&](const Sequence& s) { return s.name == runs[i].sequence; });
     const eval::RunFiles files = eval::run_files(result_dir(o.out, runs[i].tracker, runs[i].seed_index), runs[i].sequence);
-    if (o.resume && eval::run_complete(files, runs[i].frames)) {
+    if (o.resume && eval::run_complete(files, runs[i].frames, runs[i].seed, seq->root.string())) {
       if (o.log) o.log("kept " + runs[i].describe() + " (complete; --resume)");
       continue;
     }
     jobs.push_back({runs[i], &*seq});
   }
+  eval::write_manifest(o.out, o.shard, o.shards, config, mine, false);  // replaces an earlier evaluation's
   const int workers = std::min<int>(o.jobs, int(jobs.size()));
   const int total_threads = o.threads > 0 ? o.threads : available_cpus();
   // The threads are shared by the jobs running at once. A run started after
@@ -227,7 +235,7 @@ EvalReport run_evaluation(const EvalOptions& o) {
     report.interrupted_by = o.stop->load();
     return report;
   }
-  eval::write_manifest(o.out, o.shard, o.shards, eval::eval_config(o, names_of(annotations)), mine);
+  eval::write_manifest(o.out, o.shard, o.shards, config, mine, true);
   if (o.shards > 1) {  // the summary is the merge's
     EvalReport report;
     report.annotations = std::move(annotations);

@@ -19,9 +19,11 @@ RunFiles run_files(const fs::path& dir, const std::string& sequence) {
 }
 
 void forget_run(const RunFiles& f) {
-  std::error_code ec;
-  fs::remove(f.stats, ec);
-  if (ec) fail(f.stats, "cannot be removed before the run is redone: " + ec.message());
+  for (const fs::path& file : {f.stats, f.stats_part(), f.boxes, f.boxes_part()}) {
+    std::error_code ec;
+    fs::remove(file, ec);
+    if (ec) fail(file, "cannot be removed before the run is redone: " + ec.message());
+  }
 }
 
 void commit_run(const RunFiles& f) {
@@ -89,13 +91,16 @@ StoredRun read_run(const fs::path& stats) {
   }
   r.frames = r.scores.size();
   if (j.contains("error")) out.error = j.at("error").is_string() ? j.at("error").get<std::string>() : "failed";
+  if (j.contains("seed") && j.at("seed").is_number_unsigned()) out.seed = j.at("seed").get<std::uint64_t>();
+  if (j.contains("input") && j.at("input").is_string()) out.input = j.at("input").get<std::string>();
   return out;
 }
 
-bool run_complete(const RunFiles& f, std::size_t frames) {
+bool run_complete(const RunFiles& f, std::size_t frames, std::uint64_t seed, const std::string& input) {
   try {
     const StoredRun run = read_run(f.stats);
-    return run.error.empty() && run.record.frames == frames && read_box_file(f.boxes).size() == frames;
+    return run.error.empty() && run.record.frames == frames && run.seed == seed && run.input == input &&
+           read_box_file(f.boxes).size() == frames;
   } catch (const Error&) {
     return false;
   }

@@ -24,8 +24,9 @@ struct RunFiles {
 // The files of `sequence` in a tracker's (seed's) result folder.
 RunFiles run_files(const std::filesystem::path& dir, const std::string& sequence);
 
-// Removes the run's final stats file (a run about to be redone must not
-// leave an older one beside its new boxes). Throws ilnet::Error naming it.
+// Removes the run's files, final and .part (a run about to be redone must
+// leave nothing of an earlier attempt to be taken for its own). Throws
+// ilnet::Error naming the file.
 void forget_run(const RunFiles& f);
 
 // Writes the .part stats of a run that failed before it started tracking
@@ -42,6 +43,8 @@ void commit_run(const RunFiles& f);
 struct StoredRun {
   RunRecord record;
   std::string error;
+  std::uint64_t seed = 0;  // as recorded
+  std::string input;       // the sequence folder, as recorded
 };
 
 // Throws ilnet::Error naming the file when it is missing or is not a stats
@@ -49,7 +52,8 @@ struct StoredRun {
 StoredRun read_run(const std::filesystem::path& stats);
 
 // True when the run is written and whole: its stats read, it ended without
-// an error, and both its stats and its boxes cover `frames` frames.
-bool run_complete(const RunFiles& f, std::size_t frames);
+// an error, they record this seed and input, and both its stats and its
+// boxes cover `frames` frames.
+bool run_complete(const RunFiles& f, std::size_t frames, std::uint64_t seed, const std::string& input);
 
 }  // namespace ilnet::eval

@@ -52,18 +52,17 @@ fs::path manifest_path(const fs::path& out, int k, int n) {
   return out / ("shard-" + std::to_string(k) + "-of-" + std::to_string(n) + ".json");
 }
 
-void write_manifest(const fs::path& out, int k, int n, const nlohmann::json& config, const std::vector<RunKey>& runs) {
+void write_manifest(const fs::path& out, int k, int n, const nlohmann::json& config, const std::vector<RunKey>& runs,
+                    bool complete) {
   nlohmann::json list = nlohmann::json::array();
   for (const auto& r : runs)
     list.push_back({{"tracker", r.tracker}, {"seed_index", r.seed_index}, {"seed", r.seed}, {"sequence", r.sequence},
                     {"frames", r.frames}});
-  const nlohmann::json j = {{"shard", k}, {"shards", n}, {"config", config}, {"runs", list}};
+  const nlohmann::json j = {{"shard", k}, {"shards", n}, {"complete", complete}, {"config", config}, {"runs", list}};
   write_text_file(manifest_path(out, k, n), j.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
 }
 
-namespace {
-
-Manifest parse_manifest(const fs::path& file) {
+Manifest read_manifest(const fs::path& file) {
   std::ifstream in(file);
   if (!in) fail(file, "cannot be opened for reading");
   std::stringstream text;
@@ -75,6 +74,7 @@ Manifest parse_manifest(const fs::path& file) {
     const auto j = nlohmann::json::parse(text.str());
     m.shard = j.at("shard").get<int>();
     m.shards = j.at("shards").get<int>();
+    m.complete = j.at("complete").get<bool>();
     m.config = j.at("config");
     if (!m.config.is_object()) throw std::runtime_error("config");
     for (const auto& r : j.at("runs"))
@@ -88,8 +88,6 @@ Manifest parse_manifest(const fs::path& file) {
   return m;
 }
 
-}  // namespace
-
 std::vector<Manifest> read_manifests(const fs::path& dir) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) fail(dir, "no such folder (--merge)");
@@ -100,7 +98,7 @@ std::vector<Manifest> read_manifests(const fs::path& dir) {
   if (files.empty()) fail(dir, "holds no shard-K-of-N.json (not the --out of an `ilnet eval --shard`)");
   std::sort(files.begin(), files.end());
   std::vector<Manifest> out;
-  for (const auto& f : files) out.push_back(parse_manifest(f));
+  for (const auto& f : files) out.push_back(read_manifest(f));
   return out;
 }
 
@@ -114,6 +112,7 @@ std::vector<const Manifest*> match_runs(const std::vector<Manifest>& manifests, 
     if (m.config != first.config)
       fail(m.file, "belongs to another evaluation than " + first.file.string() +
                        " (dataset, sequences, trackers, seeds or parameters differ)");
+    if (!m.complete) fail(m.file, "belongs to a shard that did not finish (run it again, with --resume)");
     const auto [at, added] = by_shard.emplace(m.shard, &m);
     if (!added) fail(m.file, "repeats shard " + std::to_string(m.shard) + " of " + at->second->file.string());
   }

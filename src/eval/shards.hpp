@@ -43,22 +43,28 @@ nlohmann::json eval_config(const EvalOptions& o, const std::vector<std::string>&
 // <out>/shard-K-of-N.json.
 std::filesystem::path manifest_path(const std::filesystem::path& out, int k, int n);
 
-// Writes the manifest of shard k of n: its config and its runs.
+// Writes the manifest of shard k of n: its config, its runs, and whether they
+// are all written (false when the shard starts, true when it ends).
 void write_manifest(const std::filesystem::path& out, int k, int n, const nlohmann::json& config,
-                    const std::vector<RunKey>& runs);
+                    const std::vector<RunKey>& runs, bool complete);
 
 struct Manifest {
   std::filesystem::path dir, file;
   int shard = 1, shards = 1;
+  bool complete = false;
   nlohmann::json config;
   std::vector<RunKey> runs;
 };
+
+// One manifest. Throws ilnet::Error naming the file when it is malformed.
+Manifest read_manifest(const std::filesystem::path& file);
 
 // Every shard-*-of-*.json in `dir`. Throws ilnet::Error naming the file for
 // a malformed one, and the folder when it holds none.
 std::vector<Manifest> read_manifests(const std::filesystem::path& dir);
 
-// Checks that `manifests` are the n shards of one evaluation, each once, and
+// Checks that `manifests` are the n shards of one evaluation, each once and
+// complete, and
 // that together they hold each of `expected` exactly once. Returns, for each
 // expected run, the manifest that holds it. Throws ilnet::Error naming the
 // file (or the shard) that is missing, repeated or foreign.

@@ -57,11 +57,15 @@ CONF
 export SLURM_CONF="$work/slurm.conf"
 
 stop_all() {
+  scancel --full --quiet -u "$(id -un)" >/dev/null 2>&1
   scontrol shutdown >/dev/null 2>&1
   for pidfile in "$work/slurmd.pid" "$work/slurmctld.pid" "$work/munged.pid"; do
-    [ -f "$pidfile" ] && kill "$(cat "$pidfile")" 2>/dev/null
+    [ -f "$pidfile" ] || continue
+    pid="$(cat "$pidfile")"
+    kill "$pid" 2>/dev/null
+    for _ in $(seq 20); do kill -0 "$pid" 2>/dev/null || break; sleep 0.25; done
+    kill -KILL "$pid" 2>/dev/null
   done
-  sleep 1
 }
 trap stop_all EXIT
 
@@ -77,11 +81,11 @@ case "${state:-}" in idle*|mix*) ;; *) skip "the node did not come up (state '${
 # The array and its merge, as a user submits them.
 ILNET="$ilnet" bash "$src/scripts/slurm/eval.sbatch" --shards 2 --cpus 1 --out "$work/out" -- \
   -d "$data" --trackers csrt,kcf || { echo "FAILED: submitting" >&2; exit 1; }
-for _ in $(seq 600); do
+for _ in $(seq 400); do
   [ -z "$(squeue -h -o %i 2>/dev/null)" ] && break
   sleep 1
 done
-[ -z "$(squeue -h -o %i)" ] || { echo "FAILED: jobs still queued after 10 minutes" >&2; squeue >&2; exit 1; }
+[ -z "$(squeue -h -o %i)" ] || { echo "FAILED: jobs still queued after 400 s" >&2; squeue >&2; exit 1; }
 [ -f "$work/out/summary.json" ] || {
   echo "FAILED: no merged summary" >&2
   tail -n 5 "$work"/out/logs/*.log >&2
