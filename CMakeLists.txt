@@ -54,6 +54,14 @@ add_library(ilnet SHARED
   src/util/deep_stack.cpp
   src/data/box_file.cpp
   src/data/sequence.cpp
+  src/data/frame_files.cpp
+  src/data/datasets.cpp
+  src/data/format_helpers.cpp
+  src/data/format_uav123.cpp
+  src/data/format_lasot.cpp
+  src/data/format_got10k.cpp
+  src/data/format_trackingnet.cpp
+  src/data/format_vot.cpp
   src/data/sequence_meta.cpp
   src/data/frame_source.cpp
   src/data/output_files.cpp
@@ -103,6 +111,7 @@ add_library(ilnet_eval SHARED
   src/eval/eval_runs.cpp
   src/eval/run_files.cpp
   src/eval/shards.cpp
+  src/eval/result_export.cpp
 )
 add_library(ilnet::eval ALIAS ilnet_eval)
 set_target_properties(ilnet_eval PROPERTIES VERSION ${PROJECT_VERSION}

@@ -1,5 +1,6 @@
 // `ilnet eval`: several trackers over a dataset, then scores, summary.json /
 // summary.md and plots (see ilnet/evaluate.hpp).
+#include <algorithm>
 #include <cstdio>
 #include <tuple>
 
@@ -35,8 +36,13 @@ Command add_eval_command(CLI::App& app) {
   auto sequences = std::make_shared<std::string>();
   auto external = std::make_shared<std::vector<std::string>>();
   auto out = std::make_shared<std::string>("eval_out");
-  app.add_option("--dataset,-d", o->dataset, "Folder of OTB sequences (img/ + groundtruth_rect.txt); with --merge: "
-                 "the shards' own unless given");
+  app.add_option("--dataset,-d", o->dataset, "Dataset folder (OTB, UAV123, LaSOT, GOT-10k, TrackingNet, VOT); with "
+                 "--merge: the shards' own unless given");
+  auto format = std::make_shared<std::string>("auto");
+  app.add_option("--format", *format, "The dataset's layout: auto (detected), otb, uav123, lasot, got10k, trackingnet, "
+                 "vot")->capture_default_str();
+  app.add_option("--export", o->exports, "Also write the results in this server format under OUT/export/: got10k, "
+                 "trackingnet (repeatable; a GOT-10k or TrackingNet dataset's own is always written)");
   app.add_option("--trackers", *trackers, "Trackers to run, comma-separated")->capture_default_str();
   app.add_option("--sequences", *sequences, "Only these sequences (comma-separated)");
   app.add_option("--out,-o", *out, "Output folder")->capture_default_str();
@@ -60,8 +66,9 @@ Command add_eval_command(CLI::App& app) {
                                      "no summary (see --merge)");
   app.add_option("--merge", o->merge, "Shard --out folders (repeatable, or several): no tracking; the one summary "
                                       "of all their runs into --out");
-  return [o, trackers, sequences, external, out, threads, params, shard] {
+  return [o, trackers, sequences, external, out, threads, params, shard, format] {
     if (o->merge.empty() && o->dataset.empty()) throw Error("--dataset: required (unless --merge)");
+    o->format = parse_dataset_format(*format);
     if (!shard->empty()) std::tie(o->shard, o->shards) = parse_shard(*shard);
     use_threads(*threads);
     if (o->jobs > 1) cv::setNumThreads(1);  // OpenCV's pool: parallel over sequences, not inside a tracker
@@ -90,9 +97,12 @@ Command add_eval_command(CLI::App& app) {
                      f.sequence.c_str(), static_cast<unsigned long long>(f.seed), f.error.c_str());
       return report.failed.empty() ? 0 : 1;
     }
-    print_overall(report.trackers, report.annotations.size());
+    print_overall(report.trackers, report.annotations);
     std::printf("wrote %s, %s and %s\n", (o->out / "summary.json").c_str(), (o->out / "summary.md").c_str(),
                 (o->out / "plots").c_str());
+    if (std::any_of(report.annotations.begin(), report.annotations.end(), [](const Annotation& a) { return !a.scored; }))
+      std::printf("the dataset gives the first frame's box only: not scored here; submit %s to its server\n",
+                  (o->out / "export").c_str());
     for (const auto& f : report.failed)
       std::fprintf(stderr, "ilnet: error: run %s on %s (seed %llu) failed: %s\n", f.tracker.c_str(), f.sequence.c_str(),
                    static_cast<unsigned long long>(f.seed), f.error.c_str());

@@ -1,4 +1,5 @@
 // `ilnet score`: OTB scoring of any tracker's result files.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -19,6 +20,7 @@ struct ScoreArgs {
   std::string dataset, groundtruth;
   std::vector<std::string> results;
   std::string sequences;
+  std::string format = "auto";
   std::string json, markdown, plots;
   bool strict = false, details = false;
 };
@@ -34,21 +36,34 @@ std::pair<std::string, fs::path> named_path(const std::string& spec) {
 
 }  // namespace
 
-void print_overall(const std::vector<TrackerSummary>& trackers, std::size_t sequences) {
-  std::printf("%-16s %7s %7s %8s   (%zu sequences)\n", "tracker", "AUC", "P@20", "fps", sequences);
+void print_overall(const std::vector<TrackerSummary>& trackers, const std::vector<Annotation>& annotations) {
+  const std::size_t sequences = annotations.size();
+  const bool norm = !annotations.empty() && scoring_rules(annotations.front()).protocol == Protocol::kPysot;
+  const bool got = std::any_of(trackers.begin(), trackers.end(), [](const auto& t) { return bool(t.got10k); });
+  std::printf("%-16s %7s %7s%s%s %8s   (%zu sequences)\n", "tracker", "AUC", "P@20", norm ? "  NPrecAUC" : "",
+              got ? "      AO   SR0.5  SR0.75" : "", "fps", sequences);
   std::vector<const TrackerSummary*> order;
   for (const auto& t : trackers) order.push_back(&t);
   std::stable_sort(order.begin(), order.end(), [](auto a, auto b) { return a->auc > b->auc; });
   for (const auto* t : order) {
     const std::string fps = t->fps ? cv::format("%.1f", *t->fps) : std::string("-");
-    std::printf("%-16s %7.4f %7.4f %8s\n", t->name.c_str(), t->auc, t->precision20, fps.c_str());
+    const auto score = [&](double v) { return t->scored ? cv::format("%7.4f", v) : std::string("      -"); };
+    std::string extra;
+    if (norm) extra += "   " + score(t->norm_precision_auc);
+    if (got) extra += t->got10k ? cv::format(" %7.4f %7.4f %7.4f", t->got10k->ao, t->got10k->sr50, t->got10k->sr75)
+                                : std::string("       -       -       -");
+    std::printf("%-16s %s %s%s %8s\n", t->name.c_str(), score(t->auc).c_str(), score(t->precision20).c_str(),
+                extra.c_str(), fps.c_str());
   }
 }
 
 Command add_score_command(CLI::App& app) {
   auto a = std::make_shared<ScoreArgs>();
   app.add_option("--dataset,-d", a->dataset,
-                 "Ground truth: a folder of OTB sequences, or the toolkit layout groundtruth/<Seq>/ + *meta*.json");
+                 "Ground truth: a dataset folder (OTB, UAV123, LaSOT, GOT-10k, TrackingNet, VOT), or the OTB toolkit "
+                 "layout groundtruth/<Seq>/ + *meta*.json");
+  app.add_option("--format", a->format, "The dataset's layout: auto (detected), otb, uav123, lasot, got10k, "
+                 "trackingnet, vot")->capture_default_str();
   app.add_option("--groundtruth,-g", a->groundtruth, "One ground-truth file (with one result file)");
   app.add_option("--results,-r", a->results, "[NAME=]PATH: a folder of <Seq>.txt, or one file; repeatable")
       ->required();
@@ -65,7 +80,7 @@ Command add_score_command(CLI::App& app) {
       const fs::path gt = a->groundtruth;
       annotations.push_back({named_path(a->results.front()).first, read_box_file(gt), gt, {}});
     } else {
-      annotations = load_annotations(a->dataset, split_list(a->sequences, "--sequences"));
+      annotations = load_annotations(a->dataset, split_list(a->sequences, "--sequences"), parse_dataset_format(a->format));
     }
     std::vector<std::pair<std::string, fs::path>> named;
     std::vector<NamedPath> inputs = {{"--dataset", a->dataset}, {"--groundtruth", a->groundtruth}};
@@ -82,7 +97,7 @@ Command add_score_command(CLI::App& app) {
     const auto summaries = score_results(named, annotations, a->strict, warnings);
     for (const auto& w : warnings) std::fprintf(stderr, "ilnet: warning: %s\n", w.c_str());
     if (a->details) std::fputs(summary_markdown(summaries, annotations).c_str(), stdout);
-    else print_overall(summaries, annotations.size());
+    else print_overall(summaries, annotations);
     if (!a->json.empty()) write_text_file(a->json, summary_json(summaries, annotations));
     if (!a->markdown.empty()) write_text_file(a->markdown, summary_markdown(summaries, annotations));
     if (!a->plots.empty()) write_plots(a->plots, summaries, annotations);

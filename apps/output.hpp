@@ -9,6 +9,6 @@
 namespace ilnet::app {
 
 // The overall table: tracker, AUC, P@20, fps, best first.
-void print_overall(const std::vector<TrackerSummary>& trackers, std::size_t sequences);
+void print_overall(const std::vector<TrackerSummary>& trackers, const std::vector<Annotation>& annotations);
 
 }  // namespace ilnet::app

@@ -166,9 +166,9 @@ PYBIND11_MODULE(_ilnet, m) {
   m.def(
       "score",
       [](const std::map<std::string, std::filesystem::path>& results, const std::filesystem::path& dataset,
-         const std::vector<std::string>& sequences, bool strict) {
+         const std::vector<std::string>& sequences, bool strict, const std::string& format) {
         std::vector<std::string> warnings;
-        const auto annotations = ilnet::load_annotations(dataset, sequences);
+        const auto annotations = ilnet::load_annotations(dataset, sequences, ilnet::parse_dataset_format(format));
         std::vector<std::pair<std::string, std::filesystem::path>> named(results.begin(), results.end());
         const auto summaries = ilnet::score_results(named, annotations, strict, warnings);
         py::dict out = json_loads(ilnet::summary_json(summaries, annotations));
@@ -176,7 +176,7 @@ PYBIND11_MODULE(_ilnet, m) {
         return out;
       },
       py::arg("results"), py::arg("dataset"), py::arg("sequences") = std::vector<std::string>{},
-      py::arg("strict") = false);
+      py::arg("strict") = false, py::arg("format") = "auto");
   m.def(
       "evaluate",
       [](const std::filesystem::path& dataset, const std::vector<std::string>& trackers,
@@ -184,8 +184,10 @@ PYBIND11_MODULE(_ilnet, m) {
          std::uint64_t first_seed, int jobs, int threads, const std::map<std::string, std::string>& params,
          const std::string& backbone, const std::string& models_dir,
          const std::map<std::string, std::filesystem::path>& external, bool resume, int shard, int shards,
-         const std::vector<std::filesystem::path>& merge) {
+         const std::vector<std::filesystem::path>& merge, const std::string& format,
+         const std::vector<std::string>& exports) {
         ilnet::EvalOptions o;
+        o.format = ilnet::parse_dataset_format(format), o.exports = exports;
         o.dataset = dataset, o.trackers = trackers, o.out = out, o.sequences = sequences;
         o.seeds = seeds, o.first_seed = first_seed, o.jobs = jobs, o.threads = threads;
         o.params = params, o.backbone = backbone, o.models_dir = models_dir;
@@ -212,5 +214,6 @@ PYBIND11_MODULE(_ilnet, m) {
       py::arg("params") = std::map<std::string, std::string>{}, py::arg("backbone") = "",
       py::arg("models_dir") = "", py::arg("external") = std::map<std::string, std::filesystem::path>{},
       py::arg("resume") = false, py::arg("shard") = 1, py::arg("shards") = 1,
-      py::arg("merge") = std::vector<std::filesystem::path>{});
+      py::arg("merge") = std::vector<std::filesystem::path>{}, py::arg("format") = "auto",
+      py::arg("exports") = std::vector<std::string>{});
 }

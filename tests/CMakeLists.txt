@@ -5,6 +5,9 @@ include(GoogleTest)
 add_executable(ilnet_tests
   test_box_file.cpp
   test_sequence.cpp
+  test_datasets.cpp
+  test_benchmark_metrics.cpp
+  test_eval_datasets.cpp
   test_otb_eval.cpp
   test_trackers.cpp
   test_report.cpp

@@ -14,7 +14,8 @@
 namespace ilnet {
 
 struct EvalOptions {
-  std::filesystem::path dataset;       // folder of OTB sequences
+  std::filesystem::path dataset;       // dataset folder (data.hpp: load_dataset)
+  DatasetFormat format = DatasetFormat::kAuto;  // its layout (kAuto: detected)
   std::vector<std::string> trackers;   // factory names
   std::vector<std::string> sequences;  // empty: all
   std::filesystem::path out;           // output folder
@@ -40,6 +41,10 @@ struct EvalOptions {
   // (deterministic): the shard writes its runs and shard-K-of-N.json to
   // `out`, and no summary; merge_evaluation() makes it from all N.
   int shard = 1, shards = 1;
+  // Result formats to write under <out>/export/ with the summary
+  // ("got10k", "trackingnet"; result_export); the dataset's own server
+  // format (GOT-10k, TrackingNet) is always written.
+  std::vector<std::string> exports;
   // Folders of shards to merge (merge_evaluation; run_evaluation merges
   // when it is not empty).
   std::vector<std::filesystem::path> merge;

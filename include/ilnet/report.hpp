@@ -23,6 +23,7 @@ struct RunRecord {
   std::map<std::string, double> stage_s;  // the tracker's per-stage seconds (StageTimes)
   std::vector<double> scores;  // per frame (frame k at k - 1); NaN where the tracker gave none
   std::vector<bool> located;   // per frame; empty when not recorded
+  std::vector<double> frame_s; // per frame: init (frame 1) or update seconds; NaN where not recorded
 };
 
 // One seed's results of one tracker: per sequence, its score and (for our own
@@ -54,7 +55,10 @@ struct FirstFailure {
 };
 
 struct SequenceSummary {
+  bool scored = true;               // false: run on a sequence without ground truth (timing only)
   double auc = 0, precision20 = 0;  // mean over seeds
+  double norm_precision_auc = 0;    // mean over seeds (reported for LaSOT and TrackingNet)
+  std::optional<double> ao;         // GOT-10k: the sequence's average overlap, mean over seeds
   double auc_seed_std = 0;          // sample std of this sequence's AUC over the seeds (0 for one seed)
   std::size_t frames = 0;
   std::optional<double> fps;
@@ -66,8 +70,13 @@ struct SequenceSummary {
 struct TrackerSummary {
   std::string name;
   bool external = false;
+  // False when no sequence had ground truth to score by (a test split:
+  // the accuracy fields are then 0 and only the timing counts).
+  bool scored = true;
   Curves curves;                    // dataset curves, mean over seeds
   double auc = 0, auc_std = 0, precision20 = 0;  // auc_std: over the seeds' dataset AUCs
+  double norm_precision_auc = 0;    // LaSOT's normalised precision AUC over [0, 0.5]
+  std::optional<Got10kMeasures> got10k;  // GOT-10k's AO, SR@0.5, SR@0.75 (mean over seeds)
   double sequence_seed_std = 0;     // mean over the sequences of their AUC's seed std
   std::optional<double> lost_frames;  // frames flagged lost over the dataset, mean over seeds (own runs)
   std::optional<double> reacquisitions;  // located frames right after a lost one, likewise
@@ -87,8 +96,9 @@ struct TrackerSummary {
   std::map<std::string, double> stage_s;
 };
 
-// Reads `<dir>/<Seq>.txt` for each annotation (or `dir` itself when it is a
-// file and there is one annotation). Throws ilnet::Error naming the file for a
+// Reads `<dir>/<Seq>.txt` for each annotation that is `scored` (or `dir`
+// itself when it is a file and there is one annotation), scored by
+// scoring_rules(). Throws ilnet::Error naming the file for a
 // malformed line or a result longer than its ground truth; a shorter one is
 // scored with failures (OTB rule) and reported in `warnings`, or is an error
 // when `strict`. A missing file is an error when `strict` or when no
@@ -97,7 +107,15 @@ struct TrackerSummary {
 SeedResults score_result_files(const std::filesystem::path& dir, const std::vector<Annotation>& annotations,
                                bool strict, std::vector<std::string>& warnings);
 
-// Requires: every seed scores the same sequences, each one of `annotations`.
+// How the toolkit of the annotation's dataset scores it (otb_eval.hpp):
+// LaSOT and TrackingNet by pysot's rules, GOT-10k by got10k-toolkit's, the
+// others by OTB's.
+ScoringRules scoring_rules(const Annotation& annotation);
+// "otb", "pysot", "got10k".
+std::string protocol_name(Protocol protocol);
+
+// Requires: every seed scores the same sequences, each one of `annotations`
+// (sequences not `scored` have run records only).
 TrackerSummary summarize(const TrackerResults& results, const std::vector<Annotation>& annotations);
 
 // What `ilnet score` does: each named result folder (or file) scored

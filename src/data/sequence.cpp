@@ -14,6 +14,8 @@
 #include "ilnet/data.hpp"
 #include "ilnet/error.hpp"
 #include "data/video_file.hpp"
+#include "formats.hpp"
+#include "frame_files.hpp"
 #include "sequence_meta.hpp"
 #include "text.hpp"
 
@@ -24,48 +26,6 @@ namespace ilnet {
 namespace {
 
 const char* const kGroundtruthName = "groundtruth_rect.txt";
-
-bool is_image_file(const fs::path& p) {
-  std::string ext = p.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  static const char* const kExts[] = {".jpg", ".jpeg", ".png", ".bmp", ".tif", ".tiff", ".webp", ".ppm", ".pgm"};
-  return std::any_of(std::begin(kExts), std::end(kExts), [&](const char* e) { return ext == e; });
-}
-
-bool all_digits(const std::string& s) {
-  return !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c); });
-}
-
-std::vector<fs::path> list_images(const fs::path& dir) {
-  std::vector<fs::path> images;
-  std::error_code ec;
-  for (const auto& entry : fs::directory_iterator(dir, ec))
-    if (entry.is_regular_file() && is_image_file(entry.path())) images.push_back(entry.path());
-  if (ec) fail(dir, "cannot list folder: " + ec.message());
-  return images;
-}
-
-// Compares names with digit runs taken as numbers ("img2" < "img10").
-bool natural_less(const std::string& a, const std::string& b) {
-  std::size_t i = 0, j = 0;
-  while (i < a.size() && j < b.size()) {
-    if (std::isdigit((unsigned char)a[i]) && std::isdigit((unsigned char)b[j])) {
-      std::size_t i2 = i, j2 = j;
-      while (i2 < a.size() && std::isdigit((unsigned char)a[i2])) ++i2;
-      while (j2 < b.size() && std::isdigit((unsigned char)b[j2])) ++j2;
-      std::string na = a.substr(i, i2 - i), nb = b.substr(j, j2 - j);
-      na.erase(0, std::min(na.find_first_not_of('0'), na.size()));
-      nb.erase(0, std::min(nb.find_first_not_of('0'), nb.size()));
-      if (na.size() != nb.size()) return na.size() < nb.size();
-      if (na != nb) return na < nb;
-      i = i2, j = j2;
-    } else {
-      if (a[i] != b[j]) return a[i] < b[j];
-      ++i, ++j;
-    }
-  }
-  return a.size() - i < b.size() - j;
-}
 
 // otb_meta.json, else attrs.txt, else nothing.
 SequenceMeta read_sequence_meta(const fs::path& dir) {
@@ -105,13 +65,6 @@ std::vector<std::pair<std::string, std::string>> groundtruth_files(const fs::pat
   return out;
 }
 
-void keep_only(std::vector<std::string>& names, const std::vector<std::string>& only, const fs::path& dir) {
-  if (only.empty()) return;
-  for (const auto& want : only)
-    if (std::find(names.begin(), names.end(), want) == names.end()) fail(dir, "has no sequence '" + want + "'");
-  names = only;
-}
-
 }  // namespace
 
 bool is_otb_sequence(const fs::path& dir) {
@@ -126,17 +79,7 @@ Sequence load_otb_sequence(const fs::path& dir, const std::string& groundtruth_n
   if (!fs::is_directory(img_dir, ec)) fail(img_dir, "no such folder (an OTB sequence keeps its frames in img/)");
   const SequenceMeta meta = read_sequence_meta(dir);
 
-  std::map<long, fs::path> numbered;
-  for (const auto& p : list_images(img_dir)) {
-    const std::string stem = p.stem().string();
-    if (!all_digits(stem)) fail(p, "frame name is not a number (OTB frames are img/0001.jpg, ...)");
-    const std::size_t lead = stem.find_first_not_of('0');
-    const long number = lead == std::string::npos ? 0 : stem.size() - lead > 9 ? kMaxFrameNumber + 1 : std::stol(stem);
-    if (number > kMaxFrameNumber) fail(p, "frame number is larger than " + std::to_string(kMaxFrameNumber));
-    if (numbered.count(number)) fail(p, "frame number " + std::to_string(number) + " appears twice");
-    numbered[number] = p;
-  }
-  if (numbered.empty()) fail(img_dir, "contains no images");
+  const auto numbered = numbered_images(img_dir, "OTB frames are img/0001.jpg, ...");
   const long start = meta.start_frame.value_or(numbered.begin()->first);
   const long end = meta.end_frame.value_or(numbered.rbegin()->first);
   if (end < start)  // only one of startFrame / endFrame given, beyond the frames
@@ -150,19 +93,7 @@ Sequence load_otb_sequence(const fs::path& dir, const std::string& groundtruth_n
   seq.root = dir;
   seq.start_frame = int(start);
   seq.attributes = meta.attributes;
-  const fs::path sample = numbered.begin()->second;
-  for (long n = start; n <= end; ++n) {
-    const auto it = numbered.find(n);
-    if (it == numbered.end()) {
-      std::string digits = std::to_string(n);
-      const std::size_t width = sample.stem().string().size();
-      if (digits.size() < width) digits.insert(0, width - digits.size(), '0');
-      fail(img_dir / (digits + sample.extension().string()),
-           "missing frame " + std::to_string(n) + " (sequence runs from " + std::to_string(start) + " to " +
-               std::to_string(end) + ")");
-    }
-    seq.frames.push_back(it->second);
-  }
+  seq.frames = frame_range(numbered, img_dir, start, end);
   seq.groundtruth_file = dir / groundtruth_name;
   seq.groundtruth = cut_groundtruth(read_box_file(seq.groundtruth_file), seq.groundtruth_file, meta.gt_skip,
                                     seq.frames.size());
@@ -229,44 +160,51 @@ Sequence load_input(const fs::path& path) {
   return load_video(path);
 }
 
-std::vector<Sequence> load_dataset(const fs::path& dir, const std::vector<std::string>& only) {
+namespace formats {
+
+bool is_otb(const fs::path& dir) {
+  if (is_otb_sequence(dir)) return true;
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) fail(dir, "no such dataset folder");
-  // name -> (folder, ground-truth file)
-  std::map<std::string, std::pair<fs::path, std::string>> found;
-  std::vector<std::string> names;
-  if (is_otb_sequence(dir)) {
-    for (const auto& [suffix, file] : groundtruth_files(dir)) {
-      names.push_back(dir.filename().string() + suffix);
-      found[names.back()] = {dir, file};
-    }
-  } else {
-    // (entry name, folder): folders, links to folders and link files.
-    std::vector<std::pair<std::string, fs::path>> subdirs;
-    for (const auto& entry : fs::directory_iterator(dir, ec)) {
-      if (entry.is_directory()) subdirs.push_back({entry.path().filename().string(), entry.path()});
-      else if (auto target = link_file_target(entry.path())) subdirs.push_back({entry.path().filename().string(), *target});
-    }
-    std::sort(subdirs.begin(), subdirs.end());
-    for (const auto& [entry_name, sub] : subdirs)
-      for (const auto& [suffix, file] : groundtruth_files(sub)) {
-        names.push_back(entry_name + suffix);
-        found[names.back()] = {sub, file};
-      }
+  fs::directory_iterator it(dir, ec), end;
+  for (; !ec && it != end; it.increment(ec)) {
+    const auto target = it->is_directory(ec) ? std::optional<fs::path>(it->path()) : link_file_target(it->path());
+    if (target && !groundtruth_files(*target).empty()) return true;
   }
-  if (names.empty()) fail(dir, "contains no OTB sequences (folders with img/ and groundtruth_rect.txt)");
-  keep_only(names, only, dir);
-  std::vector<Sequence> out;
-  for (const auto& name : names) out.push_back(load_otb_sequence(found[name].first, found[name].second, name));
+  return false;
+}
+
+std::vector<DatasetEntry> otb_entries(const fs::path& dir) {
+  std::vector<DatasetEntry> out;
+  const auto add = [&](const std::string& name, const fs::path& folder, const std::string& file) {
+    out.push_back({name, [=] { return load_otb_sequence(folder, file, name); }});
+  };
+  if (is_otb_sequence(dir)) {
+    for (const auto& [suffix, file] : groundtruth_files(dir)) add(dir.filename().string() + suffix, dir, file);
+    return out;
+  }
+  // (entry name, folder): folders, links to folders and link files.
+  std::vector<std::pair<std::string, fs::path>> subdirs;
+  std::error_code ec;
+  fs::directory_iterator it(dir, ec), end;
+  for (; !ec && it != end; it.increment(ec)) {
+    if (it->is_directory(ec)) subdirs.push_back({it->path().filename().string(), it->path()});
+    else if (auto target = link_file_target(it->path())) subdirs.push_back({it->path().filename().string(), *target});
+  }
+  if (ec) fail(dir, "cannot list folder: " + ec.message());
+  std::sort(subdirs.begin(), subdirs.end());
+  for (const auto& [entry_name, sub] : subdirs)
+    for (const auto& [suffix, file] : groundtruth_files(sub)) add(entry_name + suffix, sub, file);
   return out;
 }
 
-std::vector<Annotation> load_annotations(const fs::path& dir, const std::vector<std::string>& only) {
+}  // namespace formats
+
+std::vector<Annotation> load_annotations(const fs::path& dir, const std::vector<std::string>& only, DatasetFormat format) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) fail(dir, "no such dataset folder");
   std::vector<Annotation> out;
   const fs::path toolkit_gt = dir / "groundtruth";
-  if (fs::is_directory(toolkit_gt, ec)) {
+  if ((format == DatasetFormat::kAuto || format == DatasetFormat::kOtb) && fs::is_directory(toolkit_gt, ec)) {
     // Toolkit layout: groundtruth/<Seq>/groundtruth_rect.txt plus one *meta*.json.
     nlohmann::json meta_all = nlohmann::json::object();
     fs::path meta_file;
@@ -282,7 +220,7 @@ std::vector<Annotation> load_annotations(const fs::path& dir, const std::vector<
       if (entry.is_directory() && fs::exists(entry.path() / kGroundtruthName)) names.push_back(entry.path().filename().string());
     std::sort(names.begin(), names.end());
     if (names.empty()) fail(toolkit_gt, "contains no <Seq>/groundtruth_rect.txt");
-    keep_only(names, only, dir);
+    formats::keep_only(names, only, dir);
     for (const auto& name : names) {
       Annotation a;
       a.name = name;
@@ -298,8 +236,7 @@ std::vector<Annotation> load_annotations(const fs::path& dir, const std::vector<
     }
     return out;
   }
-  for (const auto& seq : load_dataset(dir, only))
-    out.push_back({seq.name, seq.groundtruth, seq.groundtruth_file, seq.attributes});
+  for (const auto& seq : load_dataset(dir, only, format)) out.push_back(annotation_of(seq));
   return out;
 }
 

@@ -6,6 +6,7 @@
 
 #include "ilnet/error.hpp"
 #include "ilnet/tracker.hpp"
+#include "result_export.hpp"
 #include "run_files.hpp"
 
 namespace ilnet {
@@ -25,7 +26,7 @@ SequenceScore score_partial_run(const fs::path& file, const Annotation& a) {
     boxes.clear();  // missing or empty: every frame counts as a failure
   }
   if (boxes.size() > a.groundtruth.size()) boxes.resize(a.groundtruth.size());
-  return score_sequence(a.groundtruth, boxes);
+  return score_sequence(a.groundtruth, boxes, scoring_rules(a));
 }
 
 }  // namespace
@@ -75,11 +76,13 @@ EvalReport report_from_files(const std::vector<RunKey>& runs, const std::vector<
     const StoredRun stored = read_run(files.stats);
     if (!stored.error.empty()) {
       report.failed.push_back({run.tracker, run.sequence, run.seed, stored.error});
-      seed.scores[a.name] = score_partial_run(files.boxes, a);
+      if (a.scored) seed.scores[a.name] = score_partial_run(files.boxes, a);
       continue;
     }
-    std::vector<std::string> warnings;
-    seed.scores[a.name] = score_result_files(files.boxes, {a}, true, warnings).scores.at(a.name);
+    if (a.scored) {
+      std::vector<std::string> warnings;
+      seed.scores[a.name] = score_result_files(files.boxes, {a}, true, warnings).scores.at(a.name);
+    }
     seed.runs[a.name] = stored.record;
   }
   sort_failed(report.failed);
@@ -104,6 +107,28 @@ void write_report(const fs::path& out, const EvalReport& report) {
   write_plots(out / "plots", report.trackers, report.annotations);
 }
 
+std::vector<NamedPath> export_outputs(const EvalOptions& o, DatasetFormat format) {
+  if (exports_for(o.exports, format).empty()) return {};
+  return {{"--out", o.out / "export", true}};
+}
+
+void write_exports(const EvalOptions& o, DatasetFormat format, const std::vector<RunKey>& runs,
+                   const std::vector<fs::path>& dirs) {
+  for (const ExportFormat f : exports_for(o.exports, format)) {
+    std::vector<std::string> warnings;
+    export_results(o.out, f, runs, dirs, warnings);
+    if (!o.log) continue;
+    for (const auto& w : warnings) o.log("warning: " + w);
+    o.log("wrote " + export_name(f) + " results to " + export_dir(o.out, f).string());
+  }
+}
+
+std::vector<Annotation> annotations_of(const std::vector<Sequence>& sequences) {
+  std::vector<Annotation> out;
+  for (const auto& seq : sequences) out.push_back(annotation_of(seq));
+  return out;
+}
+
 }  // namespace eval
 
 EvalReport merge_evaluation(const EvalOptions& o) {
@@ -116,7 +141,7 @@ EvalReport merge_evaluation(const EvalOptions& o) {
   }
   const nlohmann::json& config = manifests.front().config;
   std::vector<std::string> trackers, sequences;
-  std::string config_dataset;
+  std::string config_dataset, config_format = "auto";
   int seeds = 1;
   std::uint64_t first_seed = 0;
   try {
@@ -125,19 +150,29 @@ EvalReport merge_evaluation(const EvalOptions& o) {
     config_dataset = config.at("dataset").get<std::string>();
     seeds = config.at("seeds").get<int>();
     first_seed = config.at("first_seed").get<std::uint64_t>();
+    if (config.contains("format")) config_format = config.at("format").get<std::string>();
   } catch (const std::exception&) {
     fail(manifests.front().file, "has no trackers, sequences, dataset, seeds or first_seed in its config");
   }
   if (seeds < 1 || seeds > 1000) fail(manifests.front().file, "names " + std::to_string(seeds) + " seeds (1 to 1000)");
   for (const auto& name : trackers) tracker_info(name);  // a tracker this build does not know: an error here
   const fs::path dataset = o.dataset.empty() ? fs::path(config_dataset) : o.dataset;
+  DatasetFormat format = o.format;
+  if (format == DatasetFormat::kAuto) {
+    try {
+      format = parse_dataset_format(config_format);
+    } catch (const Error&) {
+      fail(manifests.front().file, "names an unknown dataset format '" + config_format + "'");
+    }
+  }
+  if (format == DatasetFormat::kAuto) format = detect_dataset_format(dataset);
   inputs.push_back({"--dataset", dataset});
   check_plot_folder(o.out / "plots");
-  check_output_paths(eval::summary_outputs(o.out), inputs);
+  auto outputs = eval::summary_outputs(o.out);
+  for (auto& p : eval::export_outputs(o, format)) outputs.push_back(std::move(p));
+  check_output_paths(outputs, inputs);
 
-  const auto loaded = load_dataset(dataset, sequences);
-  std::vector<Annotation> annotations;
-  for (const auto& seq : loaded) annotations.push_back({seq.name, seq.groundtruth, seq.groundtruth_file, seq.attributes});
+  std::vector<Annotation> annotations = eval::annotations_of(load_dataset(dataset, sequences, format));
   const auto seeds_of = eval::seeds_of_trackers(trackers, seeds);
   const auto runs = eval::all_runs(trackers, seeds_of, first_seed, annotations);
   const auto owners = eval::match_runs(manifests, runs);
@@ -146,6 +181,7 @@ EvalReport merge_evaluation(const EvalOptions& o) {
   const auto external = eval::external_summaries(o, annotations);
   EvalReport report = eval::report_from_files(runs, dirs, trackers, seeds_of, std::move(annotations), external);
   eval::write_report(o.out, report);
+  eval::write_exports(o, format, runs, dirs);
   if (o.log)
     o.log("merged " + std::to_string(manifests.size()) + " shards, " + std::to_string(runs.size()) + " runs into " +
           o.out.string());

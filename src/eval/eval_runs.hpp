@@ -38,4 +38,14 @@ void sort_failed(std::vector<FailedRun>& failed);
 std::vector<NamedPath> summary_outputs(const std::filesystem::path& out);
 void write_report(const std::filesystem::path& out, const EvalReport& report);
 
+// The exports of the evaluation (result_export.hpp: exports_for(o.exports,
+// format)), and writing them from the runs' files; what is left out goes to
+// o.log.
+std::vector<NamedPath> export_outputs(const EvalOptions& o, DatasetFormat format);
+void write_exports(const EvalOptions& o, DatasetFormat format, const std::vector<RunKey>& runs,
+                   const std::vector<std::filesystem::path>& dirs);
+
+// The annotations of the dataset's sequences, loaded once.
+std::vector<Annotation> annotations_of(const std::vector<Sequence>& sequences);
+
 }  // namespace ilnet::eval

@@ -20,6 +20,7 @@
 #include "ilnet/threads.hpp"
 #include "ilnet/tracker.hpp"
 #include "eval_runs.hpp"
+#include "result_export.hpp"
 #include "run_files.hpp"
 
 namespace fs = std::filesystem;
@@ -43,6 +44,7 @@ void check_names(const EvalOptions& o) {
   for (const auto& name : o.trackers)
     if (!names.insert(name).second) throw Error("--trackers: '" + name + "' is named twice");
   if (o.threads < 0) throw Error("threads must be 0 (all available CPUs) or more");
+  eval::exports_for(o.exports, DatasetFormat::kAuto);  // each name known, none twice
   TrackerOptions with_params;
   with_params.params = o.params;
   for (const auto& name : o.trackers) check_tracker_params(name, with_params);
@@ -120,21 +122,23 @@ EvalReport run_evaluation(const EvalOptions& o) {
   for (const auto& [name, dir] : o.external) inputs.push_back({"--external " + name, dir});
   // What eval writes: a folder per tracker, the manifest, the plots and the
   // two summaries (a shard of several writes no summary).
+  const DatasetFormat format = o.format == DatasetFormat::kAuto ? detect_dataset_format(o.dataset) : o.format;
   std::vector<NamedPath> outputs = o.shards == 1 ? eval::summary_outputs(o.out) : std::vector<NamedPath>();
+  if (o.shards == 1)
+    for (auto& p : eval::export_outputs(o, format)) outputs.push_back(std::move(p));
   outputs.push_back({"--out", eval::manifest_path(o.out, o.shard, o.shards)});
   for (const auto& name : o.trackers) outputs.push_back({"--out", o.out / name, true});
   if (o.shards == 1) check_plot_folder(o.out / "plots");
   check_output_paths(outputs, inputs);
 
-  const auto sequences = load_dataset(o.dataset, o.sequences);
-  std::vector<Annotation> annotations;
-  for (const auto& seq : sequences) annotations.push_back({seq.name, seq.groundtruth, seq.groundtruth_file, seq.attributes});
+  const auto sequences = load_dataset(o.dataset, o.sequences, format);
+  std::vector<Annotation> annotations = eval::annotations_of(sequences);
   const auto external = o.shards == 1 ? eval::external_summaries(o, annotations) : std::vector<TrackerSummary>();
   const auto models = load_models(o);
   for (const auto& name : o.trackers) remove_stale_seed_folders(o.out / name, seeds_of.at(name), o.log);
 
   const auto runs = eval::all_runs(o.trackers, seeds_of, o.first_seed, annotations);
-  const nlohmann::json config = eval::eval_config(o, names_of(annotations));
+  const nlohmann::json config = eval::eval_config(o, format, names_of(annotations));
   const fs::path manifest = eval::manifest_path(o.out, o.shard, o.shards);
   std::error_code ec;
   if (o.resume && fs::exists(manifest, ec) && eval::read_manifest(manifest).config != config)
@@ -247,6 +251,7 @@ EvalReport run_evaluation(const EvalOptions& o) {
   for (const auto& r : runs) dirs.push_back(result_dir(o.out, r.tracker, r.seed_index));
   EvalReport report = eval::report_from_files(runs, dirs, o.trackers, seeds_of, std::move(annotations), external);
   eval::write_report(o.out, report);
+  eval::write_exports(o, format, runs, dirs);
   return report;
 }
 

@@ -62,6 +62,26 @@ nlohmann::json number_or_null(const std::optional<double>& v, int digits) {
   return v ? nlohmann::json(round_to(*v, digits)) : nlohmann::json(nullptr);
 }
 
+// The scoring protocol of a dataset (all its sequences share one format).
+Protocol dataset_protocol(const std::vector<Annotation>& annotations) {
+  return annotations.empty() ? Protocol::kOtb : scoring_rules(annotations.front()).protocol;
+}
+
+std::string protocol_text(Protocol p) {
+  switch (p) {
+    case Protocol::kPysot:
+      return "pysot-toolkit one-pass evaluation (LaSOT, TrackingNet): absent frames left out of the counts, kept in the "
+             "denominator; continuous overlap, success thresholds 0:0.05:1, precision thresholds 0..50 px, normalised "
+             "precision thresholds 0:0.01:0.5 (AUC over [0, 0.5])";
+    case Protocol::kGot10k:
+      return "got10k-toolkit: AO and SR@0.5/0.75 over frames 2..N with the target visible, all sequences pooled; the "
+             "curves by pysot-toolkit's rules";
+    default:
+      return "OTB one-pass evaluation (OPE): pixel-inclusive overlap, success thresholds 0:0.05:1, precision "
+             "thresholds 0..50 px";
+  }
+}
+
 std::vector<const TrackerSummary*> by_auc(const std::vector<TrackerSummary>& trackers) {
   std::vector<const TrackerSummary*> order;
   for (const auto& t : trackers) order.push_back(&t);
@@ -130,7 +150,10 @@ std::string attribute_name(const std::string& code) {
       {"IV", "Illumination Variation"}, {"SV", "Scale Variation"},      {"OCC", "Occlusion"},
       {"DEF", "Deformation"},           {"MB", "Motion Blur"},          {"FM", "Fast Motion"},
       {"IPR", "In-Plane Rotation"},     {"OPR", "Out-of-Plane Rotation"}, {"OV", "Out of View"},
-      {"BC", "Background Clutters"},    {"LR", "Low Resolution"}};
+      {"BC", "Background Clutters"},    {"LR", "Low Resolution"},
+      // UAV123's own
+      {"ARC", "Aspect Ratio Change"},   {"FOC", "Full Occlusion"},      {"POC", "Partial Occlusion"},
+      {"VC", "Viewpoint Change"},       {"CM", "Camera Motion"},        {"SOB", "Similar Object"}};
   const auto it = names.find(code);
   return it == names.end() ? code : it->second;
 }
@@ -146,6 +169,7 @@ SeedResults score_result_files(const fs::path& dir, const std::vector<Annotation
                   " sequences");
   std::vector<std::string> missing;
   for (const auto& a : annotations) {
+    if (!a.scored) continue;
     const fs::path file = single_file ? dir : find_result_file(dir, a.name);
     if (!fs::exists(file, ec)) {
       if (strict || single_file) fail(file, "missing result file for sequence " + a.name);
@@ -161,8 +185,10 @@ SeedResults score_result_files(const fs::path& dir, const std::vector<Annotation
       warnings.push_back(file.string() + ": result shorter than its ground truth (" + counts +
                          "); the missing frames count as failures");
     }
-    out.scores[a.name] = score_sequence(a.groundtruth, boxes);
+    out.scores[a.name] = score_sequence(a.groundtruth, boxes, scoring_rules(a));
   }
+  if (out.scores.empty() && missing.empty())
+    fail(dir, "cannot be scored: the dataset gives the first frame's box only (a test split its server scores)");
   if (out.scores.empty()) fail(missing.front(), "missing result file for sequence " + annotations.front().name);
   for (const auto& file : missing)
     warnings.push_back(file + ": missing; these results are scored on the sequences they have");
@@ -172,15 +198,28 @@ SeedResults score_result_files(const fs::path& dir, const std::vector<Annotation
 std::string summary_json(const std::vector<TrackerSummary>& trackers, const std::vector<Annotation>& annotations,
                          const std::vector<FailedRun>& failed) {
   nlohmann::json j;
-  j["protocol"] = "OTB one-pass evaluation (OPE): pixel-inclusive overlap, success thresholds 0:0.05:1, "
-                  "precision thresholds 0..50 px";
-  nlohmann::json seqs = nlohmann::json::array();
-  for (const auto& a : annotations) seqs.push_back(a.name);
+  const Protocol protocol = dataset_protocol(annotations);
+  j["protocol"] = protocol_text(protocol);
+  j["dataset_format"] = annotations.empty() ? "otb" : format_name(annotations.front().format);
+  nlohmann::json seqs = nlohmann::json::array(), unscored = nlohmann::json::array();
+  for (const auto& a : annotations) {
+    seqs.push_back(a.name);
+    if (!a.scored) unscored.push_back(a.name);
+  }
   j["sequences"] = seqs;
+  if (!unscored.empty()) j["unscored_sequences"] = unscored;
   nlohmann::json jt = nlohmann::json::object();
   for (const auto& t : trackers) {
     nlohmann::json e;
+    e["scored"] = t.scored;
     e["auc"] = round_to(t.auc, 6);
+    if (protocol == Protocol::kPysot) {
+      e["norm_precision_auc"] = round_to(t.norm_precision_auc, 6);
+      e["norm_precision_curve"] = t.curves.norm_precision;
+    }
+    if (t.got10k)
+      e["got10k"] = {{"ao", round_to(t.got10k->ao, 6)}, {"sr50", round_to(t.got10k->sr50, 6)},
+                     {"sr75", round_to(t.got10k->sr75, 6)}, {"frames", t.got10k->frames}};
     e["precision20"] = round_to(t.precision20, 6);
     e["auc_std"] = round_to(t.auc_std, 6);
     e["fps"] = number_or_null(t.fps, 3);
@@ -201,7 +240,8 @@ std::string summary_json(const std::vector<TrackerSummary>& trackers, const std:
       for (const auto& f : ss.first_failure)
         failures.push_back({{"frame", f.frame ? nlohmann::json(f.frame) : nlohmann::json(nullptr)},
                             {"score", number_or_null(f.score, 6)}});
-      js[name] = {{"auc", round_to(ss.auc, 6)},
+      js[name] = {{"scored", ss.scored},
+                  {"auc", round_to(ss.auc, 6)},
                   {"precision20", round_to(ss.precision20, 6)},
                   {"auc_seed_std", round_to(ss.auc_seed_std, 6)},
                   {"frames", ss.frames},
@@ -209,6 +249,8 @@ std::string summary_json(const std::vector<TrackerSummary>& trackers, const std:
                   {"lost_frames", number_or_null(ss.lost_frames, 2)},
                   {"reacquisitions", number_or_null(ss.reacquisitions, 2)},
                   {"first_failure", failures}};
+      if (protocol == Protocol::kPysot) js[name]["norm_precision_auc"] = round_to(ss.norm_precision_auc, 6);
+      if (ss.ao) js[name]["ao"] = round_to(*ss.ao, 6);
     }
     e["sequences"] = js;
     nlohmann::json ja = nlohmann::json::object();
@@ -242,7 +284,14 @@ std::string summary_markdown(const std::vector<TrackerSummary>& trackers, const 
     for (std::size_t i = 0; i < columns.size(); ++i) md << "---|";
     md << "\n";
   };
-  md << "# OTB one-pass evaluation\n\n" << annotations.size() << " sequence(s). AUC: area under the success curve "
+  const Protocol protocol = dataset_protocol(annotations);
+  const std::size_t unscored = std::size_t(std::count_if(annotations.begin(), annotations.end(), [](const Annotation& a) { return !a.scored; }));
+  md << "# " << (protocol == Protocol::kOtb ? "OTB one-pass evaluation" : protocol == Protocol::kPysot ? "One-pass evaluation (pysot-toolkit rules)" : "GOT-10k evaluation")
+     << "\n\nScoring: " << protocol_text(protocol) << ".\n\n";
+  if (unscored)
+    md << "**" << unscored << " of " << annotations.size() << " sequence(s) have the first frame's box only** (a test "
+       << "split): they are not scored here, only timed; submit the exported results to the benchmark's server.\n\n";
+  md << annotations.size() << " sequence(s). AUC: area under the success curve "
      << "(21 overlap thresholds); P@20: precision at 20 px; AUC std: over the seeds' dataset AUCs; seq. std: "
      << "the sequences' AUC std over the seeds, averaged; fps: frames 2..N over their tracking time; lost: frames "
      << "flagged lost (a seed's sum over the set, mean over seeds) and, in brackets, how often a located frame followed a "
@@ -257,10 +306,13 @@ std::string summary_markdown(const std::vector<TrackerSummary>& trackers, const 
          << markdown_cell(f.error) << " |\n";
     md << "\n";
   }
-  md << "| tracker | AUC | P@20 | AUC std | seq. std | fps | seeds | lost (re-acq.) | ROC AUC | located / lost |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|\n";
-  std::set<std::string> common;
-  for (const auto& a : annotations) common.insert(a.name);
+  const std::string extra_head = protocol == Protocol::kPysot ? " N.Prec AUC |" : protocol == Protocol::kGot10k ? " AO | SR0.5 | SR0.75 |" : "";
+  const std::string extra_rule = protocol == Protocol::kPysot ? "---|" : protocol == Protocol::kGot10k ? "---|---|---|" : "";
+  md << "| tracker | AUC | P@20 |" << extra_head << " AUC std | seq. std | fps | seeds | lost (re-acq.) | ROC AUC | located / lost |\n"
+     << "|---|---|---|" << extra_rule << "---|---|---|---|---|---|---|\n";
+  std::set<std::string> common;  // the scored sequences every tracker has
+  for (const auto& a : annotations)
+    if (a.scored) common.insert(a.name);
   for (const auto* t : order) {
     for (const auto& name : t->missing_sequences) common.erase(name);
     std::string name = markdown_cell(t->name);
@@ -268,7 +320,13 @@ std::string summary_markdown(const std::vector<TrackerSummary>& trackers, const 
       name += t->missing_sequences.empty() ? " (published)"
                                            : " (published; " + std::to_string(t->sequences.size()) + " of " +
                                                  std::to_string(annotations.size()) + " sequences)";
-    md << "| " << name << " | " << fixed(t->auc, 3) << " | " << fixed(t->precision20, 3) << " | "
+    const auto score = [&](double v) { return t->scored ? fixed(v, 3) : std::string("-"); };
+    std::string extra;
+    if (protocol == Protocol::kPysot) extra = " " + score(t->norm_precision_auc) + " |";
+    if (protocol == Protocol::kGot10k)
+      extra = t->got10k ? " " + fixed(t->got10k->ao, 3) + " | " + fixed(t->got10k->sr50, 3) + " | " + fixed(t->got10k->sr75, 3) + " |"
+                        : " - | - | - |";
+    md << "| " << name << " | " << score(t->auc) << " | " << score(t->precision20) << " |" << extra << " "
        << fixed(t->auc_std, 3) << " | " << fixed(t->sequence_seed_std, 3) << " | " << optional(t->fps, 1) << " | "
        << t->seeds << " | " << optional(t->lost_frames, 0)
        << (t->reacquisitions ? " (" + fixed(*t->reacquisitions, 0) + ")" : std::string()) << " | " << optional(t->confidence_roc_auc, 3) << " | "
@@ -276,7 +334,7 @@ std::string summary_markdown(const std::vector<TrackerSummary>& trackers, const 
                                 : std::string("-"))
        << " |\n";
   }
-  if (common.size() < annotations.size() && !common.empty()) {
+  if (common.size() < annotations.size() - unscored && !common.empty()) {
     // AUC and P@20 are means of the sequences' values, so a subset's are too.
     md << "\nOn the " << common.size() << " sequences every tracker has:\n\n| tracker | AUC | P@20 |\n|---|---|---|\n";
     for (const auto* t : order) {
@@ -292,7 +350,7 @@ std::string summary_markdown(const std::vector<TrackerSummary>& trackers, const 
     md << "| " << markdown_cell(a.name) << " | " << a.groundtruth.size() << " |";
     for (const auto* t : order) {
       const auto it = t->sequences.find(a.name);
-      md << " " << (it == t->sequences.end() ? std::string("-") : fixed(it->second.auc, 3) + " / " +
+      md << " " << (it == t->sequences.end() || !it->second.scored ? std::string("-") : fixed(it->second.auc, 3) + " / " +
                                                                      fixed(it->second.precision20, 3))
          << " |";
     }

@@ -88,6 +88,8 @@ StoredRun read_run(const fs::path& stats) {
     r.scores.push_back(score != f.end() && score->is_number() ? score->get<double>() : std::nan(""));
     const auto located = f.find("located");
     r.located.push_back(located == f.end() || !located->is_boolean() || located->get<bool>());
+    const auto ms = f.find("ms");
+    r.frame_s.push_back(ms != f.end() && ms->is_number() ? ms->get<double>() / 1000 : std::nan(""));
   }
   r.frames = r.scores.size();
   if (j.contains("error")) out.error = j.at("error").is_string() ? j.at("error").get<std::string>() : "failed";

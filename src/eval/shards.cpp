@@ -37,8 +37,9 @@ std::vector<std::size_t> shard_runs(const std::vector<RunKey>& runs, int k, int 
   return mine;
 }
 
-nlohmann::json eval_config(const EvalOptions& o, const std::vector<std::string>& sequences) {
+nlohmann::json eval_config(const EvalOptions& o, DatasetFormat format, const std::vector<std::string>& sequences) {
   return {{"dataset", fs::absolute(o.dataset).lexically_normal().string()},
+          {"format", format_name(format)},
           {"sequences", sequences},
           {"trackers", o.trackers},
           {"seeds", o.seeds},

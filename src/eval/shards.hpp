@@ -38,7 +38,7 @@ std::vector<std::size_t> shard_runs(const std::vector<RunKey>& runs, int k, int 
 
 // What the shards of one evaluation must agree on: the dataset, the
 // sequences, the trackers and their seeds, backbone and parameters.
-nlohmann::json eval_config(const EvalOptions& o, const std::vector<std::string>& sequences);
+nlohmann::json eval_config(const EvalOptions& o, DatasetFormat format, const std::vector<std::string>& sequences);
 
 // <out>/shard-K-of-N.json.
 std::filesystem::path manifest_path(const std::filesystem::path& out, int k, int n);

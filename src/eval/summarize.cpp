@@ -76,23 +76,62 @@ std::optional<double> roc_auc(std::vector<std::pair<double, bool>> samples) {
   return (rank_sum - positives * (positives + 1) / 2) / (positives * negatives);
 }
 
+ScoringRules scoring_rules(const Annotation& a) {
+  ScoringRules rules;
+  switch (a.format) {
+    case DatasetFormat::kLasot:
+    case DatasetFormat::kTrackingNet: rules.protocol = Protocol::kPysot; break;
+    case DatasetFormat::kGot10k: rules.protocol = Protocol::kGot10k; break;
+    default: rules.protocol = Protocol::kOtb;
+  }
+  if (rules.protocol != Protocol::kOtb) rules.absent = a.absent;
+  rules.width = a.width, rules.height = a.height;
+  return rules;
+}
+
+std::string protocol_name(Protocol protocol) {
+  switch (protocol) {
+    case Protocol::kPysot: return "pysot";
+    case Protocol::kGot10k: return "got10k";
+    default: return "otb";
+  }
+}
+
 TrackerSummary summarize(const TrackerResults& results, const std::vector<Annotation>& annotations) {
   if (results.seeds.empty()) throw Error("summarize: no results for " + results.name);
   TrackerSummary s;
   s.name = results.name;
   s.external = results.external;
   s.seeds = results.seeds.size();
-  std::vector<const Annotation*> scored;
+  // scored: sequences with scores; timed: sequences run without ground truth to score them by.
+  std::vector<const Annotation*> scored, timed;
   for (const auto& a : annotations) {
-    if (results.seeds.front().scores.count(a.name)) scored.push_back(&a);
-    else s.missing_sequences.push_back(a.name);
+    if (!a.scored) {
+      if (results.seeds.front().runs.count(a.name)) timed.push_back(&a);
+    } else if (results.seeds.front().scores.count(a.name)) {
+      scored.push_back(&a);
+    } else {
+      s.missing_sequences.push_back(a.name);
+    }
   }
-  if (scored.empty()) throw Error("summarize: " + results.name + " has results for none of the sequences");
+  if (scored.empty() && timed.empty()) throw Error("summarize: " + results.name + " has results for none of the sequences");
+  s.scored = !scored.empty();
   std::vector<double> seed_aucs;
   for (const auto& seed : results.seeds) {
+    if (scored.empty()) break;
     std::vector<Curves> curves;
-    for (const auto* a : scored) curves.push_back(seed.scores.at(a->name).curves);
+    std::vector<const SequenceScore*> seed_scores;
+    for (const auto* a : scored) {
+      curves.push_back(seed.scores.at(a->name).curves);
+      seed_scores.push_back(&seed.scores.at(a->name));
+    }
     seed_aucs.push_back(average_curves(curves).auc());
+    if (scored.front()->format == DatasetFormat::kGot10k)
+      if (const auto m = got10k_measures(seed_scores)) {
+        if (!s.got10k) s.got10k = Got10kMeasures{};
+        s.got10k->ao += m->ao / results.seeds.size(), s.got10k->sr50 += m->sr50 / results.seeds.size();
+        s.got10k->sr75 += m->sr75 / results.seeds.size(), s.got10k->frames = m->frames;
+      }
   }
   s.auc_std = sample_std(seed_aucs);
 
@@ -100,22 +139,30 @@ TrackerSummary summarize(const TrackerResults& results, const std::vector<Annota
   FrameVerdicts verdicts;
   double frames_total = 0, time_total = 0, lost_total = 0, reacquired_total = 0, std_total = 0;
   bool any_run = false;
-  for (const auto* a : scored) {
+  std::vector<const Annotation*> covered(scored);
+  covered.insert(covered.end(), timed.begin(), timed.end());
+  for (const auto* a : covered) {
+    const bool has_score = a->scored;
     std::vector<Curves> per_seed;
     std::vector<double> aucs;
-    double fps_sum = 0, lost = 0, reacquired = 0;
+    double fps_sum = 0, lost = 0, reacquired = 0, ao = 0;
     std::size_t fps_n = 0, runs = 0;
     SequenceSummary ss;
     for (const auto& seed : results.seeds) {
-      const SequenceScore& score = seed.scores.at(a->name);
-      per_seed.push_back(score.curves);
-      aucs.push_back(score.curves.auc());
+      const SequenceScore* score = has_score ? &seed.scores.at(a->name) : nullptr;
+      if (score) {
+        per_seed.push_back(score->curves);
+        aucs.push_back(score->curves.auc());
+        if (const auto m = got10k_measures({score})) ao += m->ao / results.seeds.size(), ss.ao = ao;
+      }
       const auto r = seed.runs.find(a->name);
       const RunRecord* run = r == seed.runs.end() ? nullptr : &r->second;
       if (!run) continue;
       ++runs;
-      ss.first_failure.push_back(first_failure(score, run));
-      verdicts.add(score, *run);
+      if (score) {
+        ss.first_failure.push_back(first_failure(*score, run));
+        verdicts.add(*score, *run);
+      }
       lost += double(std::count(run->located.begin(), run->located.end(), false));
       for (std::size_t i = 1; i < run->located.size(); ++i) reacquired += run->located[i] && !run->located[i - 1];
       if (run->frames > 1 && run->tracking_s > 0) {
@@ -125,25 +172,32 @@ TrackerSummary summarize(const TrackerResults& results, const std::vector<Annota
         time_total += run->tracking_s;
       }
     }
-    seq_curves[a->name] = average_curves(per_seed);
-    ss.auc = seq_curves[a->name].auc();
-    ss.precision20 = seq_curves[a->name].precision20();
-    ss.auc_seed_std = sample_std(aucs);
+    if (has_score) {
+      seq_curves[a->name] = average_curves(per_seed);
+      ss.auc = seq_curves[a->name].auc();
+      ss.precision20 = seq_curves[a->name].precision20();
+      ss.norm_precision_auc = seq_curves[a->name].norm_precision_auc();
+      ss.auc_seed_std = sample_std(aucs);
+      std_total += ss.auc_seed_std;
+    }
+    ss.scored = has_score;
     ss.frames = a->groundtruth.size();
     if (fps_n) ss.fps = fps_sum / fps_n;
     if (runs) {
       ss.lost_frames = lost / runs, lost_total += lost / runs, any_run = true;
       ss.reacquisitions = reacquired / runs, reacquired_total += reacquired / runs;
     }
-    std_total += ss.auc_seed_std;
     s.sequences[a->name] = ss;
   }
-  std::vector<Curves> all;
-  for (const auto* a : scored) all.push_back(seq_curves[a->name]);
-  s.curves = average_curves(all);
-  s.auc = s.curves.auc();
-  s.precision20 = s.curves.precision20();
-  s.sequence_seed_std = std_total / scored.size();
+  if (!scored.empty()) {
+    std::vector<Curves> all;
+    for (const auto* a : scored) all.push_back(seq_curves[a->name]);
+    s.curves = average_curves(all);
+    s.auc = s.curves.auc();
+    s.precision20 = s.curves.precision20();
+    s.norm_precision_auc = s.curves.norm_precision_auc();
+    s.sequence_seed_std = std_total / scored.size();
+  }
   if (time_total > 0) s.fps = frames_total / time_total;
   if (any_run) s.lost_frames = lost_total, s.reacquisitions = reacquired_total;
   s.confidence_roc_auc = roc_auc(verdicts.scored);
