@@ -10,7 +10,7 @@
 #     SECONDS_PER_TARGET  default 10; 0 only replays the committed corpus
 #     TARGET              default all: fuzz_box_file fuzz_otb_meta
 #                         fuzz_toolkit_annotations fuzz_tfjs fuzz_tflite
-#                         fuzz_matconvnet fuzz_eval_files
+#                         fuzz_matconvnet fuzz_eval_files fuzz_dataset_files
 #   FUZZ_KEEP=DIR keeps what the fuzzers add (DIR/<target>/) instead of
 #   throwing it away; add what you want kept to tests/fuzz/corpus/.
 #   ILNET_FUZZ_NO_BUILD=1 runs the targets already in build-fuzz/.
@@ -21,7 +21,7 @@ seconds="${1:-10}"
 shift || true
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(fuzz_box_file fuzz_otb_meta fuzz_toolkit_annotations fuzz_tfjs fuzz_tflite
-                                     fuzz_matconvnet fuzz_eval_files)
+                                     fuzz_matconvnet fuzz_eval_files fuzz_dataset_files)
 build_dir="${ILNET_FUZZ_BUILD_DIR:-build-fuzz}"
 if ! command -v clang++-14 >/dev/null; then
   echo "fuzz.sh: clang++-14 is missing (scripts/setup.sh installs clang-14 and libclang-rt-14-dev)" >&2

@@ -37,7 +37,7 @@ gtest_discover_tests(ilnet_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 # The fuzz corpora replayed through the fuzz targets' checks (tests/fuzz, built
 # here as plain functions instead of libFuzzer entry points).
 set(ILNET_FUZZ_REPLAY_SOURCES fuzz/fuzz_box_file.cpp fuzz/fuzz_otb_meta.cpp fuzz/fuzz_toolkit_annotations.cpp
-  fuzz/fuzz_tfjs.cpp fuzz/fuzz_tflite.cpp fuzz/fuzz_matconvnet.cpp fuzz/fuzz_eval_files.cpp)
+  fuzz/fuzz_tfjs.cpp fuzz/fuzz_tflite.cpp fuzz/fuzz_matconvnet.cpp fuzz/fuzz_eval_files.cpp fuzz/fuzz_dataset_files.cpp)
 target_sources(ilnet_tests PRIVATE test_fuzz_corpus.cpp ${ILNET_FUZZ_REPLAY_SOURCES})
 set_source_files_properties(${ILNET_FUZZ_REPLAY_SOURCES} PROPERTIES COMPILE_DEFINITIONS ILNET_FUZZ_REPLAY)
 

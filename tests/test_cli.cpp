@@ -118,7 +118,7 @@ TEST(Cli, EmptyFoldersVideosAndMissingInputs) {
   SyntheticScene scene;
   scene.write_video(dir / "clip.avi");
   expect_clean_error(run_ilnet("track " + q(dir / "clip.avi")), {"clip.avi", "--init"});
-  expect_clean_error(run_ilnet("eval --dataset " + q(dir / "empty")), {"empty", "contains no OTB sequences"});
+  expect_clean_error(run_ilnet("eval --dataset " + q(dir / "empty")), {"empty", "is no dataset layout ilnet knows"});
   expect_clean_error(run_ilnet("track --camera 63 --init 1,1,5,5"), {"camera 63", "cannot be opened"});
 }
 

@@ -17,6 +17,7 @@ int replay_tfjs(const std::uint8_t* data, std::size_t size);
 int replay_tflite(const std::uint8_t* data, std::size_t size);
 int replay_matconvnet(const std::uint8_t* data, std::size_t size);
 int replay_eval_files(const std::uint8_t* data, std::size_t size);
+int replay_dataset_files(const std::uint8_t* data, std::size_t size);
 }  // namespace ilnet::fuzz
 
 namespace {
@@ -50,3 +51,4 @@ TEST(FuzzCorpus, Tfjs) { replay("fuzz_tfjs", ilnet::fuzz::replay_tfjs); }
 TEST(FuzzCorpus, Tflite) { replay("fuzz_tflite", ilnet::fuzz::replay_tflite); }
 TEST(FuzzCorpus, MatConvNet) { replay("fuzz_matconvnet", ilnet::fuzz::replay_matconvnet); }
 TEST(FuzzCorpus, EvalFiles) { replay("fuzz_eval_files", ilnet::fuzz::replay_eval_files); }
+TEST(FuzzCorpus, DatasetFiles) { replay("fuzz_dataset_files", ilnet::fuzz::replay_dataset_files); }

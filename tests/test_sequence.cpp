@@ -219,7 +219,9 @@ TEST(Dataset, FindsSequencesAndTwoTargetFolders) {
   EXPECT_EQ(some[0].name, "Jog-2");
   EXPECT_NE(error_of([&] { load_dataset(dir.path(), {"Nope"}); }).find("has no sequence 'Nope'"), std::string::npos);
   TempDir empty;
-  EXPECT_NE(error_of([&] { load_dataset(empty.path()); }).find("contains no OTB sequences"), std::string::npos);
+  EXPECT_NE(error_of([&] { load_dataset(empty.path()); }).find("name it with --format"), std::string::npos);
+  EXPECT_NE(error_of([&] { load_dataset(empty.path(), {}, DatasetFormat::kOtb); }).find("contains no otb sequences"),
+            std::string::npos);
 }
 
 TEST(Annotations, ToolkitLayoutWithMeta) {

@@ -88,29 +88,35 @@ def tracker_params(name):
     return _ilnet.tracker_params(name)
 
 
-def score(results, dataset, sequences=(), strict=False):
-    """OTB scores of result folders: ``results`` maps a name to a folder of
-    <Seq>.txt; the summary ``ilnet score --json`` writes, as a dict (plus
-    "warnings")."""
-    return _ilnet.score({str(k): str(v) for k, v in results.items()}, str(dataset), list(sequences), strict)
+def score(results, dataset, sequences=(), strict=False, format="auto"):
+    """Scores of result folders by the dataset's own toolkit rules:
+    ``results`` maps a name to a folder of <Seq>.txt; the summary ``ilnet
+    score --json`` writes, as a dict (plus "warnings"). format: the
+    dataset's layout ("auto", "otb", "uav123", "lasot", "got10k",
+    "trackingnet", "vot")."""
+    return _ilnet.score({str(k): str(v) for k, v in results.items()}, str(dataset), list(sequences), strict, format)
 
 
 def evaluate(dataset, trackers, out, sequences=(), seeds=1, first_seed=0, jobs=1, threads=0, params=None,
-             backbone="", models_dir="", external=None, resume=False, shard=None, merge=None):
+             backbone="", models_dir="", external=None, resume=False, shard=None, merge=None, format="auto",
+             exports=()):
     """``ilnet eval``: runs the trackers over a dataset into ``out`` and returns
     summary.json as a dict.
 
     resume: skip the runs already complete in ``out``; shard=(k, n): run only
     the k-th of n parts (no summary is written; the dict has no trackers);
     merge: shard folders to merge into ``out`` instead of tracking (dataset
-    and trackers may then be None: the shards' own are used)."""
+    and trackers may then be None: the shards' own are used); format: the
+    dataset's layout, as for score(); exports: server formats ("got10k",
+    "trackingnet") written under ``out``/export/ besides the dataset's own."""
     if isinstance(trackers, str):
         trackers = [trackers]
     shard_k, shard_n = shard if shard is not None else (1, 1)
     return _ilnet.evaluate(str(dataset or ""), list(trackers or []), str(out), list(sequences), int(seeds),
                            int(first_seed), int(jobs), int(threads), _params(params), backbone or "",
                            str(models_dir or ""), {str(k): str(v) for k, v in (external or {}).items()},
-                           bool(resume), int(shard_k), int(shard_n), [str(d) for d in (merge or [])])
+                           bool(resume), int(shard_k), int(shard_n), [str(d) for d in (merge or [])], str(format),
+                           [str(e) for e in exports])
 
 
 def track(frames, init_box, tracker=None, seed=0, rgb=False, **options):

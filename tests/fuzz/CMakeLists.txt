@@ -16,6 +16,14 @@ add_library(ilnet_fuzz_parsers STATIC
   ${PROJECT_SOURCE_DIR}/src/data/box_file.cpp
   ${PROJECT_SOURCE_DIR}/src/data/sequence_meta.cpp
   ${PROJECT_SOURCE_DIR}/src/data/sequence.cpp
+  ${PROJECT_SOURCE_DIR}/src/data/frame_files.cpp
+  ${PROJECT_SOURCE_DIR}/src/data/datasets.cpp
+  ${PROJECT_SOURCE_DIR}/src/data/format_helpers.cpp
+  ${PROJECT_SOURCE_DIR}/src/data/format_uav123.cpp
+  ${PROJECT_SOURCE_DIR}/src/data/format_lasot.cpp
+  ${PROJECT_SOURCE_DIR}/src/data/format_got10k.cpp
+  ${PROJECT_SOURCE_DIR}/src/data/format_trackingnet.cpp
+  ${PROJECT_SOURCE_DIR}/src/data/format_vot.cpp
   ${PROJECT_SOURCE_DIR}/src/data/frame_source.cpp
   ${PROJECT_SOURCE_DIR}/src/nn/graph.cpp
   ${PROJECT_SOURCE_DIR}/src/nn/import_tfjs.cpp
@@ -31,7 +39,7 @@ target_link_libraries(ilnet_fuzz_parsers PUBLIC opencv_core opencv_imgcodecs ope
   nlohmann_json::nlohmann_json PkgConfig::MATIO ZLIB::ZLIB)
 
 set(ILNET_FUZZ_TARGETS fuzz_box_file fuzz_otb_meta fuzz_toolkit_annotations fuzz_tfjs fuzz_tflite fuzz_matconvnet
-  fuzz_eval_files)
+  fuzz_eval_files fuzz_dataset_files)
 foreach(target IN LISTS ILNET_FUZZ_TARGETS)
   add_executable(${target} ${target}.cpp)
   target_compile_options(${target} PRIVATE -fsanitize=fuzzer,${ILNET_FUZZ_SANITIZERS} ${ILNET_FUZZ_FLAGS})

@@ -193,6 +193,14 @@ class EvaluateTest(unittest.TestCase):
             self.assertEqual(again["trackers"]["csrt"]["auc"], summary["trackers"]["csrt"]["auc"])
             with self.assertRaises(ilnet.Error):
                 ilnet.evaluate(None, None, os.path.join(d, "m2"), merge=[os.path.join(d, "s1")])
+            # The layout by name, and the server exports: an OTB folder is no LaSOT one.
+            with self.assertRaisesRegex(ilnet.Error, "contains no lasot sequences"):
+                ilnet.evaluate(os.path.join(d, "data"), ["csrt"], os.path.join(d, "o2"), format="lasot")
+            with self.assertRaisesRegex(ilnet.Error, "contains no vot sequences"):
+                ilnet.score({"csrt": os.path.join(d, "out", "csrt")}, os.path.join(d, "data"), format="vot")
+            ilnet.evaluate(os.path.join(d, "data"), ["csrt"], os.path.join(d, "o3"), exports=["trackingnet"])
+            with open(os.path.join(d, "o3", "export", "trackingnet", "csrt", "Square.txt")) as f:
+                self.assertEqual(len(f.read().splitlines()), 8)
 
 
 if __name__ == "__main__":
