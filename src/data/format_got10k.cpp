@@ -53,32 +53,15 @@ Sequence load_got10k_sequence(const fs::path& dir) {
   return seq;
 }
 
+bool has_groundtruth(const fs::path& dir) {
+  std::error_code ec;
+  return fs::is_regular_file(dir / "groundtruth.txt", ec);
+}
+
 }  // namespace
 
-bool is_got10k(const fs::path& dir) {
-  std::error_code ec;
-  fs::directory_iterator it(dir, ec), end;
-  for (; !ec && it != end; it.increment(ec))
-    if (it->is_directory(ec) && is_got10k_sequence(it->path())) return true;
-  return false;
-}
+bool is_got10k(const fs::path& dir) { return any_subfolder(dir, is_got10k_sequence); }
 
-std::vector<DatasetEntry> got10k_entries(const fs::path& dir) {
-  std::vector<DatasetEntry> out;
-  const fs::path list = dir / "list.txt";
-  std::error_code ec;
-  if (fs::is_regular_file(list, ec)) {
-    for (const auto& name : read_name_list(list)) {
-      if (!fs::is_regular_file(dir / name / "groundtruth.txt", ec))
-        fail(list, "names '" + name + "', but " + (dir / name / "groundtruth.txt").string() + " is missing");
-      out.push_back({name, [seq = dir / name] { return load_got10k_sequence(seq); }});
-    }
-    return out;
-  }
-  for (const auto& seq : subfolders(dir))
-    if (fs::is_regular_file(seq / "groundtruth.txt", ec))
-      out.push_back({seq.filename().string(), [seq] { return load_got10k_sequence(seq); }});
-  return out;
-}
+std::vector<DatasetEntry> got10k_entries(const fs::path& dir) { return listed_sequences(dir, has_groundtruth, load_got10k_sequence); }
 
 }  // namespace ilnet::formats

@@ -31,6 +31,32 @@ std::vector<fs::path> subfolders(const fs::path& dir) {
   return out;
 }
 
+std::vector<DatasetEntry> listed_sequences(const fs::path& dir, bool (*is_sequence)(const fs::path&),
+                                           Sequence (*load)(const fs::path&)) {
+  std::vector<DatasetEntry> out;
+  const fs::path list = dir / "list.txt";
+  std::error_code ec;
+  if (fs::is_regular_file(list, ec)) {
+    for (const auto& name : read_name_list(list)) {
+      if (!fs::is_regular_file(dir / name / "groundtruth.txt", ec))
+        fail(list, "names '" + name + "', but " + (dir / name / "groundtruth.txt").string() + " is missing");
+      out.push_back({name, [seq = dir / name, load] { return load(seq); }});
+    }
+    return out;
+  }
+  for (const auto& seq : subfolders(dir))
+    if (is_sequence(seq)) out.push_back({seq.filename().string(), [seq, load] { return load(seq); }});
+  return out;
+}
+
+bool any_subfolder(const fs::path& dir, bool (*is_sequence)(const fs::path&)) {
+  std::error_code ec;
+  fs::directory_iterator it(dir, ec), end;
+  for (; !ec && it != end; it.increment(ec))
+    if (it->is_directory(ec) && is_sequence(it->path())) return true;
+  return false;
+}
+
 std::vector<std::string> read_name_list(const fs::path& file) {
   std::ifstream in(file);
   if (!in) fail(file, "cannot be opened for reading");

@@ -45,29 +45,8 @@ Sequence load_vot_sequence(const fs::path& dir) {
 
 }  // namespace
 
-bool is_vot(const fs::path& dir) {
-  std::error_code ec;
-  fs::directory_iterator it(dir, ec), end;
-  for (; !ec && it != end; it.increment(ec))
-    if (it->is_directory(ec) && is_vot_sequence(it->path())) return true;
-  return false;
-}
+bool is_vot(const fs::path& dir) { return any_subfolder(dir, is_vot_sequence); }
 
-std::vector<DatasetEntry> vot_entries(const fs::path& dir) {
-  std::vector<DatasetEntry> out;
-  const fs::path list = dir / "list.txt";
-  std::error_code ec;
-  if (fs::is_regular_file(list, ec)) {
-    for (const auto& name : read_name_list(list)) {
-      if (!fs::is_regular_file(dir / name / "groundtruth.txt", ec))
-        fail(list, "names '" + name + "', but " + (dir / name / "groundtruth.txt").string() + " is missing");
-      out.push_back({name, [seq = dir / name] { return load_vot_sequence(seq); }});
-    }
-    return out;
-  }
-  for (const auto& seq : subfolders(dir))
-    if (is_vot_sequence(seq)) out.push_back({seq.filename().string(), [seq] { return load_vot_sequence(seq); }});
-  return out;
-}
+std::vector<DatasetEntry> vot_entries(const fs::path& dir) { return listed_sequences(dir, is_vot_sequence, load_vot_sequence); }
 
 }  // namespace ilnet::formats

@@ -44,6 +44,16 @@ void keep_only(std::vector<std::string>& names, const std::vector<std::string>& 
 // The folders directly in `dir` (links to folders included), sorted.
 std::vector<std::filesystem::path> subfolders(const std::filesystem::path& dir);
 
+// A folder of sequence folders (GOT-10k, VOT): those its list.txt names,
+// each of which must hold groundtruth.txt, else every subfolder `is_sequence`
+// accepts; `load` reads one. Throws ilnet::Error naming list.txt.
+std::vector<DatasetEntry> listed_sequences(const std::filesystem::path& dir,
+                                           bool (*is_sequence)(const std::filesystem::path&),
+                                           Sequence (*load)(const std::filesystem::path&));
+
+// Whether some folder directly in `dir` is a sequence by `is_sequence`.
+bool any_subfolder(const std::filesystem::path& dir, bool (*is_sequence)(const std::filesystem::path&));
+
 // Names, one a line (blank lines and surrounding spaces ignored; each a
 // plain file name). Throws ilnet::Error "file:line: ..." on a name with a
 // '/', a control character, "." or "..", and on one named twice.
