@@ -38,7 +38,7 @@ std::pair<std::string, fs::path> named_path(const std::string& spec) {
 
 void print_overall(const std::vector<TrackerSummary>& trackers, const std::vector<Annotation>& annotations) {
   const std::size_t sequences = annotations.size();
-  const bool norm = !annotations.empty() && scoring_rules(annotations.front()).protocol == Protocol::kPysot;
+  const bool norm = dataset_protocol(annotations) == Protocol::kPysot;
   const bool got = std::any_of(trackers.begin(), trackers.end(), [](const auto& t) { return bool(t.got10k); });
   std::printf("%-16s %7s %7s%s%s %8s   (%zu sequences)\n", "tracker", "AUC", "P@20", norm ? "  NPrecAUC" : "",
               got ? "      AO   SR0.5  SR0.75" : "", "fps", sequences);

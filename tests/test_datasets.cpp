@@ -200,6 +200,26 @@ TEST(Datasets, OnlyTheNamedSequencesAreRead) {
   EXPECT_NE(error_of([&] { load_dataset(got, {"nope"}); }).find("has no sequence 'nope'"), std::string::npos);
 }
 
+// A dangling link (a sequence moved away) is no sequence and no frame: the
+// rest of the dataset still loads and detects.
+TEST(Datasets, DanglingLinksAreSkipped) {
+  TempDir dir;
+  const Source src = synthetic(dir);
+  const fs::path lasot = write_lasot(src, dir / "LaSOT");
+  fs::create_symlink(dir / "gone", lasot / "dog");
+  fs::create_symlink(dir / "gone", lasot / "cat" / "cat-3");
+  fs::create_symlink(dir / "gone.jpg", lasot / "cat" / "cat-2" / "img" / "x.jpg");
+  EXPECT_EQ(detect_dataset_format(lasot), DatasetFormat::kLasot);
+  const auto seqs = load_dataset(lasot);
+  ASSERT_EQ(seqs.size(), 1u);
+  EXPECT_EQ(seqs[0].frames.size(), src.frames.size());
+  const fs::path otb = dir / "otb";
+  fs::create_directories(otb);
+  fs::create_symlink(fs::absolute(dir / "src"), otb / "S");
+  fs::create_symlink(dir / "gone", otb / "Moved");
+  EXPECT_EQ(load_dataset(otb).size(), 1u);
+}
+
 TEST(Datasets, AnnotationsOfEveryLayoutCarryItsFormatAndAbsentFrames) {
   TempDir dir;
   const Source src = synthetic(dir);

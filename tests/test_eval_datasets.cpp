@@ -17,14 +17,7 @@ using namespace ilnet::test;
 
 namespace {
 
-EvalOptions options(const fs::path& data, const fs::path& out) {
-  EvalOptions o;
-  o.dataset = data;
-  o.trackers = {"jitter", "kcf"};  // jitter: randomised (test_evaluate.cpp)
-  o.out = out;
-  o.seeds = 2;
-  return o;
-}
+EvalOptions options(const fs::path& data, const fs::path& out) { return jitter_and_kcf(data, out, 2); }
 
 std::vector<std::string> lines_of(const fs::path& file) {
   std::ifstream in(file);

@@ -27,16 +27,8 @@ fs::path write_dataset(const TempDir& dir) {
   return dir / "data";
 }
 
-// "jitter" (randomised, test_evaluate.cpp) with 2 seeds and KCF: 9 runs.
-EvalOptions options(const fs::path& data, const fs::path& out) {
-  EvalOptions o;
-  o.dataset = data;
-  o.trackers = {"jitter", "kcf"};
-  o.out = out;
-  o.seeds = 2;
-  o.first_seed = 4;
-  return o;
-}
+// "jitter" with 2 seeds and KCF: 9 runs.
+EvalOptions options(const fs::path& data, const fs::path& out) { return jitter_and_kcf(data, out, 2, 4); }
 
 // summary.json without what depends on wall time.
 nlohmann::json scores_of(const fs::path& summary) {

@@ -48,13 +48,8 @@ const bool kRegistered = [] {
 }();
 
 EvalOptions options_for(const fs::path& data, const fs::path& out) {
-  EvalOptions o;
-  o.dataset = data;
-  o.trackers = {"jitter", "kcf"};
-  o.out = out;
+  EvalOptions o = jitter_and_kcf(data, out, 3, 10);
   o.jobs = 2;
-  o.seeds = 3;
-  o.first_seed = 10;
   return o;
 }
 

@@ -20,6 +20,7 @@
 
 #include "ilnet/box.hpp"
 #include "ilnet/error.hpp"
+#include "ilnet/evaluate.hpp"
 
 namespace ilnet::test {
 
@@ -107,6 +108,18 @@ struct SyntheticScene {
     for (int i = 0; i < frames; ++i) writer.write(frame(i));
   }
 };
+
+// The evaluation the eval tests run: "jitter" (randomised, registered in
+// test_evaluate.cpp) with `seeds` seeds from `first_seed`, and KCF.
+inline EvalOptions jitter_and_kcf(const fs::path& data, const fs::path& out, int seeds, std::uint64_t first_seed = 0) {
+  EvalOptions o;
+  o.dataset = data;
+  o.trackers = {"jitter", "kcf"};
+  o.out = out;
+  o.seeds = seeds;
+  o.first_seed = first_seed;
+  return o;
+}
 
 // ../shared next to the checkout, or empty when absent.
 inline fs::path shared_dir() {

@@ -111,8 +111,9 @@ SeedResults score_result_files(const std::filesystem::path& dir, const std::vect
 // LaSOT and TrackingNet by pysot's rules, GOT-10k by got10k-toolkit's, the
 // others by OTB's.
 ScoringRules scoring_rules(const Annotation& annotation);
-// "otb", "pysot", "got10k".
-std::string protocol_name(Protocol protocol);
+// The protocol of a dataset's annotations (one layout for all; kOtb when
+// there are none).
+Protocol dataset_protocol(const std::vector<Annotation>& annotations);
 
 // Requires: every seed scores the same sequences, each one of `annotations`
 // (sequences not `scored` have run records only).

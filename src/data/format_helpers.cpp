@@ -7,6 +7,7 @@
 
 #include "ilnet/error.hpp"
 #include "formats.hpp"
+#include "frame_files.hpp"
 #include "text.hpp"
 
 namespace fs = std::filesystem;
@@ -22,11 +23,8 @@ void keep_only(std::vector<std::string>& names, const std::vector<std::string>& 
 
 std::vector<fs::path> subfolders(const fs::path& dir) {
   std::vector<fs::path> out;
-  std::error_code ec;
-  fs::directory_iterator it(dir, ec), end;
-  for (; !ec && it != end; it.increment(ec))
-    if (it->is_directory(ec)) out.push_back(it->path());
-  if (ec) fail(dir, "cannot list folder: " + ec.message());
+  for (const auto& entry : list_folder(dir))
+    if (is_folder(entry)) out.push_back(entry.path());
   std::sort(out.begin(), out.end());
   return out;
 }
@@ -50,11 +48,8 @@ std::vector<DatasetEntry> listed_sequences(const fs::path& dir, bool (*is_sequen
 }
 
 bool any_subfolder(const fs::path& dir, bool (*is_sequence)(const fs::path&)) {
-  std::error_code ec;
-  fs::directory_iterator it(dir, ec), end;
-  for (; !ec && it != end; it.increment(ec))
-    if (it->is_directory(ec) && is_sequence(it->path())) return true;
-  return false;
+  const auto folders = subfolders(dir);
+  return std::any_of(folders.begin(), folders.end(), is_sequence);
 }
 
 std::vector<std::string> read_name_list(const fs::path& file) {

@@ -33,15 +33,8 @@ Sequence load_lasot_sequence(const fs::path& dir) {
 }  // namespace
 
 bool is_lasot(const fs::path& dir) {
-  std::error_code ec;
-  fs::directory_iterator it(dir, ec), end;
-  for (; !ec && it != end; it.increment(ec)) {
-    if (!it->is_directory(ec)) continue;
-    fs::directory_iterator inner(it->path(), ec);
-    for (; !ec && inner != end; inner.increment(ec))
-      if (inner->is_directory(ec) && is_lasot_sequence(inner->path())) return true;
-    ec.clear();
-  }
+  for (const auto& category : subfolders(dir))
+    if (any_subfolder(category, is_lasot_sequence)) return true;
   return false;
 }
 

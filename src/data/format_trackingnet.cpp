@@ -17,11 +17,9 @@ bool is_trackingnet(const fs::path& dir) {
 std::vector<DatasetEntry> trackingnet_entries(const fs::path& dir) {
   const fs::path anno = dir / "anno", frames = dir / "frames";
   std::vector<DatasetEntry> out;
-  std::error_code ec;
-  fs::directory_iterator it(anno, ec), end;
-  for (; !ec && it != end; it.increment(ec)) {
-    if (it->path().extension() != ".txt" || !it->is_regular_file(ec)) continue;
-    const fs::path file = it->path();
+  for (const auto& entry : list_folder(anno)) {
+    if (entry.path().extension() != ".txt" || !is_file(entry)) continue;
+    const fs::path file = entry.path();
     const std::string name = file.stem().string();
     out.push_back({name, [=] {
                      std::error_code e;
@@ -36,7 +34,6 @@ std::vector<DatasetEntry> trackingnet_entries(const fs::path& dir) {
                      return seq;
                    }});
   }
-  if (ec) fail(anno, "cannot list folder: " + ec.message());
   return out;
 }
 

@@ -78,10 +78,8 @@ std::vector<DatasetEntry> uav123_entries(const fs::path& dir) {
   std::error_code ec;
   if (!fs::is_directory(data, ec)) fail(data, "no such folder (UAV123 keeps its frames in data_seq/UAV123/<seq>/)");
   std::vector<fs::path> files;
-  fs::directory_iterator it(anno, ec), end;
-  for (; !ec && it != end; it.increment(ec))
-    if (it->path().extension() == ".txt" && it->is_regular_file(ec)) files.push_back(it->path());
-  if (ec) fail(anno, "cannot list folder: " + ec.message());
+  for (const auto& entry : list_folder(anno))
+    if (entry.path().extension() == ".txt" && is_file(entry)) files.push_back(entry.path());
   // Read once, when a sequence needs it.
   auto ranges = std::make_shared<std::optional<std::map<std::string, FrameRange>>>();
   const auto config = config_seqs_file(dir);

@@ -22,11 +22,7 @@ fs::path frame_folder(const fs::path& seq) {
 bool is_vot_sequence(const fs::path& dir) {
   std::error_code ec;
   if (!fs::is_regular_file(dir / "groundtruth.txt", ec)) return false;
-  if (fs::is_directory(dir / "color", ec)) return true;
-  fs::directory_iterator it(dir, ec), end;
-  for (; !ec && it != end; it.increment(ec))
-    if (is_image_file(it->path())) return true;
-  return false;
+  return fs::is_directory(dir / "color", ec) || !list_images(dir).empty();
 }
 
 Sequence load_vot_sequence(const fs::path& dir) {

@@ -19,13 +19,29 @@ bool is_image_file(const fs::path& p) {
   return std::any_of(std::begin(kExts), std::end(kExts), [&](const char* e) { return ext == e; });
 }
 
-std::vector<fs::path> list_images(const fs::path& dir) {
-  std::vector<fs::path> images;
+std::vector<fs::directory_entry> list_folder(const fs::path& dir) {
+  std::vector<fs::directory_entry> entries;
   std::error_code ec;
   fs::directory_iterator it(dir, ec), end;
-  for (; !ec && it != end; it.increment(ec))
-    if (it->is_regular_file(ec) && is_image_file(it->path())) images.push_back(it->path());
+  for (; !ec && it != end; it.increment(ec)) entries.push_back(*it);
   if (ec) fail(dir, "cannot list folder: " + ec.message());
+  return entries;
+}
+
+bool is_folder(const fs::directory_entry& entry) {
+  std::error_code ec;
+  return entry.is_directory(ec);
+}
+
+bool is_file(const fs::directory_entry& entry) {
+  std::error_code ec;
+  return entry.is_regular_file(ec);
+}
+
+std::vector<fs::path> list_images(const fs::path& dir) {
+  std::vector<fs::path> images;
+  for (const auto& entry : list_folder(dir))
+    if (is_file(entry) && is_image_file(entry.path())) images.push_back(entry.path());
   return images;
 }
 

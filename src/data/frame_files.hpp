@@ -10,6 +10,15 @@ namespace ilnet {
 
 bool is_image_file(const std::filesystem::path& p);
 
+// The entries directly in `dir`. Throws ilnet::Error naming the folder when
+// it cannot be listed.
+std::vector<std::filesystem::directory_entry> list_folder(const std::filesystem::path& dir);
+// Whether an entry is a folder / a regular file, links followed: false for a
+// dangling link or one that cannot be examined (not an error: such an entry
+// is simply no sequence or frame).
+bool is_folder(const std::filesystem::directory_entry& entry);
+bool is_file(const std::filesystem::directory_entry& entry);
+
 // The image files directly in `dir` (unordered). Throws ilnet::Error naming
 // the folder when it cannot be listed.
 std::vector<std::filesystem::path> list_images(const std::filesystem::path& dir);

@@ -162,17 +162,6 @@ Sequence load_input(const fs::path& path) {
 
 namespace formats {
 
-bool is_otb(const fs::path& dir) {
-  if (is_otb_sequence(dir)) return true;
-  std::error_code ec;
-  fs::directory_iterator it(dir, ec), end;
-  for (; !ec && it != end; it.increment(ec)) {
-    const auto target = it->is_directory(ec) ? std::optional<fs::path>(it->path()) : link_file_target(it->path());
-    if (target && !groundtruth_files(*target).empty()) return true;
-  }
-  return false;
-}
-
 std::vector<DatasetEntry> otb_entries(const fs::path& dir) {
   std::vector<DatasetEntry> out;
   const auto add = [&](const std::string& name, const fs::path& folder, const std::string& file) {
@@ -184,18 +173,17 @@ std::vector<DatasetEntry> otb_entries(const fs::path& dir) {
   }
   // (entry name, folder): folders, links to folders and link files.
   std::vector<std::pair<std::string, fs::path>> subdirs;
-  std::error_code ec;
-  fs::directory_iterator it(dir, ec), end;
-  for (; !ec && it != end; it.increment(ec)) {
-    if (it->is_directory(ec)) subdirs.push_back({it->path().filename().string(), it->path()});
-    else if (auto target = link_file_target(it->path())) subdirs.push_back({it->path().filename().string(), *target});
+  for (const auto& entry : list_folder(dir)) {
+    if (is_folder(entry)) subdirs.push_back({entry.path().filename().string(), entry.path()});
+    else if (auto target = link_file_target(entry.path())) subdirs.push_back({entry.path().filename().string(), *target});
   }
-  if (ec) fail(dir, "cannot list folder: " + ec.message());
   std::sort(subdirs.begin(), subdirs.end());
   for (const auto& [entry_name, sub] : subdirs)
     for (const auto& [suffix, file] : groundtruth_files(sub)) add(entry_name + suffix, sub, file);
   return out;
 }
+
+bool is_otb(const fs::path& dir) { return !otb_entries(dir).empty(); }
 
 }  // namespace formats
 

@@ -120,9 +120,9 @@ EvalReport run_evaluation(const EvalOptions& o) {
   const auto seeds_of = eval::seeds_of_trackers(o.trackers, o.seeds);
   std::vector<NamedPath> inputs = {{"--dataset", o.dataset}, {"--backbone-model", o.backbone_model}};
   for (const auto& [name, dir] : o.external) inputs.push_back({"--external " + name, dir});
-  // What eval writes: a folder per tracker, the manifest, the plots and the
-  // two summaries (a shard of several writes no summary).
   const DatasetFormat format = o.format == DatasetFormat::kAuto ? detect_dataset_format(o.dataset) : o.format;
+  // What eval writes: a folder per tracker, the manifest, the plots, the two
+  // summaries and the server exports (a shard of several writes neither).
   std::vector<NamedPath> outputs = o.shards == 1 ? eval::summary_outputs(o.out) : std::vector<NamedPath>();
   if (o.shards == 1)
     for (auto& p : eval::export_outputs(o, format)) outputs.push_back(std::move(p));

@@ -62,11 +62,6 @@ nlohmann::json number_or_null(const std::optional<double>& v, int digits) {
   return v ? nlohmann::json(round_to(*v, digits)) : nlohmann::json(nullptr);
 }
 
-// The scoring protocol of a dataset (all its sequences share one format).
-Protocol dataset_protocol(const std::vector<Annotation>& annotations) {
-  return annotations.empty() ? Protocol::kOtb : scoring_rules(annotations.front()).protocol;
-}
-
 std::string protocol_text(Protocol p) {
   switch (p) {
     case Protocol::kPysot:

@@ -89,12 +89,8 @@ ScoringRules scoring_rules(const Annotation& a) {
   return rules;
 }
 
-std::string protocol_name(Protocol protocol) {
-  switch (protocol) {
-    case Protocol::kPysot: return "pysot";
-    case Protocol::kGot10k: return "got10k";
-    default: return "otb";
-  }
+Protocol dataset_protocol(const std::vector<Annotation>& annotations) {
+  return annotations.empty() ? Protocol::kOtb : scoring_rules(annotations.front()).protocol;
 }
 
 TrackerSummary summarize(const TrackerResults& results, const std::vector<Annotation>& annotations) {
@@ -126,12 +122,11 @@ TrackerSummary summarize(const TrackerResults& results, const std::vector<Annota
       seed_scores.push_back(&seed.scores.at(a->name));
     }
     seed_aucs.push_back(average_curves(curves).auc());
-    if (scored.front()->format == DatasetFormat::kGot10k)
-      if (const auto m = got10k_measures(seed_scores)) {
-        if (!s.got10k) s.got10k = Got10kMeasures{};
-        s.got10k->ao += m->ao / results.seeds.size(), s.got10k->sr50 += m->sr50 / results.seeds.size();
-        s.got10k->sr75 += m->sr75 / results.seeds.size(), s.got10k->frames = m->frames;
-      }
+    if (const auto m = got10k_measures(seed_scores)) {  // GOT-10k's scores only carry its IoUs
+      if (!s.got10k) s.got10k = Got10kMeasures{};
+      s.got10k->ao += m->ao / results.seeds.size(), s.got10k->sr50 += m->sr50 / results.seeds.size();
+      s.got10k->sr75 += m->sr75 / results.seeds.size(), s.got10k->frames = m->frames;
+    }
   }
   s.auc_std = sample_std(seed_aucs);
 
