@@ -169,18 +169,6 @@ std::vector<ParamInfo> describe(const std::vector<Field<P>>& fields, const P& p)
 }
 
 template <class P>
-void set(const std::vector<Field<P>>& fields, P& p, const std::map<std::string, std::string>& values);
-
-// Every parameter by name through its own range check, on a copy.
-template <class P>
-void check(const std::vector<Field<P>>& fields, const P& p) {
-  std::map<std::string, std::string> values;
-  for (const auto& f : fields) values[f.name] = f.get(p);
-  P copy = p;
-  set(fields, copy, values);
-}
-
-template <class P>
 void set(const std::vector<Field<P>>& fields, P& p, const std::map<std::string, std::string>& values) {
   for (const auto& [name, value] : values) {
     const Field<P>* found = nullptr;
@@ -196,6 +184,15 @@ void set(const std::vector<Field<P>>& fields, P& p, const std::map<std::string, 
       throw Error("parameter " + name + ": " + e.what());
     }
   }
+}
+
+// Every parameter by name through its own range check, on a copy.
+template <class P>
+void check(const std::vector<Field<P>>& fields, const P& p) {
+  std::map<std::string, std::string> values;
+  for (const auto& f : fields) values[f.name] = f.get(p);
+  P copy = p;
+  set(fields, copy, values);
 }
 
 }  // namespace
