@@ -78,7 +78,11 @@ Command add_score_command(CLI::App& app) {
     if (!a->groundtruth.empty() == !a->dataset.empty()) throw Error("give exactly one of --dataset or --groundtruth");
     if (!a->groundtruth.empty()) {
       const fs::path gt = a->groundtruth;
-      annotations.push_back({named_path(a->results.front()).first, read_box_file(gt), gt, {}});
+      Annotation one;
+      one.name = named_path(a->results.front()).first;
+      one.groundtruth = read_box_file(gt);
+      one.groundtruth_file = gt;
+      annotations.push_back(std::move(one));
     } else {
       annotations = load_annotations(a->dataset, split_list(a->sequences, "--sequences"), parse_dataset_format(a->format));
     }

@@ -1,6 +1,7 @@
 // ILNET and MDNet_N end to end: seeds, re-initialisation, the lost flag, and
 // a regression run on a real OTB sequence.
 #include <thread>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -238,6 +239,113 @@ TEST(CnnTrackers, IlnetStoresNoSamplesFromFramesThatJumpedTooFar) {
   EXPECT_GT(training_time(""), 0.0) << "the default bound keeps a smoothly moving target's frames";
   EXPECT_EQ(training_time("0.000001"), 0.0) << "every frame moved more than a millionth of a width";
   EXPECT_GT(training_time("0"), 0.0) << "0: no bound";
+}
+
+// jump_hold: after a jump beyond max_update_jump, frames keep storing no
+// samples until the box is back near the last trusted one, or for jump_hold
+// located frames. The target moves 3 px a frame and, at frame 5, jumps 1.2
+// widths (48 px) to the right, within the coarse grid's reach (1.28 widths).
+TEST(CnnTrackers, IlnetAfterAJumpStoresNoSamplesForJumpHoldFrames) {
+  ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
+  const SyntheticScene before = scene_for_cnn();
+  SyntheticScene after = before;
+  after.start.x += 48;
+  constexpr int kJump = 4;  // 0-based index of the first frame after the jump
+  auto scene_frame = [&](int i) { return i < kJump ? before.frame(i) : after.frame(i); };
+  auto scene_box = [&](int i) { return i < kJump ? before.box(i) : after.box(i); };
+  // Training-data time before the jump and at the end, and whether every
+  // frame after the jump was located on the target.
+  auto training = [&](int hold) {
+    TrackerOptions o{1};
+    o.params["jump_hold"] = std::to_string(hold);
+    auto t = create_tracker("ilnet", o);
+    t->init(scene_frame(0), scene_box(0));
+    auto training_time = [&] {
+      const auto times = t->diagnostics()->stage_times();
+      const auto it = times.find(stage::kTrainingData);
+      return it == times.end() ? 0.0 : it->second;
+    };
+    double at_jump = 0;
+    bool followed = true;
+    for (int i = 1; i < before.frames; ++i) {
+      if (i == kJump) at_jump = training_time();
+      const TrackResult r = t->update(scene_frame(i));
+      followed &= r.located && iou(r.box, scene_box(i)) > 0.5;
+    }
+    return std::tuple{at_jump, training_time(), followed};
+  };
+  const auto [held_before, held_end, held_followed] = training(100);
+  EXPECT_TRUE(held_followed);
+  EXPECT_GT(held_before, 0.0);
+  EXPECT_EQ(held_end, held_before) << "no frame after the jump came back: none stored samples";
+  const auto [short_before, short_end, short_followed] = training(3);
+  EXPECT_TRUE(short_followed);
+  EXPECT_GT(short_end, short_before) << "after 3 held frames the new place is accepted";
+  const auto [plain_before, plain_end, plain_followed] = training(0);
+  EXPECT_TRUE(plain_followed);
+  EXPECT_GT(plain_end, plain_before) << "0: only the jump's own frame is left out";
+}
+
+// recheck_trusted: the target hides and a look-alike appears 2.2 widths
+// away, beyond the coarse grid around the target (1.28 widths) but within the
+// widened search, which re-detects it there. When the target shows again where
+// it hid, the search around the look-alike cannot reach it; the second search
+// around the last trusted box, while held, finds it.
+TEST(CnnTrackers, IlnetReturnsFromALookAlikeToWhereItLastTrustedTheTarget) {
+  ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
+  SyntheticScene scene;
+  scene.width = 320, scene.height = 180, scene.start = {60, 60, 40, 48};
+  const Box look_alike{60 + 88, 60, 40, 48};
+  constexpr int kHidden = 4, kBack = 10, kFrames = 16;
+  auto frame = [&](int i) {
+    cv::Mat f = scene.background();
+    if (i < kHidden || i >= kBack) scene.paste_object(f, scene.start);
+    if (i >= kHidden) scene.paste_object(f, look_alike);
+    return f;
+  };
+  auto last_box = [&](bool recheck) {
+    TrackerOptions o{1};
+    o.params["jump_hold"] = "100";
+    o.params["recheck_trusted"] = recheck ? "true" : "false";
+    auto t = create_tracker("ilnet", o);
+    t->init(frame(0), scene.start);
+    bool on_look_alike = false;
+    Box last;
+    for (int i = 1; i < kFrames; ++i) {
+      const TrackResult r = t->update(frame(i));
+      if (i < kBack) on_look_alike |= r.located && iou(r.box, look_alike) > 0.5;
+      last = r.box;
+    }
+    EXPECT_TRUE(on_look_alike) << "the scene is meant to lead the tracker to the look-alike";
+    return last;
+  };
+  EXPECT_GT(iou(last_box(true), scene.start), 0.5) << "back on the target";
+  EXPECT_GT(iou(last_box(false), look_alike), 0.5) << "without the second search it stays on the look-alike";
+}
+
+// The first-frame maps at other alignments (init_phases) and the fine step's
+// own maps (fine_own_map): the same seeded, deterministic tracking of the
+// synthetic target.
+TEST(CnnTrackers, IlnetVariantsFollowASyntheticTarget) {
+  ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
+  const SyntheticScene scene = scene_for_cnn();
+  for (const auto& [name, value] : std::vector<std::pair<std::string, std::string>>{
+           {"init_phases", "2"}, {"init_phases", "4"}, {"fine_own_map", "true"}}) {
+    TrackerOptions o{3};
+    o.params[name] = value;
+    auto a = create_tracker("ilnet", o), b = create_tracker("ilnet", o);
+    const auto ra = run(*a, scene, scene.frames), rb = run(*b, scene, scene.frames);
+    double mean_iou = 0;
+    for (std::size_t i = 0; i < ra.size(); ++i) {
+      EXPECT_EQ(ra[i].box, rb[i].box) << name << "=" << value << " frame " << i + 2;
+      EXPECT_TRUE(ra[i].located) << name << "=" << value << " frame " << i + 2;
+      mean_iou += iou(ra[i].box, scene.box(int(i) + 1)) / ra.size();
+    }
+    EXPECT_GT(mean_iou, 0.6) << name << "=" << value;
+  }
+  TrackerOptions o{3};
+  o.params["init_phases"] = "5";
+  EXPECT_NE(error_of([&] { create_tracker("ilnet", o); }).find("init_phases"), std::string::npos);
 }
 
 TEST(CnnTrackers, TypedFactoriesCheckTheParameterRanges) {

@@ -90,6 +90,14 @@ struct IlnetParams : OnlineParams {
   int init_iterations = 90;
   std::vector<double> init_scales = {1.0, 1.2, 1.0 / 1.2};  // maps of the first frame, one per scale
   int map_input = 139;                   // first-frame and fine-step maps: 139x139 inputs
+  // The first frame's maps (139x139 at every scale, and the search-region
+  // map) are forwarded this many times (1: once, the paper; at most 4), the
+  // k-th copy's crops shifted by half a cell diagonally, across, then down,
+  // and the training samples are spread over them. A stride-16 network is
+  // not shift-invariant: interpolating one map gives the heads only blends
+  // of the cells of one alignment, while a later frame shows the target at
+  // any alignment to its cells.
+  int init_phases = 1;
   int init_positives = 500;
   int init_localisation_per_class = 100;
   int init_close_negatives = 3000;       // interpolated from the first frame's search-region map
@@ -119,6 +127,12 @@ struct IlnetParams : OnlineParams {
   int fine_grid = 10;                    // 10 x 10 = 100 fine samples
   double fine_extent = 0.6;              // fine displacements span +-0.6 cell
   int fine_top = 3;                      // mean of the 3 best
+  // The fine step forwards a 139x139 map at scale 1 as well (one more small
+  // forward a frame) and reads its samples, the regressor's feature and the
+  // frame's positives from its three maps alone, maps like those the first
+  // frame trained the heads and the regressor on. false: scale 1 is read
+  // from the search-region map, whose cells see more context.
+  bool fine_own_map = false;
   // Each fine sample's width times a and height divided by a, a =
   // fine_aspect^clip(N(0, 0.5), -1, 1): the box's aspect follows a deforming
   // target, by at most this factor a frame. 1: the first frame's aspect kept.
@@ -143,6 +157,19 @@ struct IlnetParams : OnlineParams {
   // switch to a look-alike shows as such a jump, real motion seldom does:
   // the OTB-100 ground truth moves more than one size in 0.04% of its frames.
   double max_update_jump = 1.0;          // development set, 3 seeds: AUC 0.637 -> 0.645, seq. std 0.050 -> 0.035
+  // jump_hold > 0: a jump is judged from the last box whose samples were
+  // stored, not from the last box: after a switch to a look-alike the
+  // tracker follows it smoothly and would learn it from the next frame on.
+  // Frames stay untrusted until the box is back within max_update_jump of
+  // that box, or for at most jump_hold located frames, after which the new
+  // place is accepted. A re-detection after a loss is judged the same way.
+  // 0: only the jump's own frame is left out.
+  int jump_hold = 0;
+  // While so held (the box away from the last trusted one), a second search
+  // region around the trusted box is forwarded as well, and a confident
+  // detection there wins: the target seen again where it was before a switch
+  // to a look-alike, which the search around the look-alike cannot reach.
+  bool recheck_trusted = false;
   // Swap ablation (issue #9): each of ILNET's parts replaced by MDNet_N's.
   // All off (true for the two steps) is ILNET; none is meant for tracking.
   bool forward_candidates = false;       // candidates' features forwarded as patches, not interpolated

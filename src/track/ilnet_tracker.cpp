@@ -3,6 +3,7 @@
 // every training sample by feature-map interpolation.
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "box_ops.hpp"
 #include "feature_region.hpp"
@@ -44,31 +45,33 @@ class IlnetTracker : public OnlineTracker {
     begin(frame, box);
     frame_ = &frame;
     redetection_.reset();
-    const cv::Point2d c(box_.center_x(), box_.center_y());
-    // IV.B: maps at three fixed scales, and the search-region map.
-    ScaleSpace near(box_.w, box_.h), wide(box_.w, box_.h);
-    for (auto& r : forward_regions(*net_, frame, c, box_.w, box_.h, p_.init_scales, {p_.map_input, p_.map_input}))
-      near.add(std::move(r));
-    wide.add(forward_regions(*net_, frame, c, box_.w, box_.h, {1.0}, {p_.search_input, p_.search_input})[0]);
+    trusted_box_ = box_, held_frames_ = 0;
+    // IV.B: maps at three fixed scales, and the search-region map, each
+    // forwarded at init_phases alignments (IlnetParams::init_phases).
+    std::vector<ScaleSpace> near_maps, wide_maps;
+    forward_first_maps(frame, near_maps, wide_maps);
+    const ScaleSpace &near = near_maps[0], &wide = wide_maps[0];
+    const Phases nears = phases_of(near_maps), wides = phases_of(wide_maps);
     auto in_near = [&](const Box& b) { return near.covers(b); };
     auto in_wide = [&](const Box& b) { return wide.covers(b); };
 
     const auto pos_boxes = draw_samples(box_, p_.init_positives, online_.positives, image_, rng_, in_near);
     Samples &pos = init_pos_, &loc = init_loc_, &neg = init_neg_;
     pos.clear(), loc.clear(), neg.clear();
-    sample_features(near, pos_boxes, pos);  // sets the feature scale
-    localisation_samples(near, box_, p_.init_localisation_per_class, loc);
+    sample_features(nears, pos_boxes, pos);  // sets the feature scale
+    localisation_samples(nears, box_, p_.init_localisation_per_class, loc);
     const auto close = draw_samples(box_, p_.init_close_negatives, p_.close_negatives, image_, rng_, in_wide);
     const auto close_scaled =
         draw_samples(box_, scaled_close_negatives(), p_.scaled_close_negatives, image_, rng_, in_near);
-    sample_features(wide, close, neg);
-    sample_features(near, close_scaled, neg);
+    sample_features(wides, close, neg);
+    sample_features(nears, close_scaled, neg);
     ScaleSpace context(box_.w, box_.h);
+    const cv::Point2d c(box_.center_x(), box_.center_y());
     if (p_.context_negatives > 0) {
       context.add(forward_regions(*net_, frame, c, box_.w, box_.h, {1.0}, {p_.context_input, p_.context_input})[0]);
       const auto boxes = draw_samples(box_, p_.context_negatives, p_.far_negatives, image_, rng_,
                                       [&](const Box& b) { return !in_wide(b) && context.covers(b); });
-      sample_features(context, boxes, neg);
+      sample_features({&context}, boxes, neg);
     }
     // Far negatives lie outside every map: forwarded as patches.
     const auto far = draw_samples(box_, p_.init_far_negatives, p_.far_negatives, image_, rng_, [&](const Box& b) {
@@ -84,7 +87,7 @@ class IlnetTracker : public OnlineTracker {
       const auto boxes =
           draw_samples(box_, online_.box_regression_samples, online_.box_regression_rule, image_, rng_, in_near);
       Samples feats(dim_);
-      sample_features(near, boxes, feats);
+      sample_features(nears, boxes, feats);
       regressor_.fit(feats, boxes, box_);
     }
     FrameMemory m(dim_);
@@ -100,15 +103,23 @@ class IlnetTracker : public OnlineTracker {
     ++frame_index_;
     frame_ = &frame;
     maps_.clear();
-    ScaleSpace space(box_.w, box_.h);
     const auto search = redetection_.next(box_, image_, [&](int input) {
       const double cells = grid_radius(input) * cell_jump_ / kTargetPixels;
       return cv::Point2d(cells * box_.w, cells * box_.h);
     });
-    const auto [moved, coarse_margin] = coarse_candidates(frame, search, space);
-    if (moved.empty()) return lost_frame(0.0, true);
-    const auto [box, margin] = p_.fine_step ? fine_step(frame, coarse_location(moved), space)
-                                            : std::pair{coarse_location(moved), double(coarse_margin)};
+    Located at = locate(frame, search);
+    if (!at.found) return lost_frame(0.0, true);
+    // Drift control: away from the last trusted box since an earlier jump, the
+    // tracker may be on a look-alike; where the target was trusted is searched
+    // too, and a confident detection there wins (IlnetParams::recheck_trusted).
+    if (p_.recheck_trusted && !redetection_.lost() && held_frames_ > 0) {
+      Located back = locate(frame, {{trusted_box_.center_x(), trusted_box_.center_y()}, p_.search_input});
+      if (back.found && probability_of(back.margin) > online_.success_threshold) at = std::move(back);
+    }
+    object_candidates_ = at.object_candidates;
+    const ScaleSpace &space = at.space, &fine = at.fine();
+    const Box box = at.box;
+    const double margin = at.margin;
     const double score = probability_of(margin);
     const double reported_score = probability_of(p_.confidence_slope * margin + p_.confidence_offset);
     // Lost, only a confident detection, confirmed, ends the loss (with
@@ -122,15 +133,15 @@ class IlnetTracker : public OnlineTracker {
     box_ = box;
     TrackResult result;
     result.box = box_;
-    if (online_.box_regression && space.covers(box_)) {  // its feature read as the regressor's samples were
+    if (online_.box_regression && fine.covers(box_)) {  // its feature read as the regressor's samples were
       scratch_.clear();
-      sample_features(space, {box_}, scratch_);
+      sample_features(fine, {box_}, scratch_);
       result.box = regressed(box_, scratch_.row(0));
     }
     reported_ = result.box;
     result.score = reported_score;
     result.located = true;
-    if (score > online_.success_threshold && trusted) collect(space);
+    if (score > online_.success_threshold && trusted) collect(space, fine);
     schedule_update(score);
     return result;
   }
@@ -148,13 +159,43 @@ class IlnetTracker : public OnlineTracker {
     return result;
   }
 
-  // Drift control (IlnetParams::max_update_jump): whether this frame's box
-  // may teach the heads, judged by its jump from the last box.
-  bool trusted_update(const Box& box) const {
+  // One search (IV.C): the coarse step over the search region, then the fine
+  // step around its location.
+  struct Located {
+    ScaleSpace space;  // the search map, and the fine step's maps unless fine_own_map
+    ScaleSpace own;    // the fine step's maps with fine_own_map
+    bool own_map = false;
+    bool found = false;  // some candidate scored as the object
+    Box box;
+    double margin = 0;
+    std::vector<Box> object_candidates;
+    const ScaleSpace& fine() const { return own_map ? own : space; }
+  };
+  Located locate(const cv::Mat& frame, const Redetection::Search& search) {
+    Located l{ScaleSpace(box_.w, box_.h), ScaleSpace(box_.w, box_.h), p_.fine_own_map && p_.fine_step};
+    const auto [moved, coarse_margin] = coarse_candidates(frame, search, l.space);
+    l.object_candidates = object_candidates_;
+    if (moved.empty()) return l;
+    l.found = true;
+    if (!p_.fine_step) {
+      l.box = coarse_location(moved), l.margin = coarse_margin;
+      return l;
+    }
+    std::tie(l.box, l.margin) = fine_step(frame, coarse_location(moved), l.own_map ? l.own : l.space);
+    return l;
+  }
+
+  // Drift control (IlnetParams::max_update_jump, jump_hold): whether this
+  // frame's box may teach the heads, judged by its jump from the last box
+  // that did; after jump_hold frames away from it, the new place is accepted.
+  bool trusted_update(const Box& box) {
     if (p_.max_update_jump <= 0) return true;
-    const double jump = std::max(std::abs(box.center_x() - box_.center_x()) / box_.w,
-                                 std::abs(box.center_y() - box_.center_y()) / box_.h);
-    return jump <= p_.max_update_jump;
+    const Box& from = p_.jump_hold > 0 ? trusted_box_ : box_;
+    const double jump = std::max(std::abs(box.center_x() - from.center_x()) / from.w,
+                                 std::abs(box.center_y() - from.center_y()) / from.h);
+    if (jump > p_.max_update_jump && (p_.jump_hold <= 0 || held_frames_++ < p_.jump_hold)) return false;
+    trusted_box_ = box, held_frames_ = 0;
+    return true;
   }
 
   // The coarse grid's radius in cells for a search input: 6 (13 x 13) at
@@ -170,6 +211,31 @@ class IlnetTracker : public OnlineTracker {
     return r;
   }
 
+  // The first frame's 139x139 maps at every scale and its search-region map,
+  // each forwarded once per phase: phase k's crops are shifted by
+  // kPhaseShifts[k] of a cell, so its cells sample the frame at another
+  // alignment (IlnetParams::init_phases).
+  void forward_first_maps(const cv::Mat& frame, std::vector<ScaleSpace>& near, std::vector<ScaleSpace>& wide) {
+    static constexpr double kPhaseShifts[4][2] = {{0, 0}, {0.5, 0.5}, {0.5, 0}, {0, 0.5}};
+    double jump = 16;  // network pixels between cells, known after the first forward
+    for (int k = 0; k < p_.init_phases; ++k) {
+      const double dx = kPhaseShifts[k][0] * jump * box_.w / kTargetPixels;
+      const double dy = kPhaseShifts[k][1] * jump * box_.h / kTargetPixels;
+      const cv::Point2d c(box_.center_x() + dx, box_.center_y() + dy);
+      near.emplace_back(box_.w, box_.h);
+      for (auto& r : forward_regions(*net_, frame, c, box_.w, box_.h, p_.init_scales, {p_.map_input, p_.map_input}))
+        jump = r.jump, near.back().add(std::move(r));
+      wide.emplace_back(box_.w, box_.h);
+      wide.back().add(forward_regions(*net_, frame, c, box_.w, box_.h, {1.0}, {p_.search_input, p_.search_input})[0]);
+    }
+  }
+  using Phases = std::vector<const ScaleSpace*>;  // the same maps forwarded at other alignments
+  static Phases phases_of(const std::vector<ScaleSpace>& spaces) {
+    Phases out;
+    for (const auto& s : spaces) out.push_back(&s);
+    return out;
+  }
+
   // Close negatives at other scales, from the smaller maps: a sixth as many.
   int scaled_close_negatives() const { return p_.init_close_negatives / 6; }
 
@@ -183,6 +249,17 @@ class IlnetTracker : public OnlineTracker {
   }
   void sample_features(const ScaleSpace& space, const std::vector<Box>& boxes, Samples& out) {
     features_of(space, boxes, p_.forward_samples, out);
+  }
+  // Training samples spread over the phases: box i from phases[i % n] where
+  // that covers it, else from phases[0] (the boxes were drawn inside it).
+  void sample_features(const Phases& phases, const std::vector<Box>& boxes, Samples& out) {
+    if (phases.size() == 1 || p_.forward_samples) return sample_features(*phases[0], boxes, out);
+    Phases from(boxes.size());
+    for (std::size_t i = 0; i < boxes.size(); ++i) {
+      const ScaleSpace* s = phases[i % phases.size()];
+      from[i] = s->covers(boxes[i]) ? s : phases[0];
+    }
+    features_->interpolate(from, boxes, out);
   }
   void features_of(const ScaleSpace& space, const std::vector<Box>& boxes, bool forwarded, Samples& out) {
     if (forwarded) features_->forward(*frame_, boxes, p_.far_negative_batch, out);
@@ -256,13 +333,16 @@ class IlnetTracker : public OnlineTracker {
     return moved[best];
   }
 
-  // IV.C fine step: maps at 1/fine_scale and fine_scale around the coarse
-  // location (added to `space`), fine_grid^2 displaced and rescaled boxes;
-  // the mean of the fine_top best and their mean margin.
+  // IV.C fine step: maps at 1/fine_scale and fine_scale (and 1, with
+  // fine_own_map) around the coarse location, added to `space`;
+  // fine_grid^2 displaced and rescaled boxes; the mean of the fine_top best
+  // and their mean margin.
   std::pair<Box, double> fine_step(const cv::Mat& frame, const Box& coarse, ScaleSpace& space) {
     StageTimer t(times_, stage::kCandidates);
-    for (auto& r : forward_regions(*net_, frame, {coarse.center_x(), coarse.center_y()}, box_.w, box_.h,
-                                   {1.0 / p_.fine_scale, p_.fine_scale}, {p_.map_input, p_.map_input}))
+    std::vector<double> scales = {1.0 / p_.fine_scale, p_.fine_scale};
+    if (p_.fine_own_map) scales.insert(scales.begin() + 1, 1.0);
+    for (auto& r : forward_regions(*net_, frame, {coarse.center_x(), coarse.center_y()}, box_.w, box_.h, scales,
+                                   {p_.map_input, p_.map_input}))
       space.add(std::move(r));
     // One cell of the scale-1 maps in image pixels: (16/75) (w, h).
     const double step_x = cell_jump_ * box_.w / kTargetPixels, step_y = cell_jump_ * box_.h / kTargetPixels;
@@ -316,7 +396,8 @@ class IlnetTracker : public OnlineTracker {
 
   // Patches whose target sits up / down / left / right / in the middle:
   // five Gaussians around shifted centres, IoU >= 0.7 with the target.
-  void localisation_samples(const ScaleSpace& space, const Box& target, int per_class, Samples& out) {
+  void localisation_samples(const Phases& phases, const Box& target, int per_class, Samples& out) {
+    const ScaleSpace& space = *phases[0];
     for (int cls = 0; cls < 5; ++cls) {
       // A patch holding the target in its upper part lies lower than the target.
       const Box centre = move_by_class(target, cls == kUp ? kDown : cls == kDown ? kUp : cls == kLeft ? kRight
@@ -325,19 +406,22 @@ class IlnetTracker : public OnlineTracker {
                                       image_, 0.0, 1.0, rng_, [&](const Box& b) {
                                         return iou(b, target) >= 0.7 && space.covers(b);
                                       });
-      sample_features(space, boxes, out);
+      sample_features(phases, boxes, out);
       out.labels.insert(out.labels.end(), boxes.size(), cls);
     }
   }
 
-  // IV.D: training samples of this frame, all by interpolation.
-  void collect(const ScaleSpace& space) {
+  // IV.D: training samples of this frame, all by interpolation: positives
+  // from the fine step's maps `fine`, negatives from `space` (the search
+  // map's; the same space unless fine_own_map).
+  void collect(const ScaleSpace& space, const ScaleSpace& fine) {
     StageTimer t(times_, stage::kTrainingData);
     auto covered = [&](const Box& b) { return space.covers(b); };
+    auto in_fine = [&](const Box& b) { return fine.covers(b); };
     FrameMemory m(dim_);
-    sample_features(space, draw_samples(box_, p_.update_positives, online_.positives, image_, rng_, covered),
+    sample_features(fine, draw_samples(box_, p_.update_positives, online_.positives, image_, rng_, in_fine),
                     m.positives);
-    localisation_samples(space, box_, std::max(1, p_.update_localisation / 5), m.localisation);
+    localisation_samples({&fine}, box_, std::max(1, p_.update_localisation / 5), m.localisation);
     sample_features(space, draw_samples(box_, p_.update_negatives, p_.update_negative_rule, image_, rng_, covered),
                     m.negatives);
     if (p_.distractor_negatives) {
@@ -356,6 +440,8 @@ class IlnetTracker : public OnlineTracker {
   Samples init_loc_;  // the first frame's localisation samples
   Redetection redetection_;
   double cell_jump_ = 16;  // network pixels between cells of the backbone
+  Box trusted_box_;        // the last box whose samples were stored (drift control)
+  int held_frames_ = 0;    // located frames since, away from it
 };
 
 }  // namespace

@@ -101,6 +101,8 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
     f.push_back(field<P>("init_positives", "first-frame positives", &P::init_positives));
     f.push_back(field<P>("init_close_negatives", "first-frame negatives from the search map", &P::init_close_negatives));
     f.push_back(field<P>("init_far_negatives", "first-frame negatives forwarded as patches", &P::init_far_negatives));
+    f.push_back(field<P>("init_phases", "first-frame maps forwarded this many times (1-4), each shifted by half a cell",
+                         &P::init_phases, {1, 4}));
     f.push_back(field<P>("context_negatives", "first-frame negatives from a larger map around the target",
                          &P::context_negatives));
     f.push_back(field<P>("context_input", "that map's input size", &P::context_input, {299, 1536}));
@@ -112,6 +114,8 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
     f.push_back(field<P>("fine_grid", "fine samples per side", &P::fine_grid, {1, 100}));
     f.push_back(field<P>("fine_extent", "fine displacements span +- this many cells", &P::fine_extent, {0, 3}));
     f.push_back(field<P>("fine_top", "fine samples averaged into the box", &P::fine_top, {1, 10000}));
+    f.push_back(field<P>("fine_own_map", "the fine step forwards its own scale-1 map and reads positives from its maps",
+                         &P::fine_own_map));
     f.push_back(field<P>("fine_aspect", "fine samples' aspect varies by up to this factor (1: the box keeps its aspect)",
                          &P::fine_aspect, {1, 2}));
     f.push_back(field<P>("update_positives", "positives collected a frame", &P::update_positives));
@@ -125,6 +129,12 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
                          {1, 100}));
     f.push_back(field<P>("max_update_jump", "no samples stored after the centre moved more than this many widths "
                                             "or heights (0: any jump)", &P::max_update_jump, {0, 100}));
+    f.push_back(field<P>("jump_hold",
+                         "after a jump, located frames without samples until back near the last stored box",
+                         &P::jump_hold, {0, 100000}));
+    f.push_back(field<P>("recheck_trusted",
+                         "so held, the last stored box is searched too, and a confident detection wins",
+                         &P::recheck_trusted));
     f.push_back(field<P>("forward_candidates", "ablation: candidates forwarded as patches (MDNet_N's way)",
                          &P::forward_candidates));
     f.push_back(field<P>("forward_samples", "ablation: training samples forwarded as patches", &P::forward_samples));

@@ -32,9 +32,14 @@ void PatchFeatures::forward(const cv::Mat& frame, const std::vector<Box>& boxes,
 }
 
 void PatchFeatures::interpolate(const ScaleSpace& space, const std::vector<Box>& boxes, Samples& s) {
+  interpolate(std::vector<const ScaleSpace*>(boxes.size(), &space), boxes, s);
+}
+
+void PatchFeatures::interpolate(const std::vector<const ScaleSpace*>& spaces, const std::vector<Box>& boxes,
+                                Samples& s) {
   const std::size_t first_row = s.count();
   float* out = s.grow(boxes.size());
-  for (std::size_t i = 0; i < boxes.size(); ++i) space.feature(boxes[i], out + i * s.dim);
+  for (std::size_t i = 0; i < boxes.size(); ++i) spaces[i]->feature(boxes[i], out + i * s.dim);
   scale(s, first_row);
 }
 

@@ -28,6 +28,9 @@ class PatchFeatures {
   // Appends to `s` the features of `boxes` interpolated from `space`.
   // Requires: space.covers(b) for every box.
   void interpolate(const ScaleSpace& space, const std::vector<Box>& boxes, Samples& s);
+  // Appends to `s` the feature of each boxes[i] interpolated from *spaces[i].
+  // Requires: spaces.size() == boxes.size() and spaces[i]->covers(boxes[i]).
+  void interpolate(const std::vector<const ScaleSpace*>& spaces, const std::vector<Box>& boxes, Samples& s);
 
  private:
   // Features are divided by the RMS of the first features after reset(), so
