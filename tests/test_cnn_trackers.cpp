@@ -286,51 +286,14 @@ TEST(CnnTrackers, IlnetAfterAJumpStoresNoSamplesForJumpHoldFrames) {
   EXPECT_GT(plain_end, plain_before) << "0: only the jump's own frame is left out";
 }
 
-// recheck_trusted: the target hides and a look-alike appears 2.2 widths
-// away, beyond the coarse grid around the target (1.28 widths) but within the
-// widened search, which re-detects it there. When the target shows again where
-// it hid, the search around the look-alike cannot reach it; the second search
-// around the last trusted box, while held, finds it.
-TEST(CnnTrackers, IlnetReturnsFromALookAlikeToWhereItLastTrustedTheTarget) {
-  ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
-  SyntheticScene scene;
-  scene.width = 320, scene.height = 180, scene.start = {60, 60, 40, 48};
-  const Box look_alike{60 + 88, 60, 40, 48};
-  constexpr int kHidden = 4, kBack = 10, kFrames = 16;
-  auto frame = [&](int i) {
-    cv::Mat f = scene.background();
-    if (i < kHidden || i >= kBack) scene.paste_object(f, scene.start);
-    if (i >= kHidden) scene.paste_object(f, look_alike);
-    return f;
-  };
-  auto last_box = [&](bool recheck) {
-    TrackerOptions o{1};
-    o.params["jump_hold"] = "100";
-    o.params["recheck_trusted"] = recheck ? "true" : "false";
-    auto t = create_tracker("ilnet", o);
-    t->init(frame(0), scene.start);
-    bool on_look_alike = false;
-    Box last;
-    for (int i = 1; i < kFrames; ++i) {
-      const TrackResult r = t->update(frame(i));
-      if (i < kBack) on_look_alike |= r.located && iou(r.box, look_alike) > 0.5;
-      last = r.box;
-    }
-    EXPECT_TRUE(on_look_alike) << "the scene is meant to lead the tracker to the look-alike";
-    return last;
-  };
-  EXPECT_GT(iou(last_box(true), scene.start), 0.5) << "back on the target";
-  EXPECT_GT(iou(last_box(false), look_alike), 0.5) << "without the second search it stays on the look-alike";
-}
-
-// The first-frame maps at other alignments (init_phases) and the fine step's
-// own maps (fine_own_map): the same seeded, deterministic tracking of the
-// synthetic target.
+// The first-frame maps at fewer alignments than the default (init_phases;
+// 1: the paper's single forward): the same seeded, deterministic tracking of
+// the synthetic target.
 TEST(CnnTrackers, IlnetVariantsFollowASyntheticTarget) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
   const SyntheticScene scene = scene_for_cnn();
   for (const auto& [name, value] : std::vector<std::pair<std::string, std::string>>{
-           {"init_phases", "2"}, {"init_phases", "4"}, {"fine_own_map", "true"}}) {
+           {"init_phases", "1"}, {"init_phases", "2"}}) {
     TrackerOptions o{3};
     o.params[name] = value;
     auto a = create_tracker("ilnet", o), b = create_tracker("ilnet", o);

@@ -96,8 +96,8 @@ struct IlnetParams : OnlineParams {
   // and the training samples are spread over them. A stride-16 network is
   // not shift-invariant: interpolating one map gives the heads only blends
   // of the cells of one alignment, while a later frame shows the target at
-  // any alignment to its cells.
-  int init_phases = 1;
+  // any alignment to its cells. Development set, 3 seeds: see jump_hold.
+  int init_phases = 4;
   int init_positives = 500;
   int init_localisation_per_class = 100;
   int init_close_negatives = 3000;       // interpolated from the first frame's search-region map
@@ -127,12 +127,6 @@ struct IlnetParams : OnlineParams {
   int fine_grid = 10;                    // 10 x 10 = 100 fine samples
   double fine_extent = 0.6;              // fine displacements span +-0.6 cell
   int fine_top = 3;                      // mean of the 3 best
-  // The fine step forwards a 139x139 map at scale 1 as well (one more small
-  // forward a frame) and reads its samples, the regressor's feature and the
-  // frame's positives from its three maps alone, maps like those the first
-  // frame trained the heads and the regressor on. false: scale 1 is read
-  // from the search-region map, whose cells see more context.
-  bool fine_own_map = false;
   // Each fine sample's width times a and height divided by a, a =
   // fine_aspect^clip(N(0, 0.5), -1, 1): the box's aspect follows a deforming
   // target, by at most this factor a frame. 1: the first frame's aspect kept.
@@ -163,13 +157,10 @@ struct IlnetParams : OnlineParams {
   // Frames stay untrusted until the box is back within max_update_jump of
   // that box, or for at most jump_hold located frames, after which the new
   // place is accepted. A re-detection after a loss is judged the same way.
-  // 0: only the jump's own frame is left out.
-  int jump_hold = 0;
-  // While so held (the box away from the last trusted one), a second search
-  // region around the trusted box is forwarded as well, and a confident
-  // detection there wins: the target seen again where it was before a switch
-  // to a look-alike, which the search around the look-alike cannot reach.
-  bool recheck_trusted = false;
+  // 0: only the jump's own frame is left out. 20: the short-term memory's
+  // length. Development set, 3 seeds, with init_phases = 4: AUC 0.646 ->
+  // 0.663, seq. std 0.033 -> 0.016 (either alone: 0.640 / 0.643).
+  int jump_hold = 20;
   // Swap ablation (issue #9): each of ILNET's parts replaced by MDNet_N's.
   // All off (true for the two steps) is ILNET; none is meant for tracking.
   bool forward_candidates = false;       // candidates' features forwarded as patches, not interpolated

@@ -3,7 +3,6 @@
 // every training sample by feature-map interpolation.
 #include <algorithm>
 #include <cmath>
-#include <tuple>
 
 #include "box_ops.hpp"
 #include "feature_region.hpp"
@@ -107,19 +106,11 @@ class IlnetTracker : public OnlineTracker {
       const double cells = grid_radius(input) * cell_jump_ / kTargetPixels;
       return cv::Point2d(cells * box_.w, cells * box_.h);
     });
-    Located at = locate(frame, search);
-    if (!at.found) return lost_frame(0.0, true);
-    // Drift control: away from the last trusted box since an earlier jump, the
-    // tracker may be on a look-alike; where the target was trusted is searched
-    // too, and a confident detection there wins (IlnetParams::recheck_trusted).
-    if (p_.recheck_trusted && !redetection_.lost() && held_frames_ > 0) {
-      Located back = locate(frame, {{trusted_box_.center_x(), trusted_box_.center_y()}, p_.search_input});
-      if (back.found && probability_of(back.margin) > online_.success_threshold) at = std::move(back);
-    }
-    object_candidates_ = at.object_candidates;
-    const ScaleSpace &space = at.space, &fine = at.fine();
-    const Box box = at.box;
-    const double margin = at.margin;
+    ScaleSpace space(box_.w, box_.h);
+    const auto [moved, coarse_margin] = coarse_candidates(frame, search, space);
+    if (moved.empty()) return lost_frame(0.0, true);
+    const auto [box, margin] = p_.fine_step ? fine_step(frame, coarse_location(moved), space)
+                                            : std::pair{coarse_location(moved), double(coarse_margin)};
     const double score = probability_of(margin);
     const double reported_score = probability_of(p_.confidence_slope * margin + p_.confidence_offset);
     // Lost, only a confident detection, confirmed, ends the loss (with
@@ -133,15 +124,15 @@ class IlnetTracker : public OnlineTracker {
     box_ = box;
     TrackResult result;
     result.box = box_;
-    if (online_.box_regression && fine.covers(box_)) {  // its feature read as the regressor's samples were
+    if (online_.box_regression && space.covers(box_)) {  // its feature read as the regressor's samples were
       scratch_.clear();
-      sample_features(fine, {box_}, scratch_);
+      sample_features(space, {box_}, scratch_);
       result.box = regressed(box_, scratch_.row(0));
     }
     reported_ = result.box;
     result.score = reported_score;
     result.located = true;
-    if (score > online_.success_threshold && trusted) collect(space, fine);
+    if (score > online_.success_threshold && trusted) collect(space);
     schedule_update(score);
     return result;
   }
@@ -157,32 +148,6 @@ class IlnetTracker : public OnlineTracker {
     result.located = false;
     schedule_update(0.0);
     return result;
-  }
-
-  // One search (IV.C): the coarse step over the search region, then the fine
-  // step around its location.
-  struct Located {
-    ScaleSpace space;  // the search map, and the fine step's maps unless fine_own_map
-    ScaleSpace own;    // the fine step's maps with fine_own_map
-    bool own_map = false;
-    bool found = false;  // some candidate scored as the object
-    Box box;
-    double margin = 0;
-    std::vector<Box> object_candidates;
-    const ScaleSpace& fine() const { return own_map ? own : space; }
-  };
-  Located locate(const cv::Mat& frame, const Redetection::Search& search) {
-    Located l{ScaleSpace(box_.w, box_.h), ScaleSpace(box_.w, box_.h), p_.fine_own_map && p_.fine_step};
-    const auto [moved, coarse_margin] = coarse_candidates(frame, search, l.space);
-    l.object_candidates = object_candidates_;
-    if (moved.empty()) return l;
-    l.found = true;
-    if (!p_.fine_step) {
-      l.box = coarse_location(moved), l.margin = coarse_margin;
-      return l;
-    }
-    std::tie(l.box, l.margin) = fine_step(frame, coarse_location(moved), l.own_map ? l.own : l.space);
-    return l;
   }
 
   // Drift control (IlnetParams::max_update_jump, jump_hold): whether this
@@ -333,16 +298,13 @@ class IlnetTracker : public OnlineTracker {
     return moved[best];
   }
 
-  // IV.C fine step: maps at 1/fine_scale and fine_scale (and 1, with
-  // fine_own_map) around the coarse location, added to `space`;
-  // fine_grid^2 displaced and rescaled boxes; the mean of the fine_top best
-  // and their mean margin.
+  // IV.C fine step: maps at 1/fine_scale and fine_scale around the coarse
+  // location (added to `space`), fine_grid^2 displaced and rescaled boxes;
+  // the mean of the fine_top best and their mean margin.
   std::pair<Box, double> fine_step(const cv::Mat& frame, const Box& coarse, ScaleSpace& space) {
     StageTimer t(times_, stage::kCandidates);
-    std::vector<double> scales = {1.0 / p_.fine_scale, p_.fine_scale};
-    if (p_.fine_own_map) scales.insert(scales.begin() + 1, 1.0);
-    for (auto& r : forward_regions(*net_, frame, {coarse.center_x(), coarse.center_y()}, box_.w, box_.h, scales,
-                                   {p_.map_input, p_.map_input}))
+    for (auto& r : forward_regions(*net_, frame, {coarse.center_x(), coarse.center_y()}, box_.w, box_.h,
+                                   {1.0 / p_.fine_scale, p_.fine_scale}, {p_.map_input, p_.map_input}))
       space.add(std::move(r));
     // One cell of the scale-1 maps in image pixels: (16/75) (w, h).
     const double step_x = cell_jump_ * box_.w / kTargetPixels, step_y = cell_jump_ * box_.h / kTargetPixels;
@@ -411,17 +373,14 @@ class IlnetTracker : public OnlineTracker {
     }
   }
 
-  // IV.D: training samples of this frame, all by interpolation: positives
-  // from the fine step's maps `fine`, negatives from `space` (the search
-  // map's; the same space unless fine_own_map).
-  void collect(const ScaleSpace& space, const ScaleSpace& fine) {
+  // IV.D: training samples of this frame, all by interpolation.
+  void collect(const ScaleSpace& space) {
     StageTimer t(times_, stage::kTrainingData);
     auto covered = [&](const Box& b) { return space.covers(b); };
-    auto in_fine = [&](const Box& b) { return fine.covers(b); };
     FrameMemory m(dim_);
-    sample_features(fine, draw_samples(box_, p_.update_positives, online_.positives, image_, rng_, in_fine),
+    sample_features(space, draw_samples(box_, p_.update_positives, online_.positives, image_, rng_, covered),
                     m.positives);
-    localisation_samples({&fine}, box_, std::max(1, p_.update_localisation / 5), m.localisation);
+    localisation_samples({&space}, box_, std::max(1, p_.update_localisation / 5), m.localisation);
     sample_features(space, draw_samples(box_, p_.update_negatives, p_.update_negative_rule, image_, rng_, covered),
                     m.negatives);
     if (p_.distractor_negatives) {

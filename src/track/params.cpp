@@ -114,8 +114,6 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
     f.push_back(field<P>("fine_grid", "fine samples per side", &P::fine_grid, {1, 100}));
     f.push_back(field<P>("fine_extent", "fine displacements span +- this many cells", &P::fine_extent, {0, 3}));
     f.push_back(field<P>("fine_top", "fine samples averaged into the box", &P::fine_top, {1, 10000}));
-    f.push_back(field<P>("fine_own_map", "the fine step forwards its own scale-1 map and reads positives from its maps",
-                         &P::fine_own_map));
     f.push_back(field<P>("fine_aspect", "fine samples' aspect varies by up to this factor (1: the box keeps its aspect)",
                          &P::fine_aspect, {1, 2}));
     f.push_back(field<P>("update_positives", "positives collected a frame", &P::update_positives));
@@ -132,9 +130,6 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
     f.push_back(field<P>("jump_hold",
                          "after a jump, located frames without samples until back near the last stored box",
                          &P::jump_hold, {0, 100000}));
-    f.push_back(field<P>("recheck_trusted",
-                         "so held, the last stored box is searched too, and a confident detection wins",
-                         &P::recheck_trusted));
     f.push_back(field<P>("forward_candidates", "ablation: candidates forwarded as patches (MDNet_N's way)",
                          &P::forward_candidates));
     f.push_back(field<P>("forward_samples", "ablation: training samples forwarded as patches", &P::forward_samples));
