@@ -1,7 +1,7 @@
 // ILNET and MDNet_N end to end: seeds, re-initialisation, the lost flag, and
 // a regression run on a real OTB sequence.
+#include <map>
 #include <thread>
-#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -221,9 +221,11 @@ TEST(CnnTrackers, IlnetRedetectsATargetThatReturnsElsewhere) {
 }
 
 // Drift control: a frame whose box jumped more than max_update_jump sizes
-// from the last one stores no samples. The scene moves 3 px a frame (0.075
-// widths): with the default bound every confident frame is collected, with a
-// bound far below that step none is, and the training-data stage never runs.
+// from the last trusted one stores no samples. The scene moves 3 px a frame
+// (0.075 widths): with the default bound every confident frame is collected,
+// with a bound far below that step none of the 5 is (each is held, judged
+// from the first box, for fewer than jump_hold = 20 frames), and the
+// training-data stage never runs.
 TEST(CnnTrackers, IlnetStoresNoSamplesFromFramesThatJumpedTooFar) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
   const SyntheticScene scene = scene_for_cnn();
@@ -243,69 +245,75 @@ TEST(CnnTrackers, IlnetStoresNoSamplesFromFramesThatJumpedTooFar) {
 
 // jump_hold: after a jump beyond max_update_jump, frames keep storing no
 // samples until the box is back near the last trusted one, or for jump_hold
-// located frames. The target moves 3 px a frame and, at frame 5, jumps 1.2
-// widths (48 px) to the right, within the coarse grid's reach (1.28 widths).
+// located frames. The target moves 3 px a frame and, at frame 5, jumps 44 px
+// more to the right: 47 px, 1.18 widths, beyond the bound (1 width) and
+// within the coarse grid's reach (1.28 widths).
 TEST(CnnTrackers, IlnetAfterAJumpStoresNoSamplesForJumpHoldFrames) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
   const SyntheticScene before = scene_for_cnn();
   SyntheticScene after = before;
-  after.start.x += 48;
+  after.start.x += 44;
   constexpr int kJump = 4;  // 0-based index of the first frame after the jump
   auto scene_frame = [&](int i) { return i < kJump ? before.frame(i) : after.frame(i); };
   auto scene_box = [&](int i) { return i < kJump ? before.box(i) : after.box(i); };
-  // Training-data time before the jump and at the end, and whether every
-  // frame after the jump was located on the target.
-  auto training = [&](int hold) {
+  // Per frame: whether it stored samples (the training-data stage ran), and
+  // whether every frame was located on the target.
+  auto stored = [&](int hold) {
     TrackerOptions o{1};
     o.params["jump_hold"] = std::to_string(hold);
     auto t = create_tracker("ilnet", o);
-    t->init(scene_frame(0), scene_box(0));
     auto training_time = [&] {
       const auto times = t->diagnostics()->stage_times();
       const auto it = times.find(stage::kTrainingData);
       return it == times.end() ? 0.0 : it->second;
     };
-    double at_jump = 0;
-    bool followed = true;
+    std::vector<bool> stored_at(before.frames, false);
+    t->init(scene_frame(0), scene_box(0));
     for (int i = 1; i < before.frames; ++i) {
-      if (i == kJump) at_jump = training_time();
+      const double was = training_time();
       const TrackResult r = t->update(scene_frame(i));
-      followed &= r.located && iou(r.box, scene_box(i)) > 0.5;
+      EXPECT_TRUE(r.located && iou(r.box, scene_box(i)) > 0.5) << "hold " << hold << " frame " << i + 1;
+      stored_at[i] = training_time() > was;
     }
-    return std::tuple{at_jump, training_time(), followed};
+    return stored_at;
   };
-  const auto [held_before, held_end, held_followed] = training(100);
-  EXPECT_TRUE(held_followed);
-  EXPECT_GT(held_before, 0.0);
-  EXPECT_EQ(held_end, held_before) << "no frame after the jump came back: none stored samples";
-  const auto [short_before, short_end, short_followed] = training(3);
-  EXPECT_TRUE(short_followed);
-  EXPECT_GT(short_end, short_before) << "after 3 held frames the new place is accepted";
-  const auto [plain_before, plain_end, plain_followed] = training(0);
-  EXPECT_TRUE(plain_followed);
-  EXPECT_GT(plain_end, plain_before) << "0: only the jump's own frame is left out";
+  auto first_stored_after_jump = [&](const std::vector<bool>& s) {
+    for (int i = kJump; i < int(s.size()); ++i)
+      if (s[i]) return i;
+    return -1;
+  };
+  const auto held = stored(100);
+  EXPECT_TRUE(held[kJump - 1]) << "frames before the jump store samples";
+  EXPECT_EQ(first_stored_after_jump(held), -1) << "no frame after the jump came back: none stores samples";
+  EXPECT_EQ(first_stored_after_jump(stored(3)), kJump + 3) << "3 frames held, the 4th accepted";
+  EXPECT_EQ(first_stored_after_jump(stored(0)), kJump + 1) << "0: only the jump's own frame is left out";
 }
 
-// The first-frame maps at fewer alignments than the default (init_phases;
-// 1: the paper's single forward): the same seeded, deterministic tracking of
-// the synthetic target.
-TEST(CnnTrackers, IlnetVariantsFollowASyntheticTarget) {
+// The first-frame maps at fewer alignments than the default 4 (init_phases;
+// 1: the paper's single forward), and at 3 (the only count that shifts
+// across but not down): the same seeded, deterministic tracking of the
+// synthetic target, and boxes that depend on the count.
+TEST(CnnTrackers, IlnetHalfCellAlignmentsTrackDeterministically) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
   const SyntheticScene scene = scene_for_cnn();
-  for (const auto& [name, value] : std::vector<std::pair<std::string, std::string>>{
-           {"init_phases", "1"}, {"init_phases", "2"}}) {
+  std::map<std::string, std::vector<TrackResult>> runs;
+  for (const std::string phases : {"1", "2", "3", "4"}) {
     TrackerOptions o{3};
-    o.params[name] = value;
+    o.params["init_phases"] = phases;
     auto a = create_tracker("ilnet", o), b = create_tracker("ilnet", o);
     const auto ra = run(*a, scene, scene.frames), rb = run(*b, scene, scene.frames);
     double mean_iou = 0;
     for (std::size_t i = 0; i < ra.size(); ++i) {
-      EXPECT_EQ(ra[i].box, rb[i].box) << name << "=" << value << " frame " << i + 2;
-      EXPECT_TRUE(ra[i].located) << name << "=" << value << " frame " << i + 2;
+      EXPECT_EQ(ra[i].box, rb[i].box) << "init_phases=" << phases << " frame " << i + 2;
+      EXPECT_TRUE(ra[i].located) << "init_phases=" << phases << " frame " << i + 2;
       mean_iou += iou(ra[i].box, scene.box(int(i) + 1)) / ra.size();
     }
-    EXPECT_GT(mean_iou, 0.6) << name << "=" << value;
+    EXPECT_GT(mean_iou, 0.6) << "init_phases=" << phases;
+    runs[phases] = ra;
   }
+  bool differs = false;
+  for (std::size_t i = 0; i < runs["1"].size(); ++i) differs |= !(runs["1"][i].box == runs["4"][i].box);
+  EXPECT_TRUE(differs) << "the four alignments train the heads on other samples than one";
   TrackerOptions o{3};
   o.params["init_phases"] = "5";
   EXPECT_NE(error_of([&] { create_tracker("ilnet", o); }).find("init_phases"), std::string::npos);

@@ -92,11 +92,12 @@ struct IlnetParams : OnlineParams {
   int map_input = 139;                   // first-frame and fine-step maps: 139x139 inputs
   // The first frame's maps (139x139 at every scale, and the search-region
   // map) are forwarded this many times (1: once, the paper; at most 4), the
-  // k-th copy's crops shifted by half a cell diagonally, across, then down,
-  // and the training samples are spread over them. A stride-16 network is
-  // not shift-invariant: interpolating one map gives the heads only blends
-  // of the cells of one alignment, while a later frame shows the target at
-  // any alignment to its cells. Development set, 3 seeds: see jump_hold.
+  // k-th copy's crops shifted by half a scale-1 cell diagonally, across,
+  // then down, and the training samples are spread over them. A stride-16
+  // network is not shift-invariant: interpolating one map gives the heads
+  // only blends of the cells of one alignment, while a later frame shows the
+  // target at any alignment to its cells. Development set, 3 seeds: see
+  // jump_hold.
   int init_phases = 4;
   int init_positives = 500;
   int init_localisation_per_class = 100;
@@ -147,19 +148,20 @@ struct IlnetParams : OnlineParams {
   int reacquire_frames = 2;
   // Drift control: a located frame's samples are stored (its fine score
   // passing success_threshold) only when its box's centre moved at most
-  // max_update_jump widths (and heights) from the last box (0: any jump). A
-  // switch to a look-alike shows as such a jump, real motion seldom does:
-  // the OTB-100 ground truth moves more than one size in 0.04% of its frames.
+  // max_update_jump widths (and heights) from the last box, or from the last
+  // trusted one with jump_hold (0: any jump). A switch to a look-alike shows
+  // as such a jump, real motion seldom does: the OTB-100 ground truth moves
+  // more than one size in 0.04% of its frames.
   double max_update_jump = 1.0;          // development set, 3 seeds: AUC 0.637 -> 0.645, seq. std 0.050 -> 0.035
-  // jump_hold > 0: a jump is judged from the last box whose samples were
-  // stored, not from the last box: after a switch to a look-alike the
-  // tracker follows it smoothly and would learn it from the next frame on.
-  // Frames stay untrusted until the box is back within max_update_jump of
-  // that box, or for at most jump_hold located frames, after which the new
-  // place is accepted. A re-detection after a loss is judged the same way.
-  // 0: only the jump's own frame is left out. 20: the short-term memory's
-  // length. Development set, 3 seeds, with init_phases = 4: AUC 0.646 ->
-  // 0.663, seq. std 0.033 -> 0.016 (either alone: 0.640 / 0.643).
+  // jump_hold > 0: a jump is judged from the last box judged trusted, not
+  // from the last box: after a switch to a look-alike the tracker follows it
+  // smoothly and would learn it from the next frame on. Frames stay
+  // untrusted until the box is back within max_update_jump of that box, or
+  // for at most jump_hold located frames, after which the new place is
+  // accepted. A re-detection after a loss is judged the same way. 0: only
+  // the jump's own frame is left out. 20: the short-term memory's length.
+  // Development set, 3 seeds, with init_phases = 4: AUC 0.646 -> 0.663,
+  // seq. std 0.033 -> 0.016 (either alone: 0.640 / 0.643).
   int jump_hold = 20;
   // Swap ablation (issue #9): each of ILNET's parts replaced by MDNet_N's.
   // All off (true for the two steps) is ILNET; none is meant for tracking.

@@ -152,7 +152,8 @@ class IlnetTracker : public OnlineTracker {
 
   // Drift control (IlnetParams::max_update_jump, jump_hold): whether this
   // frame's box may teach the heads, judged by its jump from the last box
-  // that did; after jump_hold frames away from it, the new place is accepted.
+  // judged trusted (with jump_hold; else from the last box); after
+  // jump_hold frames away from it, the new place is accepted.
   bool trusted_update(const Box& box) {
     if (p_.max_update_jump <= 0) return true;
     const Box& from = p_.jump_hold > 0 ? trusted_box_ : box_;
@@ -178,12 +179,13 @@ class IlnetTracker : public OnlineTracker {
 
   // The first frame's 139x139 maps at every scale and its search-region map,
   // each forwarded once per phase: phase k's crops are shifted by
-  // kPhaseShifts[k] of a cell, so its cells sample the frame at another
-  // alignment (IlnetParams::init_phases).
+  // kPhaseShifts[k] of a scale-1 cell, so its cells sample the frame at
+  // another alignment (IlnetParams::init_phases; the typed factories check
+  // its range, clamped here for the internal path).
   void forward_first_maps(const cv::Mat& frame, std::vector<ScaleSpace>& near, std::vector<ScaleSpace>& wide) {
     static constexpr double kPhaseShifts[4][2] = {{0, 0}, {0.5, 0.5}, {0.5, 0}, {0, 0.5}};
     double jump = 16;  // network pixels between cells, known after the first forward
-    for (int k = 0; k < p_.init_phases; ++k) {
+    for (int k = 0; k < std::clamp(p_.init_phases, 1, 4); ++k) {
       const double dx = kPhaseShifts[k][0] * jump * box_.w / kTargetPixels;
       const double dy = kPhaseShifts[k][1] * jump * box_.h / kTargetPixels;
       const cv::Point2d c(box_.center_x() + dx, box_.center_y() + dy);
@@ -399,7 +401,7 @@ class IlnetTracker : public OnlineTracker {
   Samples init_loc_;  // the first frame's localisation samples
   Redetection redetection_;
   double cell_jump_ = 16;  // network pixels between cells of the backbone
-  Box trusted_box_;        // the last box whose samples were stored (drift control)
+  Box trusted_box_;        // the last box judged trusted (drift control; stores samples if confident)
   int held_frames_ = 0;    // located frames since, away from it
 };
 

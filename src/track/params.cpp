@@ -101,7 +101,9 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
     f.push_back(field<P>("init_positives", "first-frame positives", &P::init_positives));
     f.push_back(field<P>("init_close_negatives", "first-frame negatives from the search map", &P::init_close_negatives));
     f.push_back(field<P>("init_far_negatives", "first-frame negatives forwarded as patches", &P::init_far_negatives));
-    f.push_back(field<P>("init_phases", "first-frame maps forwarded this many times (1-4), each shifted by half a cell",
+    f.push_back(field<P>("init_phases",
+                         "first-frame maps forwarded this many times (1: once, the paper's), each next one shifted by "
+                         "half a cell",
                          &P::init_phases, {1, 4}));
     f.push_back(field<P>("context_negatives", "first-frame negatives from a larger map around the target",
                          &P::context_negatives));
@@ -125,10 +127,13 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
                                         "detections", &P::redetection));
     f.push_back(field<P>("reacquire_frames", "confident detections in a row that end a loss", &P::reacquire_frames,
                          {1, 100}));
-    f.push_back(field<P>("max_update_jump", "no samples stored after the centre moved more than this many widths "
-                                            "or heights (0: any jump)", &P::max_update_jump, {0, 100}));
+    f.push_back(field<P>("max_update_jump",
+                         "no samples stored after the centre moved more than this many widths or heights from the "
+                         "last (trusted) box (0: any jump)",
+                         &P::max_update_jump, {0, 100}));
     f.push_back(field<P>("jump_hold",
-                         "after a jump, located frames without samples until back near the last stored box",
+                         "after a jump, at most this many located frames store no samples unless back near the "
+                         "last trusted box (0: only the jump's own frame)",
                          &P::jump_hold, {0, 100000}));
     f.push_back(field<P>("forward_candidates", "ablation: candidates forwarded as patches (MDNet_N's way)",
                          &P::forward_candidates));
