@@ -24,6 +24,13 @@ std::vector<TrackResult> run(Tracker& t, const SyntheticScene& scene, int frames
   return out;
 }
 
+// Seconds the tracker spent storing training samples so far.
+double training_seconds(const Tracker& t) {
+  const auto times = t.diagnostics()->stage_times();
+  const auto it = times.find(stage::kTrainingData);
+  return it == times.end() ? 0.0 : it->second;
+}
+
 SyntheticScene scene_for_cnn() {
   SyntheticScene s;
   s.width = 240, s.height = 180, s.start = {80, 60, 40, 48}, s.dx = 3, s.dy = 1.5, s.frames = 12;
@@ -234,9 +241,7 @@ TEST(CnnTrackers, IlnetStoresNoSamplesFromFramesThatJumpedTooFar) {
     if (!bound.empty()) o.params["max_update_jump"] = bound;
     auto t = create_tracker("ilnet", o);
     run(*t, scene, 6);
-    const auto times = t->diagnostics()->stage_times();
-    const auto it = times.find(stage::kTrainingData);
-    return it == times.end() ? 0.0 : it->second;
+    return training_seconds(*t);
   };
   EXPECT_GT(training_time(""), 0.0) << "the default bound keeps a smoothly moving target's frames";
   EXPECT_EQ(training_time("0.000001"), 0.0) << "every frame moved more than a millionth of a width";
@@ -262,18 +267,13 @@ TEST(CnnTrackers, IlnetAfterAJumpStoresNoSamplesForJumpHoldFrames) {
     TrackerOptions o{1};
     o.params["jump_hold"] = std::to_string(hold);
     auto t = create_tracker("ilnet", o);
-    auto training_time = [&] {
-      const auto times = t->diagnostics()->stage_times();
-      const auto it = times.find(stage::kTrainingData);
-      return it == times.end() ? 0.0 : it->second;
-    };
     std::vector<bool> stored_at(before.frames, false);
     t->init(scene_frame(0), scene_box(0));
     for (int i = 1; i < before.frames; ++i) {
-      const double was = training_time();
+      const double was = training_seconds(*t);
       const TrackResult r = t->update(scene_frame(i));
       EXPECT_TRUE(r.located && iou(r.box, scene_box(i)) > 0.5) << "hold " << hold << " frame " << i + 1;
-      stored_at[i] = training_time() > was;
+      stored_at[i] = training_seconds(*t) > was;
     }
     return stored_at;
   };

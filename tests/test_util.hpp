@@ -76,25 +76,17 @@ struct SyntheticScene {
   Box box(int i) const { return {start.x + dx * i, start.y + dy * i, start.w, start.h}; }
 
   cv::Mat frame(int i) const {
-    cv::Mat f = background();
-    paste_object(f, box(i));
-    return f;
-  }
-  // The frame without the object, and the object drawn with its top-left
-  // corner at b's (b inside the frame).
-  cv::Mat background() const {
-    cv::Mat image(height, width, CV_8UC3);
+    cv::Mat background(height, width, CV_8UC3);
     cv::RNG rng(seed);
-    rng.fill(image, cv::RNG::UNIFORM, 60, 140);
-    cv::GaussianBlur(image, image, {5, 5}, 1.5);
-    return image;
-  }
-  void paste_object(cv::Mat& image, const Box& b) const {
+    rng.fill(background, cv::RNG::UNIFORM, 60, 140);
+    cv::GaussianBlur(background, background, {5, 5}, 1.5);
     cv::Mat object(int(start.h), int(start.w), CV_8UC3);
     cv::RNG orng(seed + 1);
     orng.fill(object, cv::RNG::UNIFORM, 0, 255);
     cv::rectangle(object, {2, 2, object.cols - 4, object.rows - 4}, cv::Scalar(250, 30, 30), 2);
-    object.copyTo(image(cv::Rect(int(b.x), int(b.y), object.cols, object.rows)));
+    const Box b = box(i);
+    object.copyTo(background(cv::Rect(int(b.x), int(b.y), object.cols, object.rows)));
+    return background;
   }
 
   // Writes an OTB sequence: img/NNNN.ext and groundtruth_rect.txt (1-based).

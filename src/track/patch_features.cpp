@@ -32,14 +32,19 @@ void PatchFeatures::forward(const cv::Mat& frame, const std::vector<Box>& boxes,
 }
 
 void PatchFeatures::interpolate(const ScaleSpace& space, const std::vector<Box>& boxes, Samples& s) {
-  interpolate(std::vector<const ScaleSpace*>(boxes.size(), &space), boxes, s);
+  interpolate_each(boxes, s, [&](std::size_t) -> const ScaleSpace& { return space; });
 }
 
 void PatchFeatures::interpolate(const std::vector<const ScaleSpace*>& spaces, const std::vector<Box>& boxes,
                                 Samples& s) {
+  interpolate_each(boxes, s, [&](std::size_t i) -> const ScaleSpace& { return *spaces[i]; });
+}
+
+template <class SpaceOf>
+void PatchFeatures::interpolate_each(const std::vector<Box>& boxes, Samples& s, SpaceOf space_of) {
   const std::size_t first_row = s.count();
   float* out = s.grow(boxes.size());
-  for (std::size_t i = 0; i < boxes.size(); ++i) spaces[i]->feature(boxes[i], out + i * s.dim);
+  for (std::size_t i = 0; i < boxes.size(); ++i) space_of(i).feature(boxes[i], out + i * s.dim);
   scale(s, first_row);
 }
 

@@ -37,6 +37,10 @@ class PatchFeatures {
   // one set of learning rates serves backbones of very different activation
   // ranges.
   void scale(Samples& s, std::size_t first_row);
+  // Both interpolate()s: box i from space_of(i), without a per-call list on
+  // the per-frame path.
+  template <class SpaceOf>
+  void interpolate_each(const std::vector<Box>& boxes, Samples& s, SpaceOf space_of);
 
   Backbone& net_;
   int dim_;
