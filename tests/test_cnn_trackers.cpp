@@ -319,6 +319,36 @@ TEST(CnnTrackers, IlnetHalfCellAlignmentsTrackDeterministically) {
   EXPECT_NE(error_of([&] { create_tracker("ilnet", o); }).find("init_phases"), std::string::npos);
 }
 
+// Copies of the first-frame maps from the frame blurred around the target
+// (init_blur_copies): seeded, deterministic tracking of the synthetic target,
+// boxes that differ from training without them, and the range checked.
+TEST(CnnTrackers, IlnetBlurredFirstFrameCopiesTrackDeterministically) {
+  ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
+  const SyntheticScene scene = scene_for_cnn();
+  std::map<std::string, std::vector<TrackResult>> runs;
+  for (const std::string copies : {"0", "2"}) {
+    TrackerOptions o{3};
+    o.params["init_phases"] = "2";
+    o.params["init_blur_copies"] = copies;
+    auto a = create_tracker("ilnet", o), b = create_tracker("ilnet", o);
+    const auto ra = run(*a, scene, scene.frames), rb = run(*b, scene, scene.frames);
+    double mean_iou = 0;
+    for (std::size_t i = 0; i < ra.size(); ++i) {
+      EXPECT_EQ(ra[i].box, rb[i].box) << "init_blur_copies=" << copies << " frame " << i + 2;
+      EXPECT_TRUE(ra[i].located) << "init_blur_copies=" << copies << " frame " << i + 2;
+      mean_iou += iou(ra[i].box, scene.box(int(i) + 1)) / ra.size();
+    }
+    EXPECT_GT(mean_iou, 0.6) << "init_blur_copies=" << copies;
+    runs[copies] = ra;
+  }
+  bool differs = false;
+  for (std::size_t i = 0; i < runs["0"].size(); ++i) differs |= !(runs["0"][i].box == runs["2"][i].box);
+  EXPECT_TRUE(differs) << "the blurred copies train the heads on other samples";
+  TrackerOptions o{3};
+  o.params["init_blur_copies"] = "5";
+  EXPECT_NE(error_of([&] { create_tracker("ilnet", o); }).find("init_blur_copies"), std::string::npos);
+}
+
 TEST(CnnTrackers, TypedFactoriesCheckTheParameterRanges) {
   IlnetParams p;
   p.grid_radius = -1;

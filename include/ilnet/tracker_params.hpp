@@ -99,6 +99,16 @@ struct IlnetParams : OnlineParams {
   // target at any alignment to its cells. Development set, 3 seeds: see
   // jump_hold.
   int init_phases = 4;
+  // Besides those, the first frame's maps are forwarded this many times more
+  // from a copy of the frame blurred around the target (a Gaussian of
+  // init_blur_sigma network pixels, so the same blur relative to the target
+  // at any size), at the first alignments again, and the training samples are
+  // spread over these copies too. The first frame is the only labelled view:
+  // without such copies the heads never see the target blurred, as motion
+  // blur shows it (online trackers such as ECO and DiMP augment their first
+  // frame with blur for this). 0: none; at most 4.
+  int init_blur_copies = 0;
+  double init_blur_sigma = 2.0;
   int init_positives = 500;
   int init_localisation_per_class = 100;
   int init_close_negatives = 3000;       // interpolated from the first frame's search-region map
@@ -128,6 +138,18 @@ struct IlnetParams : OnlineParams {
   int fine_grid = 10;                    // 10 x 10 = 100 fine samples
   double fine_extent = 0.6;              // fine displacements span +-0.6 cell
   int fine_top = 3;                      // mean of the 3 best
+  // The box takes this fraction of the fine step's resize (on the log
+  // scale; 1: all of it, the paper). Its samples are centred on the current
+  // size, and sizes a few percent apart score almost alike, so each frame's
+  // resize is mostly noise that adds up over a sequence (a random walk of
+  // the size); a fraction keeps a steady change and damps the noise.
+  double fine_resize_rate = 1.0;
+  // The fine step scores its samples on 139x139 maps alone, one more at
+  // scale 1 beside those at 1/fine_scale and fine_scale, instead of taking
+  // scale 1 from the search-region map: sizes are then compared on maps
+  // of one kind (a 299 px map's cells see other context than a 139 px
+  // map's). Training samples still come from the search map.
+  bool fine_maps_alike = false;
   // Each fine sample's width times a and height divided by a, a =
   // fine_aspect^clip(N(0, 0.5), -1, 1): the box's aspect follows a deforming
   // target, by at most this factor a frame. 1: the first frame's aspect kept.
@@ -163,6 +185,13 @@ struct IlnetParams : OnlineParams {
   // Development set, 3 seeds, with init_phases = 4: AUC 0.646 -> 0.663,
   // seq. std 0.033 -> 0.016 (either alone: 0.640 / 0.643).
   int jump_hold = 20;
+  // The fraction of the regressor's resize (box_regression) that the
+  // tracker's own box takes as well, on the log scale (0: none, MDNet's way:
+  // only the reported box is regressed; 1: all of it). The fine step's
+  // samples are centred on the current size and neighbouring sizes score
+  // almost alike, so without it the size walks freely from frame to frame;
+  // the regressor measures it against the first frame's target.
+  double regression_resizes_box = 0.0;
   // Swap ablation (issue #9): each of ILNET's parts replaced by MDNet_N's.
   // All off (true for the two steps) is ILNET; none is meant for tracking.
   bool forward_candidates = false;       // candidates' features forwarded as patches, not interpolated

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <opencv2/imgproc.hpp>
+
 #include "box_ops.hpp"
 #include "feature_region.hpp"
 #include "ilnet/error.hpp"
@@ -128,6 +130,7 @@ class IlnetTracker : public OnlineTracker {
       scratch_.clear();
       sample_features(space, {box_}, scratch_);
       result.box = regressed(box_, scratch_.row(0));
+      box_ = resized_towards(box_, result.box, p_.regression_resizes_box);
     }
     reported_ = result.box;
     result.score = reported_score;
@@ -148,6 +151,14 @@ class IlnetTracker : public OnlineTracker {
     result.located = false;
     schedule_update(0.0);
     return result;
+  }
+
+  // `box` keeping its centre, its width and height moved the fraction
+  // `part` of the way to `target`'s on the log scale.
+  static Box resized_towards(const Box& box, const Box& target, double part) {
+    if (part <= 0) return box;
+    const double w = box.w * std::pow(target.w / box.w, part), h = box.h * std::pow(target.h / box.h, part);
+    return box_at_centre(box.center_x(), box.center_y(), w, h);
   }
 
   // Drift control (IlnetParams::max_update_jump, jump_hold): whether this
@@ -181,20 +192,41 @@ class IlnetTracker : public OnlineTracker {
   // each forwarded once per phase: phase k's crops are shifted by
   // kPhaseShifts[k] of a scale-1 cell, so its cells sample the frame at
   // another alignment (IlnetParams::init_phases; the typed factories check
-  // its range, clamped here for the internal path).
+  // its range, clamped here for the internal path); then init_blur_copies
+  // more from the frame blurred around the target, at the first phases'
+  // alignments again.
   void forward_first_maps(const cv::Mat& frame, std::vector<ScaleSpace>& near, std::vector<ScaleSpace>& wide) {
     static constexpr double kPhaseShifts[4][2] = {{0, 0}, {0.5, 0.5}, {0.5, 0}, {0, 0.5}};
+    const int phases = std::clamp(p_.init_phases, 1, 4);
+    const int copies = phases + std::clamp(p_.init_blur_copies, 0, 4);
+    cv::Mat blurred;
     double jump = 16;  // network pixels between cells, known after the first forward
-    for (int k = 0; k < std::clamp(p_.init_phases, 1, 4); ++k) {
-      const double dx = kPhaseShifts[k][0] * jump * box_.w / kTargetPixels;
-      const double dy = kPhaseShifts[k][1] * jump * box_.h / kTargetPixels;
+    for (int k = 0; k < copies; ++k) {
+      if (k == phases) blurred = blurred_around_target(frame);
+      const cv::Mat& source = k < phases ? frame : blurred;
+      const double dx = kPhaseShifts[k % phases][0] * jump * box_.w / kTargetPixels;
+      const double dy = kPhaseShifts[k % phases][1] * jump * box_.h / kTargetPixels;
       const cv::Point2d c(box_.center_x() + dx, box_.center_y() + dy);
       near.emplace_back(box_.w, box_.h);
-      for (auto& r : forward_regions(*net_, frame, c, box_.w, box_.h, p_.init_scales, {p_.map_input, p_.map_input}))
+      for (auto& r : forward_regions(*net_, source, c, box_.w, box_.h, p_.init_scales, {p_.map_input, p_.map_input}))
         jump = r.jump, near.back().add(std::move(r));
       wide.emplace_back(box_.w, box_.h);
-      wide.back().add(forward_regions(*net_, frame, c, box_.w, box_.h, {1.0}, {p_.search_input, p_.search_input})[0]);
+      wide.back().add(forward_regions(*net_, source, c, box_.w, box_.h, {1.0}, {p_.search_input, p_.search_input})[0]);
     }
+  }
+  // The frame with the search region around the target blurred by
+  // init_blur_sigma network pixels (image pixels: sigma * w / 75 across,
+  // sigma * h / 75 down, as the crops warp the target to 75 x 75).
+  cv::Mat blurred_around_target(const cv::Mat& frame) const {
+    const double sx = p_.init_blur_sigma * box_.w / kTargetPixels, sy = p_.init_blur_sigma * box_.h / kTargetPixels;
+    const double half_w = 0.5 * p_.search_input / kTargetPixels * box_.w + 3 * sx;
+    const double half_h = 0.5 * p_.search_input / kTargetPixels * box_.h + 3 * sy;
+    const cv::Rect area = cv::Rect(cv::Point(int(std::floor(box_.center_x() - half_w)), int(std::floor(box_.center_y() - half_h))),
+                                   cv::Point(int(std::ceil(box_.center_x() + half_w)), int(std::ceil(box_.center_y() + half_h)))) &
+                          cv::Rect(0, 0, frame.cols, frame.rows);
+    cv::Mat out = frame.clone();
+    if (!area.empty()) cv::GaussianBlur(frame(area), out(area), cv::Size(0, 0), sx, sy, cv::BORDER_REFLECT);
+    return out;
   }
   using Phases = std::vector<const ScaleSpace*>;  // the same maps forwarded at other alignments
   static Phases phases_of(const std::vector<ScaleSpace>& spaces) {
@@ -305,9 +337,15 @@ class IlnetTracker : public OnlineTracker {
   // the mean of the fine_top best and their mean margin.
   std::pair<Box, double> fine_step(const cv::Mat& frame, const Box& coarse, ScaleSpace& space) {
     StageTimer t(times_, stage::kCandidates);
-    for (auto& r : forward_regions(*net_, frame, {coarse.center_x(), coarse.center_y()}, box_.w, box_.h,
-                                   {1.0 / p_.fine_scale, p_.fine_scale}, {p_.map_input, p_.map_input}))
-      space.add(std::move(r));
+    std::vector<double> scales = {1.0 / p_.fine_scale, p_.fine_scale};
+    if (p_.fine_maps_alike) scales.push_back(1.0);
+    ScaleSpace alike(box_.w, box_.h);
+    for (auto& r : forward_regions(*net_, frame, {coarse.center_x(), coarse.center_y()}, box_.w, box_.h, scales,
+                                   {p_.map_input, p_.map_input})) {
+      if (p_.fine_maps_alike) alike.add(r);
+      if (r.scale != 1.0) space.add(std::move(r));
+    }
+    const ScaleSpace& scored = p_.fine_maps_alike ? alike : space;
     // One cell of the scale-1 maps in image pixels: (16/75) (w, h).
     const double step_x = cell_jump_ * box_.w / kTargetPixels, step_y = cell_jump_ * box_.h / kTargetPixels;
     std::normal_distribution<double> normal(0.0, 0.5);
@@ -321,15 +359,18 @@ class IlnetTracker : public OnlineTracker {
         const double a = p_.fine_aspect > 1 ? std::pow(p_.fine_aspect, std::clamp(normal(rng_), -1.0, 1.0)) : 1.0;
         const Box b = box_at_centre(coarse.center_x() + fx * step_x, coarse.center_y() + fy * step_y,
                                     box_.w * s * a, box_.h * s / a);
-        if (space.covers(b) && inside_image(b, image_)) fine.push_back(b), cells.emplace_back(j, i);
+        if (scored.covers(b) && inside_image(b, image_)) fine.push_back(b), cells.emplace_back(j, i);
       }
     if (fine.empty()) fine.push_back(coarse);
-    const auto margins = learner_->object_margin(candidate_features(space, fine));
+    const auto margins = learner_->object_margin(candidate_features(scored, fine));
     if (!cells.empty())
       add_map("fine", p_.fine_grid, p_.fine_grid, cells, margins,
               {coarse.center_x() - p_.fine_extent * step_x, coarse.center_y() - p_.fine_extent * step_y,
                2 * p_.fine_extent * step_x, 2 * p_.fine_extent * step_y});
-    const auto [mean, margin] = mean_of_best(fine, margins, p_.fine_top);
+    auto [mean, margin] = mean_of_best(fine, margins, p_.fine_top);
+    if (p_.fine_resize_rate < 1)
+      mean = resized_towards(box_at_centre(mean.center_x(), mean.center_y(), box_.w, box_.h), mean,
+                             p_.fine_resize_rate);
     return {keep_inside(mean, image_), margin};
   }
 
