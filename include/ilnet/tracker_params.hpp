@@ -138,12 +138,6 @@ struct IlnetParams : OnlineParams {
   int fine_grid = 10;                    // 10 x 10 = 100 fine samples
   double fine_extent = 0.6;              // fine displacements span +-0.6 cell
   int fine_top = 3;                      // mean of the 3 best
-  // The box takes this fraction of the fine step's resize (on the log
-  // scale; 1: all of it, the paper). Its samples are centred on the current
-  // size, and sizes a few percent apart score almost alike, so each frame's
-  // resize is mostly noise that adds up over a sequence (a random walk of
-  // the size); a fraction keeps a steady change and damps the noise.
-  double fine_resize_rate = 1.0;
   // The fine step scores its samples on 139x139 maps alone, one more at
   // scale 1 beside those at 1/fine_scale and fine_scale, instead of taking
   // scale 1 from the search-region map: sizes are then compared on maps
@@ -185,13 +179,6 @@ struct IlnetParams : OnlineParams {
   // Development set, 3 seeds, with init_phases = 4: AUC 0.646 -> 0.663,
   // seq. std 0.033 -> 0.016 (either alone: 0.640 / 0.643).
   int jump_hold = 20;
-  // The fraction of the regressor's resize (box_regression) that the
-  // tracker's own box takes as well, on the log scale (0: none, MDNet's way:
-  // only the reported box is regressed; 1: all of it). The fine step's
-  // samples are centred on the current size and neighbouring sizes score
-  // almost alike, so without it the size walks freely from frame to frame;
-  // the regressor measures it against the first frame's target.
-  double regression_resizes_box = 0.0;
   // Swap ablation (issue #9): each of ILNET's parts replaced by MDNet_N's.
   // All off (true for the two steps) is ILNET; none is meant for tracking.
   bool forward_candidates = false;       // candidates' features forwarded as patches, not interpolated

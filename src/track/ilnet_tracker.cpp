@@ -130,7 +130,6 @@ class IlnetTracker : public OnlineTracker {
       scratch_.clear();
       sample_features(space, {box_}, scratch_);
       result.box = regressed(box_, scratch_.row(0));
-      box_ = resized_towards(box_, result.box, p_.regression_resizes_box);
     }
     reported_ = result.box;
     result.score = reported_score;
@@ -151,14 +150,6 @@ class IlnetTracker : public OnlineTracker {
     result.located = false;
     schedule_update(0.0);
     return result;
-  }
-
-  // `box` keeping its centre, its width and height moved the fraction
-  // `part` of the way to `target`'s on the log scale.
-  static Box resized_towards(const Box& box, const Box& target, double part) {
-    if (part <= 0) return box;
-    const double w = box.w * std::pow(target.w / box.w, part), h = box.h * std::pow(target.h / box.h, part);
-    return box_at_centre(box.center_x(), box.center_y(), w, h);
   }
 
   // Drift control (IlnetParams::max_update_jump, jump_hold): whether this
@@ -367,10 +358,7 @@ class IlnetTracker : public OnlineTracker {
       add_map("fine", p_.fine_grid, p_.fine_grid, cells, margins,
               {coarse.center_x() - p_.fine_extent * step_x, coarse.center_y() - p_.fine_extent * step_y,
                2 * p_.fine_extent * step_x, 2 * p_.fine_extent * step_y});
-    auto [mean, margin] = mean_of_best(fine, margins, p_.fine_top);
-    if (p_.fine_resize_rate < 1)
-      mean = resized_towards(box_at_centre(mean.center_x(), mean.center_y(), box_.w, box_.h), mean,
-                             p_.fine_resize_rate);
+    const auto [mean, margin] = mean_of_best(fine, margins, p_.fine_top);
     return {keep_inside(mean, image_), margin};
   }
 

@@ -121,8 +121,6 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
     f.push_back(field<P>("fine_grid", "fine samples per side", &P::fine_grid, {1, 100}));
     f.push_back(field<P>("fine_extent", "fine displacements span +- this many cells", &P::fine_extent, {0, 3}));
     f.push_back(field<P>("fine_top", "fine samples averaged into the box", &P::fine_top, {1, 10000}));
-    f.push_back(field<P>("fine_resize_rate", "fraction of the fine step's resize the box takes (log scale)",
-                         &P::fine_resize_rate, {0, 1}));
     f.push_back(field<P>("fine_maps_alike", "the fine step scores on 139 px maps alone, one at scale 1 too",
                          &P::fine_maps_alike));
     f.push_back(field<P>("fine_aspect", "fine samples' aspect varies by up to this factor (1: the box keeps its aspect)",
@@ -144,10 +142,6 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
                          "after a jump, at most this many located frames store no samples unless back near the "
                          "last trusted box (0: only the jump's own frame)",
                          &P::jump_hold, {0, 100000}));
-    f.push_back(field<P>("regression_resizes_box",
-                         "fraction of the regressor's resize the tracker's own box takes too (0: only the reported "
-                         "box is regressed)",
-                         &P::regression_resizes_box, {0, 1}));
     f.push_back(field<P>("forward_candidates", "ablation: candidates forwarded as patches (MDNet_N's way)",
                          &P::forward_candidates));
     f.push_back(field<P>("forward_samples", "ablation: training samples forwarded as patches", &P::forward_samples));
