@@ -319,31 +319,37 @@ TEST(CnnTrackers, IlnetHalfCellAlignmentsTrackDeterministically) {
   EXPECT_NE(error_of([&] { create_tracker("ilnet", o); }).find("init_phases"), std::string::npos);
 }
 
-// Copies of the first-frame maps from the frame blurred around the target
-// (init_blur_copies): seeded, deterministic tracking of the synthetic target,
-// boxes that differ from training without them, and the range checked.
-TEST(CnnTrackers, IlnetBlurredFirstFrameCopiesTrackDeterministically) {
+// Two measured options, off by default: copies of the first-frame maps from
+// the frame blurred around the target (init_blur_copies), and the fine step
+// scoring on 139 px maps alone (fine_maps_alike). Each tracks the synthetic
+// target deterministically, its boxes differ from those without it, and the
+// blur copies' range is checked.
+TEST(CnnTrackers, IlnetBlurCopiesAndAlikeFineMapsTrackDeterministically) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
   const SyntheticScene scene = scene_for_cnn();
-  std::map<std::string, std::vector<TrackResult>> runs;
-  for (const std::string copies : {"0", "2"}) {
+  const std::vector<std::pair<std::string, std::string>> options = {
+      {"init_phases", "2"}, {"init_blur_copies", "2"}, {"fine_maps_alike", "true"}};
+  std::vector<std::vector<TrackResult>> runs;
+  for (std::size_t k = 0; k < options.size(); ++k) {
     TrackerOptions o{3};
     o.params["init_phases"] = "2";
-    o.params["init_blur_copies"] = copies;
+    o.params[options[k].first] = options[k].second;
+    const std::string name = options[k].first + "=" + options[k].second;
     auto a = create_tracker("ilnet", o), b = create_tracker("ilnet", o);
     const auto ra = run(*a, scene, scene.frames), rb = run(*b, scene, scene.frames);
     double mean_iou = 0;
     for (std::size_t i = 0; i < ra.size(); ++i) {
-      EXPECT_EQ(ra[i].box, rb[i].box) << "init_blur_copies=" << copies << " frame " << i + 2;
-      EXPECT_TRUE(ra[i].located) << "init_blur_copies=" << copies << " frame " << i + 2;
+      EXPECT_EQ(ra[i].box, rb[i].box) << name << " frame " << i + 2;
+      EXPECT_TRUE(ra[i].located) << name << " frame " << i + 2;
       mean_iou += iou(ra[i].box, scene.box(int(i) + 1)) / ra.size();
     }
-    EXPECT_GT(mean_iou, 0.6) << "init_blur_copies=" << copies;
-    runs[copies] = ra;
+    EXPECT_GT(mean_iou, 0.6) << name;
+    runs.push_back(ra);
+    if (k == 0) continue;
+    bool differs = false;
+    for (std::size_t i = 0; i < ra.size(); ++i) differs |= !(ra[i].box == runs[0][i].box);
+    EXPECT_TRUE(differs) << name << " changes no box";
   }
-  bool differs = false;
-  for (std::size_t i = 0; i < runs["0"].size(); ++i) differs |= !(runs["0"][i].box == runs["2"][i].box);
-  EXPECT_TRUE(differs) << "the blurred copies train the heads on other samples";
   TrackerOptions o{3};
   o.params["init_blur_copies"] = "5";
   EXPECT_NE(error_of([&] { create_tracker("ilnet", o); }).find("init_blur_copies"), std::string::npos);

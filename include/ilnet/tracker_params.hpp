@@ -106,7 +106,9 @@ struct IlnetParams : OnlineParams {
   // spread over these copies too. The first frame is the only labelled view:
   // without such copies the heads never see the target blurred, as motion
   // blur shows it (online trackers such as ECO and DiMP augment their first
-  // frame with blur for this). 0: none; at most 4.
+  // frame with blur for this). 0: none; at most 4. Development set, 3 seeds
+  // (README, Accuracy): 2 copies 0.661 -> 0.663, level, for half as much
+  // again in first-frame forwards: off.
   int init_blur_copies = 0;
   double init_blur_sigma = 2.0;
   int init_positives = 500;
@@ -142,7 +144,9 @@ struct IlnetParams : OnlineParams {
   // scale 1 beside those at 1/fine_scale and fine_scale, instead of taking
   // scale 1 from the search-region map: sizes are then compared on maps
   // of one kind (a 299 px map's cells see other context than a 139 px
-  // map's). Training samples still come from the search map.
+  // map's). Training samples still come from the search map. It removes
+  // the fine step's pull toward the 139 px maps' sizes (README, The ILNET
+  // tracker), but development set, 3 seeds: 0.661 -> 0.653: off.
   bool fine_maps_alike = false;
   // Each fine sample's width times a and height divided by a, a =
   // fine_aspect^clip(N(0, 0.5), -1, 1): the box's aspect follows a deforming
