@@ -212,9 +212,9 @@ class IlnetTracker : public OnlineTracker {
     const double sx = p_.init_blur_sigma * box_.w / kTargetPixels, sy = p_.init_blur_sigma * box_.h / kTargetPixels;
     const double half_w = 0.5 * p_.search_input / kTargetPixels * box_.w + 3 * sx;
     const double half_h = 0.5 * p_.search_input / kTargetPixels * box_.h + 3 * sy;
-    const cv::Rect area = cv::Rect(cv::Point(int(std::floor(box_.center_x() - half_w)), int(std::floor(box_.center_y() - half_h))),
-                                   cv::Point(int(std::ceil(box_.center_x() + half_w)), int(std::ceil(box_.center_y() + half_h)))) &
-                          cv::Rect(0, 0, frame.cols, frame.rows);
+    const cv::Point top_left(int(std::floor(box_.center_x() - half_w)), int(std::floor(box_.center_y() - half_h)));
+    const cv::Point bottom_right(int(std::ceil(box_.center_x() + half_w)), int(std::ceil(box_.center_y() + half_h)));
+    const cv::Rect area = cv::Rect(top_left, bottom_right) & cv::Rect(0, 0, frame.cols, frame.rows);
     cv::Mat out = frame.clone();
     if (!area.empty()) cv::GaussianBlur(frame(area), out(area), cv::Size(0, 0), sx, sy, cv::BORDER_REFLECT);
     return out;
@@ -325,7 +325,9 @@ class IlnetTracker : public OnlineTracker {
 
   // IV.C fine step: maps at 1/fine_scale and fine_scale around the coarse
   // location (added to `space`), fine_grid^2 displaced and rescaled boxes;
-  // the mean of the fine_top best and their mean margin.
+  // the mean of the fine_top best and their mean margin. With
+  // fine_maps_alike, the samples are scored on those two maps and a third
+  // at scale 1, apart from `space`, whose scale 1 stays the search map.
   std::pair<Box, double> fine_step(const cv::Mat& frame, const Box& coarse, ScaleSpace& space) {
     StageTimer t(times_, stage::kCandidates);
     std::vector<double> scales = {1.0 / p_.fine_scale, p_.fine_scale};
