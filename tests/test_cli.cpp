@@ -291,11 +291,13 @@ TEST(Cli, ParamsAreCheckedBeforeAnyWork) {
 }
 
 // ILNET's boxes and scores do not depend on the thread count (bitwise: the
-// scores are written with all their digits).
+// scores are written with all their digits; to kThreadScoreTolerance where
+// oneDNN's kernels are not thread-invariant, see test_util.hpp).
 TEST(Cli, IlnetTracksTheSameWithOneAndTwoThreads) {
   TempDir dir;
   const fs::path seq = make_sequence(dir, "S", 8);
   std::vector<std::string> boxes, scores;
+  std::vector<std::vector<double>> values;
   for (const char* n : {"1", "2"}) {
     const std::string out = (dir / (std::string("b") + n + ".txt")).string();
     const std::string stats = (dir / (std::string("s") + n + ".json")).string();
@@ -304,11 +306,21 @@ TEST(Cli, IlnetTracksTheSameWithOneAndTwoThreads) {
     boxes.push_back(read_file(out));
     std::string s;
     const auto j = nlohmann::json::parse(read_file(stats));  // kept alive: the loop iterates into it
-    for (const auto& f : j.at("per_frame")) s += f.at("score").dump() + " ";
+    values.emplace_back();
+    for (const auto& f : j.at("per_frame")) {
+      s += f.at("score").dump() + " ";
+      values.back().push_back(f.at("score").is_null() ? -1.0 : f.at("score").get<double>());
+    }
     scores.push_back(s);
   }
   EXPECT_EQ(boxes[0], boxes[1]);
-  EXPECT_EQ(scores[0], scores[1]);
+  if (thread_count_bitwise_invariant()) {
+    EXPECT_EQ(scores[0], scores[1]);
+  } else {
+    ASSERT_EQ(values[0].size(), values[1].size());
+    for (std::size_t i = 0; i < values[0].size(); ++i)
+      EXPECT_NEAR(values[0][i], values[1][i], kThreadScoreTolerance) << "frame " << i + 1;
+  }
   EXPECT_EQ(count_lines(dir / "b1.txt"), 8u);
 }
 

@@ -245,8 +245,10 @@ TEST(Heads, RankingMarginAgreesWithMargin) {
   int common = 0;
   for (int i : a) common += int(b.count(i));
   EXPECT_GE(common, top * 9 / 10);
-  if (!Mlp::bf16_ranking()) {
-    EXPECT_EQ(fast, exact);
+  if (!Mlp::bf16_ranking()) {  // then it is margin() of the rows gathered in their order, bit for bit
+    std::vector<float> gathered(std::size_t(n) * in);
+    for (int i = 0; i < n; ++i) std::copy(rows[i], rows[i] + in, gathered.data() + std::size_t(i) * in);
+    EXPECT_EQ(fast, mlp.margin(gathered.data(), n, 1));
   }
 }
 

@@ -88,12 +88,15 @@ class TrackerTest(unittest.TestCase):
         gt = ilnet.read_box_file(os.path.join(SHARED_COUPLE, "groundtruth_rect.txt"))
         files = sorted(os.listdir(os.path.join(SHARED_COUPLE, "img")))[:15]
         frames = [cv2.imread(os.path.join(SHARED_COUPLE, "img", f)) for f in files]
-        boxes, times = ilnet.track(frames, gt[0], seed=1)
+        # One thread in both: where oneDNN's kernels are not thread-invariant
+        # (AVX2), another team size rounds differently and 15 real frames
+        # can amplify that into other boxes.
+        boxes, times = ilnet.track(frames, gt[0], seed=1, threads=1)
         self.assertEqual(len(times), len(frames))
         with tempfile.TemporaryDirectory() as d:
             out = os.path.join(d, "boxes.txt")
             subprocess.run([CLI, "track", SHARED_COUPLE, "--seed", "1", "--max-frames", "15", "-o", out,
-                            "--no-progress"], check=True, capture_output=True)
+                            "--threads", "1", "--no-progress"], check=True, capture_output=True)
             with open(out) as f:
                 cli = [line.strip() for line in f if line.strip()]
         self.assertEqual(cli, [ilnet.format_box(b) for b in boxes])
