@@ -87,13 +87,17 @@ def samples(out, dataset, tracker, slope, offset):
     return pairs
 
 
+def sigmoid(z):
+    return 1 / (1 + math.exp(-max(-60.0, min(60.0, z))))
+
+
 def fit(pairs, iterations=50):
     """Logistic regression y ~ sigmoid(a m + b) by Newton's method."""
     a, b = 0.0, 0.0
     for _ in range(iterations):
         ga = gb = haa = hab = hbb = 0.0
         for m, y in pairs:
-            p = 1 / (1 + math.exp(-max(-60.0, min(60.0, a * m + b))))
+            p = sigmoid(a * m + b)
             r, w = p - y, p * (1 - p)
             ga, gb = ga + r * m, gb + r
             haa, hab, hbb = haa + w * m * m, hab + w * m, hbb + w
@@ -123,12 +127,14 @@ def main():
     print(f"fit: confidence_slope={a:.4g} confidence_offset={b:.4g} (was {args.slope:g}, {args.offset:g})")
     print("| score bin | frames (old) | on target (old) | frames (new) | on target (new) |")
     print("|---|---|---|---|---|")
-    sig = lambda z: 1 / (1 + math.exp(-max(-60.0, min(60.0, z))))
+    bins = []  # per scaling: the on-target flags of each tenth of the score range
+    for sa, sb in ((args.slope, args.offset), (a, b)):
+        bins.append([[] for _ in range(10)])
+        for m, y in pairs:
+            bins[-1][min(9, int(sigmoid(sa * m + sb) * 10))].append(y)
     for k in range(10):
-        lo, hi = k / 10, (k + 1) / 10
-        row = [f"{lo:.1f}-{hi:.1f}"]
-        for sa, sb in ((args.slope, args.offset), (a, b)):
-            ys = [y for m, y in pairs if lo <= sig(sa * m + sb) < hi or (k == 9 and sig(sa * m + sb) >= 1)]
+        row = [f"{k / 10:.1f}-{(k + 1) / 10:.1f}"]
+        for ys in (bins[0][k], bins[1][k]):
             row += [str(len(ys)), f"{sum(ys) / len(ys):.3f}" if ys else "-"]
         print("| " + " | ".join(row) + " |")
 

@@ -291,36 +291,28 @@ TEST(Cli, ParamsAreCheckedBeforeAnyWork) {
 }
 
 // ILNET's boxes and scores do not depend on the thread count (bitwise: the
-// scores are written with all their digits; to kThreadScoreTolerance where
-// oneDNN's kernels are not thread-invariant, see test_util.hpp).
+// scores are written with all their digits and read back exactly; to
+// thread_score_tolerance() where oneDNN's kernels are not thread-invariant).
 TEST(Cli, IlnetTracksTheSameWithOneAndTwoThreads) {
   TempDir dir;
   const fs::path seq = make_sequence(dir, "S", 8);
-  std::vector<std::string> boxes, scores;
-  std::vector<std::vector<double>> values;
+  std::vector<std::string> boxes;
+  std::vector<std::vector<double>> scores;  // -1: none (the first frame)
   for (const char* n : {"1", "2"}) {
     const std::string out = (dir / (std::string("b") + n + ".txt")).string();
     const std::string stats = (dir / (std::string("s") + n + ".json")).string();
     const auto r = run_ilnet("track " + q(seq) + " --threads " + n + " --seed 5 --out " + q(out) + " --stats " + q(stats));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     boxes.push_back(read_file(out));
-    std::string s;
     const auto j = nlohmann::json::parse(read_file(stats));  // kept alive: the loop iterates into it
-    values.emplace_back();
-    for (const auto& f : j.at("per_frame")) {
-      s += f.at("score").dump() + " ";
-      values.back().push_back(f.at("score").is_null() ? -1.0 : f.at("score").get<double>());
-    }
-    scores.push_back(s);
+    scores.emplace_back();
+    for (const auto& f : j.at("per_frame"))
+      scores.back().push_back(f.at("score").is_null() ? -1.0 : f.at("score").get<double>());
   }
   EXPECT_EQ(boxes[0], boxes[1]);
-  if (thread_count_bitwise_invariant()) {
-    EXPECT_EQ(scores[0], scores[1]);
-  } else {
-    ASSERT_EQ(values[0].size(), values[1].size());
-    for (std::size_t i = 0; i < values[0].size(); ++i)
-      EXPECT_NEAR(values[0][i], values[1][i], kThreadScoreTolerance) << "frame " << i + 1;
-  }
+  ASSERT_EQ(scores[0].size(), scores[1].size());
+  for (std::size_t i = 0; i < scores[0].size(); ++i)
+    EXPECT_NEAR(scores[0][i], scores[1][i], thread_score_tolerance()) << "frame " << i + 1;
   EXPECT_EQ(count_lines(dir / "b1.txt"), 8u);
 }
 

@@ -1,5 +1,6 @@
 // ILNET and MDNet_N end to end: seeds, re-initialisation, the lost flag, and
 // a regression run on a real OTB sequence.
+#include <algorithm>
 #include <map>
 #include <thread>
 
@@ -289,6 +290,33 @@ TEST(CnnTrackers, IlnetAfterAJumpStoresNoSamplesForJumpHoldFrames) {
   EXPECT_EQ(first_stored_after_jump(stored(0)), kJump + 1) << "0: only the jump's own frame is left out";
 }
 
+// ILNET with `params` (seed 3) over the synthetic scene, twice: the same
+// boxes both times, every frame located, mean IoU above 0.6. The first run's
+// results.
+std::vector<TrackResult> tracked_deterministically(const SyntheticScene& scene,
+                                                   const std::map<std::string, std::string>& params) {
+  std::string name;
+  for (const auto& [k, v] : params) name += k + "=" + v + " ";
+  TrackerOptions o{3};
+  o.params = params;
+  auto a = create_tracker("ilnet", o), b = create_tracker("ilnet", o);
+  const auto ra = run(*a, scene, scene.frames), rb = run(*b, scene, scene.frames);
+  double mean_iou = 0;
+  for (std::size_t i = 0; i < ra.size(); ++i) {
+    EXPECT_EQ(ra[i].box, rb[i].box) << name << "frame " << i + 2;
+    EXPECT_TRUE(ra[i].located) << name << "frame " << i + 2;
+    mean_iou += iou(ra[i].box, scene.box(int(i) + 1)) / ra.size();
+  }
+  EXPECT_GT(mean_iou, 0.6) << name;
+  return ra;
+}
+
+bool any_box_differs(const std::vector<TrackResult>& a, const std::vector<TrackResult>& b) {
+  for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i)
+    if (!(a[i].box == b[i].box)) return true;
+  return false;
+}
+
 // The first-frame maps at fewer alignments than the default 4 (init_phases;
 // 1: the paper's single forward), and at 3 (the only count that shifts
 // across but not down): the same seeded, deterministic tracking of the
@@ -297,23 +325,9 @@ TEST(CnnTrackers, IlnetHalfCellAlignmentsTrackDeterministically) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
   const SyntheticScene scene = scene_for_cnn();
   std::map<std::string, std::vector<TrackResult>> runs;
-  for (const std::string phases : {"1", "2", "3", "4"}) {
-    TrackerOptions o{3};
-    o.params["init_phases"] = phases;
-    auto a = create_tracker("ilnet", o), b = create_tracker("ilnet", o);
-    const auto ra = run(*a, scene, scene.frames), rb = run(*b, scene, scene.frames);
-    double mean_iou = 0;
-    for (std::size_t i = 0; i < ra.size(); ++i) {
-      EXPECT_EQ(ra[i].box, rb[i].box) << "init_phases=" << phases << " frame " << i + 2;
-      EXPECT_TRUE(ra[i].located) << "init_phases=" << phases << " frame " << i + 2;
-      mean_iou += iou(ra[i].box, scene.box(int(i) + 1)) / ra.size();
-    }
-    EXPECT_GT(mean_iou, 0.6) << "init_phases=" << phases;
-    runs[phases] = ra;
-  }
-  bool differs = false;
-  for (std::size_t i = 0; i < runs["1"].size(); ++i) differs |= !(runs["1"][i].box == runs["4"][i].box);
-  EXPECT_TRUE(differs) << "the four alignments train the heads on other samples than one";
+  for (const std::string phases : {"1", "2", "3", "4"})
+    runs[phases] = tracked_deterministically(scene, {{"init_phases", phases}});
+  EXPECT_TRUE(any_box_differs(runs["1"], runs["4"])) << "the four alignments train the heads on other samples than one";
   TrackerOptions o{3};
   o.params["init_phases"] = "5";
   EXPECT_NE(error_of([&] { create_tracker("ilnet", o); }).find("init_phases"), std::string::npos);
@@ -327,29 +341,11 @@ TEST(CnnTrackers, IlnetHalfCellAlignmentsTrackDeterministically) {
 TEST(CnnTrackers, IlnetBlurCopiesAndAlikeFineMapsTrackDeterministically) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
   const SyntheticScene scene = scene_for_cnn();
-  const std::vector<std::pair<std::string, std::string>> options = {
-      {"init_phases", "2"}, {"init_blur_copies", "2"}, {"fine_maps_alike", "true"}};
-  std::vector<std::vector<TrackResult>> runs;
-  for (std::size_t k = 0; k < options.size(); ++k) {
-    TrackerOptions o{3};
-    o.params["init_phases"] = "2";
-    o.params[options[k].first] = options[k].second;
-    const std::string name = options[k].first + "=" + options[k].second;
-    auto a = create_tracker("ilnet", o), b = create_tracker("ilnet", o);
-    const auto ra = run(*a, scene, scene.frames), rb = run(*b, scene, scene.frames);
-    double mean_iou = 0;
-    for (std::size_t i = 0; i < ra.size(); ++i) {
-      EXPECT_EQ(ra[i].box, rb[i].box) << name << " frame " << i + 2;
-      EXPECT_TRUE(ra[i].located) << name << " frame " << i + 2;
-      mean_iou += iou(ra[i].box, scene.box(int(i) + 1)) / ra.size();
-    }
-    EXPECT_GT(mean_iou, 0.6) << name;
-    runs.push_back(ra);
-    if (k == 0) continue;
-    bool differs = false;
-    for (std::size_t i = 0; i < ra.size(); ++i) differs |= !(ra[i].box == runs[0][i].box);
-    EXPECT_TRUE(differs) << name << " changes no box";
-  }
+  const auto plain = tracked_deterministically(scene, {{"init_phases", "2"}});
+  const auto blurred = tracked_deterministically(scene, {{"init_phases", "2"}, {"init_blur_copies", "2"}});
+  const auto alike = tracked_deterministically(scene, {{"init_phases", "2"}, {"fine_maps_alike", "true"}});
+  EXPECT_TRUE(any_box_differs(plain, blurred)) << "init_blur_copies=2 changes no box";
+  EXPECT_TRUE(any_box_differs(plain, alike)) << "fine_maps_alike=true changes no box";
   TrackerOptions o{3};
   o.params["init_blur_copies"] = "5";
   EXPECT_NE(error_of([&] { create_tracker("ilnet", o); }).find("init_blur_copies"), std::string::npos);

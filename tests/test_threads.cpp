@@ -208,10 +208,7 @@ TEST(Threads, IlnetGivesTheSameResultsWithOneTwoAndThreeThreads) {
   for (std::size_t k = 1; k < runs.size(); ++k)
     for (std::size_t i = 0; i < runs[0].size(); ++i) {
       EXPECT_EQ(runs[k][i].first, runs[0][i].first) << "threads " << k + 1 << ", frame " << i + 2;
-      if (thread_count_bitwise_invariant())
-        EXPECT_EQ(runs[k][i].second, runs[0][i].second) << "threads " << k + 1 << ", frame " << i + 2;
-      else
-        EXPECT_NEAR(runs[k][i].second, runs[0][i].second, kThreadScoreTolerance)
-            << "threads " << k + 1 << ", frame " << i + 2;
+      EXPECT_NEAR(runs[k][i].second, runs[0][i].second, thread_score_tolerance())
+          << "threads " << k + 1 << ", frame " << i + 2;
     }
 }

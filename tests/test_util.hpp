@@ -48,13 +48,11 @@ class TempDir {
   fs::path path_;
 };
 
-// Whether a CNN tracker's scores are bitwise the same with any thread count:
-// they have been on every AVX-512 CPU here, where oneDNN's kernels split the
-// reductions of these shapes the same way for any team. Its AVX2 kernels do
-// not (scores then differ by about 1e-8), so the thread tests compare the
-// scores to kThreadScoreTolerance there.
-inline bool thread_count_bitwise_invariant() { return __builtin_cpu_supports("avx512f"); }
-constexpr double kThreadScoreTolerance = 1e-6;
+// How far a CNN tracker's scores may differ between thread counts: not at
+// all on AVX-512 CPUs, where oneDNN's kernels split the reductions of these
+// shapes the same way for any team (so it has been on every one here); 1e-6
+// elsewhere, as its AVX2 kernels do not (the scores differ by about 1e-8).
+inline double thread_score_tolerance() { return __builtin_cpu_supports("avx512f") ? 0.0 : 1e-6; }
 
 inline void write_file(const fs::path& file, const std::string& text) {
   fs::create_directories(file.parent_path());
