@@ -333,12 +333,13 @@ TEST(CnnTrackers, IlnetHalfCellAlignmentsTrackDeterministically) {
   EXPECT_NE(error_of([&] { create_tracker("ilnet", o); }).find("init_phases"), std::string::npos);
 }
 
-// Two measured options, off by default: copies of the first-frame maps from
-// the frame blurred around the target (init_blur_copies), and the fine step
-// scoring on 139 px maps alone (fine_maps_alike). Each tracks the synthetic
-// target deterministically, its boxes differ from those without it, and the
-// blur copies' range is checked.
-TEST(CnnTrackers, IlnetBlurCopiesAndAlikeFineMapsTrackDeterministically) {
+// Three measured options, off by default: copies of the first-frame maps
+// from the frame blurred around the target (init_blur_copies), the fine step
+// scoring on 139 px maps alone (fine_maps_alike), and the regressor trained
+// on the search map at scale 1 (regression_like_search). Each tracks the
+// synthetic target deterministically, its boxes differ from those without
+// it, and the blur copies' range is checked.
+TEST(CnnTrackers, IlnetMeasuredOptionsTrackDeterministically) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
   const SyntheticScene scene = scene_for_cnn();
   const auto plain = tracked_deterministically(scene, {{"init_phases", "2"}});
@@ -346,6 +347,8 @@ TEST(CnnTrackers, IlnetBlurCopiesAndAlikeFineMapsTrackDeterministically) {
   const auto alike = tracked_deterministically(scene, {{"init_phases", "2"}, {"fine_maps_alike", "true"}});
   EXPECT_TRUE(any_box_differs(plain, blurred)) << "init_blur_copies=2 changes no box";
   EXPECT_TRUE(any_box_differs(plain, alike)) << "fine_maps_alike=true changes no box";
+  const auto like = tracked_deterministically(scene, {{"init_phases", "2"}, {"regression_like_search", "true"}});
+  EXPECT_TRUE(any_box_differs(plain, like)) << "regression_like_search=true changes no box";
   TrackerOptions o{3};
   o.params["init_blur_copies"] = "5";
   EXPECT_NE(error_of([&] { create_tracker("ilnet", o); }).find("init_blur_copies"), std::string::npos);

@@ -140,6 +140,14 @@ struct IlnetParams : OnlineParams {
   int fine_grid = 10;                    // 10 x 10 = 100 fine samples
   double fine_extent = 0.6;              // fine displacements span +-0.6 cell
   int fine_top = 3;                      // mean of the 3 best
+  // The regressor's first-frame samples read scale 1 from the search-region
+  // map (other scales from the 139x139 maps), as every later frame's box is
+  // read when it is regressed, instead of from the 139x139 map at scale 1.
+  // The two maps' cells see other context and padding: trained on the one
+  // and applied to the other, the regressor moves the first frame's own box
+  // by up to 0.1 in log size (on the development set's first frames).
+  // Development set, 3 seeds (README, Accuracy): 0.661 -> 0.662, level: off.
+  bool regression_like_search = false;
   // The fine step scores its samples on 139x139 maps alone, one more at
   // scale 1 beside those at 1/fine_scale and fine_scale, instead of taking
   // scale 1 from the search-region map: sizes are then compared on maps

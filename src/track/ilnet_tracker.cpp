@@ -85,10 +85,13 @@ class IlnetTracker : public OnlineTracker {
     learner_->train_object(pos_rows, neg_rows, p_.init_iterations, online_.init_sgd, rng_);
     learner_->train_localisation(loc_rows, p_.init_iterations, online_.init_sgd, rng_);
     if (online_.box_regression) {
-      const auto boxes =
-          draw_samples(box_, online_.box_regression_samples, online_.box_regression_rule, image_, rng_, in_near);
+      const std::vector<ScaleSpace> like = p_.regression_like_search ? like_search(near_maps, wide_maps)
+                                                                     : std::vector<ScaleSpace>{};
+      const Phases from = p_.regression_like_search ? phases_of(like) : nears;
+      const auto boxes = draw_samples(box_, online_.box_regression_samples, online_.box_regression_rule, image_,
+                                      rng_, [&](const Box& b) { return from[0]->covers(b); });
       Samples feats(dim_);
-      sample_features(nears, boxes, feats);
+      sample_features(from, boxes, feats);
       regressor_.fit(feats, boxes, box_);
     }
     FrameMemory m(dim_);
@@ -217,6 +220,19 @@ class IlnetTracker : public OnlineTracker {
     const cv::Rect area = cv::Rect(top_left, bottom_right) & cv::Rect(0, 0, frame.cols, frame.rows);
     cv::Mat out = frame.clone();
     if (!area.empty()) cv::GaussianBlur(frame(area), out(area), cv::Size(0, 0), sx, sy, cv::BORDER_REFLECT);
+    return out;
+  }
+  // Each copy's maps as a later frame's space holds them: scale 1 from the
+  // search-region map, the other scales from the 139 px maps
+  // (regression_like_search).
+  static std::vector<ScaleSpace> like_search(const std::vector<ScaleSpace>& near,
+                                             const std::vector<ScaleSpace>& wide) {
+    std::vector<ScaleSpace> out;
+    for (std::size_t k = 0; k < near.size(); ++k) {
+      out.push_back(wide[k]);
+      for (const Region& r : near[k].regions())
+        if (r.scale != 1.0) out.back().add(r);
+    }
     return out;
   }
   using Phases = std::vector<const ScaleSpace*>;  // the same maps forwarded at other alignments

@@ -121,6 +121,8 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
     f.push_back(field<P>("fine_grid", "fine samples per side", &P::fine_grid, {1, 100}));
     f.push_back(field<P>("fine_extent", "fine displacements span +- this many cells", &P::fine_extent, {0, 3}));
     f.push_back(field<P>("fine_top", "fine samples averaged into the box", &P::fine_top, {1, 10000}));
+    f.push_back(field<P>("regression_like_search", "the regressor learns scale 1 from the search map, as applied",
+                         &P::regression_like_search));
     f.push_back(field<P>("fine_maps_alike", "the fine step scores on 139 px maps alone, one at scale 1 too",
                          &P::fine_maps_alike));
     f.push_back(field<P>("fine_aspect", "fine samples' aspect varies by up to this factor (1: the box keeps its aspect)",
