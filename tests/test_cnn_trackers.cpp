@@ -345,9 +345,9 @@ TEST(CnnTrackers, IlnetMeasuredOptionsTrackDeterministically) {
   const auto plain = tracked_deterministically(scene, {{"init_phases", "2"}});
   const auto blurred = tracked_deterministically(scene, {{"init_phases", "2"}, {"init_blur_copies", "2"}});
   const auto alike = tracked_deterministically(scene, {{"init_phases", "2"}, {"fine_maps_alike", "true"}});
+  const auto like = tracked_deterministically(scene, {{"init_phases", "2"}, {"regression_like_search", "true"}});
   EXPECT_TRUE(any_box_differs(plain, blurred)) << "init_blur_copies=2 changes no box";
   EXPECT_TRUE(any_box_differs(plain, alike)) << "fine_maps_alike=true changes no box";
-  const auto like = tracked_deterministically(scene, {{"init_phases", "2"}, {"regression_like_search", "true"}});
   EXPECT_TRUE(any_box_differs(plain, like)) << "regression_like_search=true changes no box";
   TrackerOptions o{3};
   o.params["init_blur_copies"] = "5";

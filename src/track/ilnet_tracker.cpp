@@ -85,9 +85,9 @@ class IlnetTracker : public OnlineTracker {
     learner_->train_object(pos_rows, neg_rows, p_.init_iterations, online_.init_sgd, rng_);
     learner_->train_localisation(loc_rows, p_.init_iterations, online_.init_sgd, rng_);
     if (online_.box_regression) {
-      const std::vector<ScaleSpace> like = p_.regression_like_search ? like_search(near_maps, wide_maps)
-                                                                     : std::vector<ScaleSpace>{};
-      const Phases from = p_.regression_like_search ? phases_of(like) : nears;
+      std::vector<ScaleSpace> like;
+      if (p_.regression_like_search) like = like_search(near_maps, wide_maps);
+      const Phases from = like.empty() ? nears : phases_of(like);
       const auto boxes = draw_samples(box_, online_.box_regression_samples, online_.box_regression_rule, image_,
                                       rng_, [&](const Box& b) { return from[0]->covers(b); });
       Samples feats(dim_);
