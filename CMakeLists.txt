@@ -77,6 +77,7 @@ add_library(ilnet SHARED
   src/track/learner.cpp
   src/track/online_tracker.cpp
   src/track/redetection.cpp
+  src/track/first_frame_maps.cpp
   src/track/ilnet_tracker.cpp
   src/track/mdnet_tracker.cpp
   src/track/params.cpp

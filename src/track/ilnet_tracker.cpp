@@ -4,10 +4,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include <opencv2/imgproc.hpp>
-
 #include "box_ops.hpp"
 #include "feature_region.hpp"
+#include "first_frame_maps.hpp"
 #include "ilnet/error.hpp"
 #include "online_tracker.hpp"
 #include "redetection.hpp"
@@ -47,12 +46,11 @@ class IlnetTracker : public OnlineTracker {
     frame_ = &frame;
     redetection_.reset();
     trusted_box_ = box_, held_frames_ = 0;
-    // IV.B: maps at three fixed scales, and the search-region map, each
-    // forwarded at init_phases alignments (IlnetParams::init_phases).
-    std::vector<ScaleSpace> near_maps, wide_maps;
-    forward_first_maps(frame, near_maps, wide_maps);
-    const ScaleSpace &near = near_maps[0], &wide = wide_maps[0];
-    const Phases nears = phases_of(near_maps), wides = phases_of(wide_maps);
+    // IV.B: maps at three fixed scales and the search-region map, at several
+    // alignments (first_frame_maps.hpp).
+    const FirstFrameMaps maps = forward_first_frame_maps(*net_, frame, box_, p_);
+    const ScaleSpace &near = maps.near[0], &wide = maps.wide[0];
+    const Phases nears = maps.nears(), wides = maps.wides();
     auto in_near = [&](const Box& b) { return near.covers(b); };
     auto in_wide = [&](const Box& b) { return wide.covers(b); };
 
@@ -86,8 +84,8 @@ class IlnetTracker : public OnlineTracker {
     learner_->train_localisation(loc_rows, p_.init_iterations, online_.init_sgd, rng_);
     if (online_.box_regression) {
       std::vector<ScaleSpace> like;
-      if (p_.regression_like_search) like = like_search(near_maps, wide_maps);
-      const Phases from = like.empty() ? nears : phases_of(like);
+      if (p_.regression_like_search) like = maps.like_search();
+      const Phases from = like.empty() ? nears : FirstFrameMaps::phases_of(like);
       const auto boxes = draw_samples(box_, online_.box_regression_samples, online_.box_regression_rule, image_,
                                       rng_, [&](const Box& b) { return from[0]->covers(b); });
       Samples feats(dim_);
@@ -180,66 +178,6 @@ class IlnetTracker : public OnlineTracker {
     if (p.redetection) r.confirm_frames = p.reacquire_frames;
     else r.confirm_frames = 1, r.scan = false;
     return r;
-  }
-
-  // The first frame's 139x139 maps at every scale and its search-region map,
-  // each forwarded once per phase: phase k's crops are shifted by
-  // kPhaseShifts[k] of a scale-1 cell, so its cells sample the frame at
-  // another alignment (IlnetParams::init_phases; the typed factories check
-  // its range, clamped here for the internal path); then init_blur_copies
-  // more from the frame blurred around the target, at the first phases'
-  // alignments again.
-  void forward_first_maps(const cv::Mat& frame, std::vector<ScaleSpace>& near, std::vector<ScaleSpace>& wide) {
-    static constexpr double kPhaseShifts[4][2] = {{0, 0}, {0.5, 0.5}, {0.5, 0}, {0, 0.5}};
-    const int phases = std::clamp(p_.init_phases, 1, 4);
-    const int copies = phases + std::clamp(p_.init_blur_copies, 0, 4);
-    cv::Mat blurred;
-    double jump = 16;  // network pixels between cells, known after the first forward
-    for (int k = 0; k < copies; ++k) {
-      if (k == phases) blurred = blurred_around_target(frame);
-      const cv::Mat& source = k < phases ? frame : blurred;
-      const double dx = kPhaseShifts[k % phases][0] * jump * box_.w / kTargetPixels;
-      const double dy = kPhaseShifts[k % phases][1] * jump * box_.h / kTargetPixels;
-      const cv::Point2d c(box_.center_x() + dx, box_.center_y() + dy);
-      near.emplace_back(box_.w, box_.h);
-      for (auto& r : forward_regions(*net_, source, c, box_.w, box_.h, p_.init_scales, {p_.map_input, p_.map_input}))
-        jump = r.jump, near.back().add(std::move(r));
-      wide.emplace_back(box_.w, box_.h);
-      wide.back().add(forward_regions(*net_, source, c, box_.w, box_.h, {1.0}, {p_.search_input, p_.search_input})[0]);
-    }
-  }
-  // The frame with the search region around the target blurred by
-  // init_blur_sigma network pixels (image pixels: sigma * w / 75 across,
-  // sigma * h / 75 down, as the crops warp the target to 75 x 75).
-  cv::Mat blurred_around_target(const cv::Mat& frame) const {
-    const double sx = p_.init_blur_sigma * box_.w / kTargetPixels, sy = p_.init_blur_sigma * box_.h / kTargetPixels;
-    const double half_w = 0.5 * p_.search_input / kTargetPixels * box_.w + 3 * sx;
-    const double half_h = 0.5 * p_.search_input / kTargetPixels * box_.h + 3 * sy;
-    const cv::Point top_left(int(std::floor(box_.center_x() - half_w)), int(std::floor(box_.center_y() - half_h)));
-    const cv::Point bottom_right(int(std::ceil(box_.center_x() + half_w)), int(std::ceil(box_.center_y() + half_h)));
-    const cv::Rect area = cv::Rect(top_left, bottom_right) & cv::Rect(0, 0, frame.cols, frame.rows);
-    cv::Mat out = frame.clone();
-    if (!area.empty()) cv::GaussianBlur(frame(area), out(area), cv::Size(0, 0), sx, sy, cv::BORDER_REFLECT);
-    return out;
-  }
-  // Each copy's maps as a later frame's space holds them: scale 1 from the
-  // search-region map, the other scales from the 139 px maps
-  // (regression_like_search).
-  static std::vector<ScaleSpace> like_search(const std::vector<ScaleSpace>& near,
-                                             const std::vector<ScaleSpace>& wide) {
-    std::vector<ScaleSpace> out;
-    for (std::size_t k = 0; k < near.size(); ++k) {
-      out.push_back(wide[k]);
-      for (const Region& r : near[k].regions())
-        if (r.scale != 1.0) out.back().add(r);
-    }
-    return out;
-  }
-  using Phases = std::vector<const ScaleSpace*>;  // the same maps forwarded at other alignments
-  static Phases phases_of(const std::vector<ScaleSpace>& spaces) {
-    Phases out;
-    for (const auto& s : spaces) out.push_back(&s);
-    return out;
   }
 
   // Close negatives at other scales, from the smaller maps: a sixth as many.

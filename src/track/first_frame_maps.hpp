@@ -1,0 +1,43 @@
+#pragma once
+// ILNET's first-frame feature maps (paper IV.B), from which every
+// first-frame training sample is interpolated: the 139x139 maps at the
+// init scales and the search-region map, forwarded once per alignment
+// (IlnetParams::init_phases) and once more per blurred copy
+// (IlnetParams::init_blur_copies).
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "feature_region.hpp"
+#include "ilnet/backbone.hpp"
+#include "ilnet/box.hpp"
+#include "ilnet/tracker_params.hpp"
+
+namespace ilnet::track {
+
+// The same maps forwarded at other alignments or from other copies of the
+// frame: training samples are spread over them.
+using Phases = std::vector<const ScaleSpace*>;
+
+struct FirstFrameMaps {
+  std::vector<ScaleSpace> near;  // per copy: the 139x139 maps at every init scale
+  std::vector<ScaleSpace> wide;  // per copy: the search-region map (scale 1)
+  Phases nears() const { return phases_of(near); }
+  Phases wides() const { return phases_of(wide); }
+  // Each copy's maps as a later frame's space holds them: scale 1 from the
+  // search-region map, the other scales from the 139 px maps
+  // (IlnetParams::regression_like_search).
+  std::vector<ScaleSpace> like_search() const;
+  static Phases phases_of(const std::vector<ScaleSpace>& spaces);
+};
+
+// Requires a target box inside `frame` (OnlineTracker::begin checks it).
+// Guarantees near.size() == wide.size() >= 1: copy k < init_phases (clamped
+// to 1..4) is the frame at the k-th alignment, its crops shifted by
+// (0, 0), (1/2, 1/2), (1/2, 0), (0, 1/2) of a scale-1 cell; then
+// init_blur_copies (clamped to 0..4) copies of the frame blurred around the
+// target by init_blur_sigma network pixels, at the first alignments again.
+FirstFrameMaps forward_first_frame_maps(Backbone& net, const cv::Mat& frame, const Box& target,
+                                        const IlnetParams& p);
+
+}  // namespace ilnet::track
