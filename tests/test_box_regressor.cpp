@@ -2,6 +2,8 @@
 // features that depend linearly on a box's misplacement undoes synthetic
 // shifts and scalings it has not seen.
 #include <random>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -72,4 +74,23 @@ TEST(BoxRegressor, UndoesShiftsAndScalings) {
   three.grow(3);
   few.fit(three, {target, target, target}, target);
   EXPECT_FALSE(few.trained());
+}
+
+// The dual form's Gram matrix against the plain triple loop, over a table of
+// shapes (seeded random rows; sizes around the four-wide unrolling).
+TEST(BoxRegressor, RowGramMatchesThePlainProduct) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> value(-2.0, 2.0);
+  for (const auto& [n, d] : {std::pair{1, 1}, {2, 3}, {5, 4}, {7, 9}, {33, 17}, {64, 792}}) {
+    std::vector<double> x(std::size_t(n) * d);
+    for (double& v : x) v = value(rng);
+    std::vector<double> got(std::size_t(n) * n, -1.0);
+    row_gram(x.data(), n, d, got.data());
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        double want = 0;
+        for (int k = 0; k < d; ++k) want += x[std::size_t(i) * d + k] * x[std::size_t(j) * d + k];
+        EXPECT_NEAR(got[std::size_t(i) * n + j], want, 1e-12 * (1 + d)) << n << "x" << d << " at " << i << "," << j;
+      }
+  }
 }

@@ -354,6 +354,25 @@ TEST(CnnTrackers, IlnetMeasuredOptionsTrackDeterministically) {
   EXPECT_NE(error_of([&] { create_tracker("ilnet", o); }).find("init_blur_copies"), std::string::npos);
 }
 
+// The swap ablation's parts (issue #9): each one done MDNet_N's way still
+// tracks, deterministically, and changes the boxes. Forwarding every
+// patch costs ~5 ms each, so a short scene and few samples.
+TEST(CnnTrackers, IlnetSwapAblationOptionsTrackDeterministically) {
+  ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
+  SyntheticScene scene = scene_for_cnn();
+  scene.frames = 4;
+  const std::map<std::string, std::string> light = {
+      {"init_phases", "1"},          {"init_positives", "60"},   {"init_close_negatives", "240"},
+      {"init_far_negatives", "8"},   {"update_positives", "10"}, {"update_negatives", "20"},
+      {"box_regression_samples", "40"}};
+  const auto plain = tracked_deterministically(scene, light);
+  for (const char* option : {"forward_candidates", "forward_fine_candidates", "forward_samples"}) {
+    auto params = light;
+    params[option] = "true";
+    EXPECT_TRUE(any_box_differs(plain, tracked_deterministically(scene, params))) << option << "=true changes no box";
+  }
+}
+
 TEST(CnnTrackers, TypedFactoriesCheckTheParameterRanges) {
   IlnetParams p;
   p.grid_radius = -1;

@@ -5,7 +5,30 @@
 
 #include <opencv2/core.hpp>
 
+#include "util/cpu_dispatch.hpp"
+
 namespace ilnet::track {
+
+// Four partial sums a row pair, so that the clones vectorise the dot
+// product (OpenCV's gemm calls the reference BLAS here, ~4x slower for the
+// first frame's 500 x 500 from ~800 dimensions, and computes both halves).
+ILNET_CPU_DISPATCH void row_gram(const double* x, int n, int d, double* out) {
+  for (int i = 0; i < n; ++i) {
+    const double* a = x + std::size_t(i) * d;
+    for (int j = i; j < n; ++j) {
+      const double* b = x + std::size_t(j) * d;
+      double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+      int k = 0;
+      for (; k + 4 <= d; k += 4) {
+        s0 += a[k] * b[k], s1 += a[k + 1] * b[k + 1];
+        s2 += a[k + 2] * b[k + 2], s3 += a[k + 3] * b[k + 3];
+      }
+      double sum = (s0 + s1) + (s2 + s3);
+      for (; k < d; ++k) sum += a[k] * b[k];
+      out[std::size_t(i) * n + j] = out[std::size_t(j) * n + i] = sum;
+    }
+  }
+}
 
 BoxOffsets offsets_between(const Box& b, const Box& t) {
   return {(t.center_x() - b.center_x()) / b.w, (t.center_y() - b.center_y()) / b.h, std::log(t.w / b.w),
@@ -39,7 +62,8 @@ void BoxRegressor::fit(const Samples& features, const std::vector<Box>& boxes, c
   }
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < 4; ++j) y.at<double>(i, j) -= y_mean[j];
-  cv::Mat gram = x * x.t();
+  cv::Mat gram(n, n, CV_64F);
+  row_gram(x.ptr<double>(), n, d, gram.ptr<double>());
   // alpha in units of the mean diagonal of Xc^T Xc (= trace / d).
   const double lambda = alpha_ * cv::trace(gram)[0] / d;
   gram += cv::Mat::eye(n, n, CV_64F) * std::max(lambda, 1e-12);

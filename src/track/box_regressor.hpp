@@ -18,6 +18,11 @@ struct BoxOffsets {
 BoxOffsets offsets_between(const Box& box, const Box& target);
 Box apply_offsets(const Box& box, const BoxOffsets& o);
 
+// out = X X^T for the n rows of X (n x d, row-major, doubles): the Gram
+// matrix of the regressor's dual form, n x n row-major, symmetric by
+// construction. Requires n, d >= 0 and room for n * n doubles in out.
+void row_gram(const double* x, int n, int d, double* out);
+
 class BoxRegressor {
  public:
   // alpha: the ridge penalty, in units of the mean diagonal of the centred

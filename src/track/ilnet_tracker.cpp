@@ -185,10 +185,11 @@ class IlnetTracker : public OnlineTracker {
 
   // Features of candidates (into the scratch buffer) and of training samples
   // (into `out`): interpolated from `space`, or, for the swap ablation
-  // (forward_candidates / forward_samples), forwarded as 107x107 patches.
-  const Samples& candidate_features(const ScaleSpace& space, const std::vector<Box>& boxes) {
+  // (forward_candidates, forward_fine_candidates / forward_samples),
+  // forwarded as 107x107 patches.
+  const Samples& candidate_features(const ScaleSpace& space, const std::vector<Box>& boxes, bool forwarded) {
     scratch_.clear();
-    features_of(space, boxes, p_.forward_candidates, scratch_);
+    features_of(space, boxes, forwarded, scratch_);
     return scratch_;
   }
   void sample_features(const ScaleSpace& space, const std::vector<Box>& boxes, Samples& out) {
@@ -243,7 +244,7 @@ class IlnetTracker : public OnlineTracker {
     const cv::Point2d top_left = region.image_of(c0.x - radius - 0.5, c0.y - radius - 0.5);
     const cv::Point2d bottom_right = region.image_of(c0.x + radius + 0.5, c0.y + radius + 0.5);
     space.add(std::move(region));
-    const Samples& feats = candidate_features(space, grid);
+    const Samples& feats = candidate_features(space, grid, p_.forward_candidates);
     const auto obj = learner_->object_margin(feats);
     if (!cells.empty())
       add_map("coarse", 2 * radius + 1, 2 * radius + 1, cells, obj,
@@ -309,7 +310,7 @@ class IlnetTracker : public OnlineTracker {
         if (scored.covers(b) && inside_image(b, image_)) fine.push_back(b), cells.emplace_back(j, i);
       }
     if (fine.empty()) fine.push_back(coarse);
-    const auto margins = learner_->object_margin(candidate_features(scored, fine));
+    const auto margins = learner_->object_margin(candidate_features(scored, fine, p_.forward_fine_candidates));
     if (!cells.empty())
       add_map("fine", p_.fine_grid, p_.fine_grid, cells, margins,
               {coarse.center_x() - p_.fine_extent * step_x, coarse.center_y() - p_.fine_extent * step_y,

@@ -144,8 +144,10 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
                          "after a jump, at most this many located frames store no samples unless back near the "
                          "last trusted box (0: only the jump's own frame)",
                          &P::jump_hold, {0, 100000}));
-    f.push_back(field<P>("forward_candidates", "ablation: candidates forwarded as patches (MDNet_N's way)",
+    f.push_back(field<P>("forward_candidates", "ablation: coarse candidates forwarded as patches (MDNet_N's way)",
                          &P::forward_candidates));
+    f.push_back(field<P>("forward_fine_candidates", "ablation: the fine step's samples forwarded as patches",
+                         &P::forward_fine_candidates));
     f.push_back(field<P>("forward_samples", "ablation: training samples forwarded as patches", &P::forward_samples));
     f.push_back(field<P>("gaussian_candidates", "ablation: this many Gaussian candidates instead of the grid (0: grid)",
                          &P::gaussian_candidates, {0, 1e5}));
