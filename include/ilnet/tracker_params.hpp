@@ -193,7 +193,7 @@ struct IlnetParams : OnlineParams {
   int jump_hold = 20;
   // Swap ablation (issue #9): each of ILNET's parts replaced by MDNet_N's.
   // All off (true for the two steps) is ILNET; none is meant for tracking.
-  bool forward_candidates = false;       // the coarse grid's candidates' features forwarded as patches, not interpolated
+  bool forward_candidates = false;       // the coarse grid candidates' features forwarded as patches, not interpolated
   bool forward_fine_candidates = false;  // the fine step's samples' features forwarded as patches
   bool forward_samples = false;          // training samples' features forwarded as patches
   int gaussian_candidates = 0;           // > 0: this many Gaussian candidates (MDNet's) instead of the grid
