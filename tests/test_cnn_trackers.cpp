@@ -362,9 +362,11 @@ TEST(CnnTrackers, IlnetSwapAblationOptionsTrackDeterministically) {
   SyntheticScene scene = scene_for_cnn();
   scene.frames = 4;
   const std::map<std::string, std::string> light = {
-      {"init_phases", "1"},          {"init_positives", "60"},   {"init_close_negatives", "240"},
-      {"init_far_negatives", "8"},   {"update_positives", "10"}, {"update_negatives", "20"},
-      {"box_regression_samples", "40"}};
+      {"init_phases", "1"},         {"init_positives", "60"},
+      {"init_close_negatives", "240"}, {"init_far_negatives", "8"},
+      {"init_localisation_per_class", "20"}, {"box_regression_samples", "40"},
+      {"update_positives", "10"},   {"update_negatives", "20"},
+      {"update_localisation", "10"}};
   const auto plain = tracked_deterministically(scene, light);
   for (const char* option : {"forward_candidates", "forward_fine_candidates", "forward_samples"}) {
     auto params = light;

@@ -38,6 +38,9 @@ TEST(Factory, ParametersAreCheckedByNameAndValue) {
   EXPECT_NE(error_with("ilnet", {{"fine_grid", "4x"}}).find("got '4x'"), std::string::npos);
   EXPECT_NE(error_with("ilnet", {{"fine_scale", "nan"}}).find("expected a number from 1 to 2"), std::string::npos);
   EXPECT_NE(error_with("ilnet", {{"keep_first_frame", "yes"}}).find("expected true or false"), std::string::npos);
+  EXPECT_NE(error_with("ilnet", {{"init_localisation_per_class", "0"}}).find("init_localisation_per_class: expected"),
+            std::string::npos);
+  EXPECT_NE(error_with("ilnet", {{"update_localisation", "4"}}).find("update_localisation: expected"), std::string::npos);
   EXPECT_NE(error_with("mdnet", {{"fine_grid", "4"}}).find("mdnet: unknown parameter 'fine_grid'"), std::string::npos);
   EXPECT_EQ(error_with("mdnet", {{"ilnet.fine_grid", "4"}}), "");  // meant for ilnet only
   EXPECT_NE(error_with("csrt", {{"fine_grid", "4"}}).find("csrt: unknown parameter 'fine_grid' (it has none)"),

@@ -87,6 +87,8 @@ struct OnlineParams {
 // Paper IV.B-D.
 struct IlnetParams : OnlineParams {
   IlnetParams() { box_regression = true; }  // development set, seed 0: AUC 0.592 -> 0.642 (README, Accuracy)
+  // Three times MDNet's 30 (the paper raises the count). Development set,
+  // 3 seeds: 50 (py-MDNet's) 0.661 -> 0.645, set AUC std 0.006 -> 0.026.
   int init_iterations = 90;
   std::vector<double> init_scales = {1.0, 1.2, 1.0 / 1.2};  // maps of the first frame, one per scale
   int map_input = 139;                   // first-frame and fine-step maps: 139x139 inputs

@@ -99,6 +99,8 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
     online_fields(f);
     f.push_back(field<P>("init_iterations", "first-frame SGD iterations", &P::init_iterations));
     f.push_back(field<P>("init_positives", "first-frame positives", &P::init_positives));
+    f.push_back(field<P>("init_localisation_per_class", "first-frame localisation positives of each of the 5 classes",
+                         &P::init_localisation_per_class, {1, 1e6}));
     f.push_back(field<P>("init_close_negatives", "first-frame negatives from the search map", &P::init_close_negatives));
     f.push_back(field<P>("init_far_negatives", "first-frame negatives forwarded as patches", &P::init_far_negatives));
     f.push_back(field<P>("init_phases",
@@ -128,6 +130,8 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
     f.push_back(field<P>("fine_aspect", "fine samples' aspect varies by up to this factor (1: the box keeps its aspect)",
                          &P::fine_aspect, {1, 2}));
     f.push_back(field<P>("update_positives", "positives collected a frame", &P::update_positives));
+    f.push_back(field<P>("update_localisation", "localisation positives collected a frame (a fifth of each class)",
+                         &P::update_localisation, {5, 1e6}));
     f.push_back(field<P>("update_negatives", "negatives collected a frame", &P::update_negatives));
     f.push_back(field<P>("distractor_negatives", "coarse candidates scored as the object but away from the box "
                                                  "become negatives", &P::distractor_negatives));
