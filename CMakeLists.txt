@@ -106,6 +106,7 @@ target_link_libraries(ilnet PUBLIC opencv_core
 
 add_library(ilnet_eval SHARED
   src/eval/report.cpp
+  src/eval/box_errors.cpp
   src/eval/summarize.cpp
   src/eval/plots.cpp
   src/eval/evaluate.cpp

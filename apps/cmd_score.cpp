@@ -22,7 +22,7 @@ struct ScoreArgs {
   std::string sequences;
   std::string format = "auto";
   std::string json, markdown, plots;
-  bool strict = false, details = false;
+  bool strict = false, details = false, box_errors = false;
 };
 
 // "NAME=PATH" or "PATH" (the name is then the folder's or file's name).
@@ -73,6 +73,9 @@ Command add_score_command(CLI::App& app) {
   app.add_option("--plots", a->plots, "Write success/precision plots (PNG) into this folder");
   app.add_flag("--strict", a->strict, "A result shorter than its ground truth, or missing a sequence, is an error");
   app.add_flag("--details", a->details, "Print per-sequence and per-attribute tables");
+  app.add_flag("--box-errors", a->box_errors,
+               "Print per sequence what the boxes' size and centre cost (the AUC with the truth's size, with the "
+               "truth's centre) and their centre and size biases on the target");
   return [a] {
     std::vector<Annotation> annotations;
     if (!a->groundtruth.empty() == !a->dataset.empty()) throw Error("give exactly one of --dataset or --groundtruth");
@@ -102,6 +105,10 @@ Command add_score_command(CLI::App& app) {
     for (const auto& w : warnings) std::fprintf(stderr, "ilnet: warning: %s\n", w.c_str());
     if (a->details) std::fputs(summary_markdown(summaries, annotations).c_str(), stdout);
     else print_overall(summaries, annotations);
+    if (a->box_errors) {
+      std::vector<std::string> again;  // the same warnings as above
+      std::fputs(("\n" + box_errors_markdown(named, annotations, a->strict, again)).c_str(), stdout);
+    }
     if (!a->json.empty()) write_text_file(a->json, summary_json(summaries, annotations));
     if (!a->markdown.empty()) write_text_file(a->markdown, summary_markdown(summaries, annotations));
     if (!a->plots.empty()) write_plots(a->plots, summaries, annotations);

@@ -24,6 +24,7 @@ add_executable(ilnet_tests
   test_cnn_trackers.cpp
   test_threads.cpp
   test_box_regressor.cpp
+  test_box_errors.cpp
   test_public_api.cpp
   test_eval_shards.cpp
 )

@@ -176,6 +176,24 @@ TEST(Cli, ScoreSingleFiles) {
   EXPECT_NE(r.out.find("r                 0.6429  1.0000"), std::string::npos) << r.out;
 }
 
+// --box-errors: the size and centre oracles per sequence, and the same
+// one-line errors as the scores for results that cannot be read.
+TEST(Cli, ScoreBoxErrors) {
+  TempDir dir;
+  write_file(dir / "gt.txt", "1,1,10,10\n1,1,10,10\n");
+  write_file(dir / "r.txt", "1,1,10,10\n6,1,10,10\n");
+  const auto r = run_ilnet("score --box-errors --groundtruth " + q(dir / "gt.txt") + " --results " + q(dir / "r.txt"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // AUC 27/42 as above; with the truth's centre both frames are perfect
+  // (20/21); frame 2 lies half a width right, frame 1 none: dx 0.25.
+  EXPECT_NE(r.out.find("| r | 2 | 0.643 | 0.643 | 0.952 | 0.250 | 0.000 | 0.000 | 0.000 | 0.000 |"), std::string::npos)
+      << r.out;
+  write_file(dir / "r.txt", "1,1,10,10\n6,1,ten,10\n");
+  expect_clean_error(run_ilnet("score --box-errors --groundtruth " + q(dir / "gt.txt") + " --results " +
+                               q(dir / "r.txt")),
+                     {"r.txt"});
+}
+
 TEST(Cli, EvalWritesResultsSummaryAndPlots) {
   TempDir dir;
   make_sequence(dir, "data/Alpha", 12);

@@ -2,6 +2,7 @@
 // Umbrella header of the ilnet library: every public header.
 #include "ilnet/backbone.hpp"
 #include "ilnet/box.hpp"
+#include "ilnet/box_errors.hpp"
 #include "ilnet/data.hpp"
 #include "ilnet/error.hpp"
 #include "ilnet/evaluate.hpp"

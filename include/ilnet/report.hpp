@@ -106,6 +106,11 @@ struct TrackerSummary {
 // `warnings`): published results often lack a sequence or two.
 SeedResults score_result_files(const std::filesystem::path& dir, const std::vector<Annotation>& annotations,
                                bool strict, std::vector<std::string>& warnings);
+// The result boxes that score_result_files() scores, by sequence name, read
+// and checked as it says (the same errors and warnings).
+std::map<std::string, std::vector<Box>> read_result_files(const std::filesystem::path& dir,
+                                                          const std::vector<Annotation>& annotations, bool strict,
+                                                          std::vector<std::string>& warnings);
 
 // How the toolkit of the annotation's dataset scores it (otb_eval.hpp):
 // LaSOT and TrackingNet by pysot's rules, GOT-10k by got10k-toolkit's, the

@@ -153,9 +153,10 @@ std::string attribute_name(const std::string& code) {
   return it == names.end() ? code : it->second;
 }
 
-SeedResults score_result_files(const fs::path& dir, const std::vector<Annotation>& annotations, bool strict,
-                               std::vector<std::string>& warnings) {
-  SeedResults out;
+std::map<std::string, std::vector<Box>> read_result_files(const fs::path& dir,
+                                                          const std::vector<Annotation>& annotations, bool strict,
+                                                          std::vector<std::string>& warnings) {
+  std::map<std::string, std::vector<Box>> out;
   std::error_code ec;
   if (!fs::exists(dir, ec)) fail(dir, "no such results file or folder");
   const bool single_file = !fs::is_directory(dir, ec);
@@ -171,7 +172,7 @@ SeedResults score_result_files(const fs::path& dir, const std::vector<Annotation
       missing.push_back(file.string());
       continue;
     }
-    const auto boxes = read_box_file(file);
+    auto boxes = read_box_file(file);
     const std::string counts = std::to_string(boxes.size()) + " boxes, ground truth " +
                                a.groundtruth_file.string() + " has " + std::to_string(a.groundtruth.size());
     if (boxes.size() > a.groundtruth.size()) fail(file, "result longer than its ground truth: " + counts);
@@ -180,13 +181,24 @@ SeedResults score_result_files(const fs::path& dir, const std::vector<Annotation
       warnings.push_back(file.string() + ": result shorter than its ground truth (" + counts +
                          "); the missing frames count as failures");
     }
-    out.scores[a.name] = score_sequence(a.groundtruth, boxes, scoring_rules(a));
+    out[a.name] = std::move(boxes);
   }
-  if (out.scores.empty() && missing.empty())
+  if (out.empty() && missing.empty())
     fail(dir, "cannot be scored: the dataset gives the first frame's box only (a test split its server scores)");
-  if (out.scores.empty()) fail(missing.front(), "missing result file for sequence " + annotations.front().name);
+  if (out.empty()) fail(missing.front(), "missing result file for sequence " + annotations.front().name);
   for (const auto& file : missing)
     warnings.push_back(file + ": missing; these results are scored on the sequences they have");
+  return out;
+}
+
+SeedResults score_result_files(const fs::path& dir, const std::vector<Annotation>& annotations, bool strict,
+                               std::vector<std::string>& warnings) {
+  SeedResults out;
+  const auto boxes = read_result_files(dir, annotations, strict, warnings);
+  for (const auto& a : annotations) {
+    const auto it = boxes.find(a.name);
+    if (it != boxes.end()) out.scores[a.name] = score_sequence(a.groundtruth, it->second, scoring_rules(a));
+  }
   return out;
 }
 
