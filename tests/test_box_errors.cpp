@@ -1,6 +1,7 @@
 // The size and centre oracles and the biases of `ilnet score --box-errors`,
 // on boxes whose errors are known by construction.
 #include <cmath>
+#include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -84,4 +85,35 @@ TEST(BoxErrors, FramesOffTheTargetOrWithoutASizeAreLeftOut) {
   // With the truth's centre: frames 1, 2 and 4 on the truth, 3 still without a size.
   const std::vector<Box> moved = {gt[0], gt[1], result[2], gt[3], result[4]};
   EXPECT_NEAR(e.auc_true_centre, score_sequence(gt, moved).curves.auc(), 1e-12);
+}
+
+// Seeded random boxes, with empty, negative, infinite and NaN sizes and
+// positions among them: every field finite, the AUCs within [0, 1], the
+// biases' frames among those scored.
+TEST(BoxErrors, RandomBoxesGiveFiniteErrors) {
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> pos(-50, 250), size(-5, 120), pick(0, 1);
+  const double specials[] = {0.0, -1.0, std::nan(""), INFINITY, -INFINITY, 1e300};
+  auto random_box = [&] {
+    Box b{pos(rng), pos(rng), size(rng), size(rng)};
+    if (pick(rng) < 0.15) {
+      double* fields[] = {&b.x, &b.y, &b.w, &b.h};
+      *fields[rng() % 4] = specials[rng() % 6];
+    }
+    return b;
+  };
+  for (int trial = 0; trial < 300; ++trial) {
+    const std::size_t frames = 1 + rng() % 30;
+    std::vector<Box> gt(frames), result(1 + rng() % frames);
+    for (auto& b : gt) b = random_box();
+    for (auto& b : result) b = random_box();
+    const BoxErrors e = box_errors(gt, result);
+    for (double v : {e.auc, e.auc_true_size, e.auc_true_centre}) {
+      EXPECT_GE(v, 0.0) << trial;
+      EXPECT_LE(v, 1.0) << trial;
+    }
+    for (double v : {e.centre_dx, e.centre_dy, e.log_width, e.log_height, e.aspect_error})
+      EXPECT_TRUE(std::isfinite(v)) << trial;
+    EXPECT_LE(e.frames_on_target, result.size());
+  }
 }

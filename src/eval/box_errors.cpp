@@ -49,9 +49,10 @@ BoxErrors box_errors(const std::vector<Box>& groundtruth, const std::vector<Box>
     if (!(score.overlap[i] > 0) || !sized(b) || !sized(t)) continue;
     e.centre_dx += (b.center_x() - t.center_x()) / t.w;
     e.centre_dy += (b.center_y() - t.center_y()) / t.h;
-    e.log_width += std::log(b.w / t.w);
-    e.log_height += std::log(b.h / t.h);
-    e.aspect_error += std::abs(std::log((b.w / b.h) / (t.w / t.h)));
+    const double log_w = std::log(b.w) - std::log(t.w), log_h = std::log(b.h) - std::log(t.h);
+    e.log_width += log_w;
+    e.log_height += log_h;
+    e.aspect_error += std::abs(log_w - log_h);
     ++e.frames_on_target;
   }
   if (const double n = double(e.frames_on_target); n > 0)
