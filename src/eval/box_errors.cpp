@@ -11,10 +11,6 @@ namespace ilnet {
 
 namespace {
 
-bool sized(const Box& b) {
-  return std::isfinite(b.x) && std::isfinite(b.y) && std::isfinite(b.w) && std::isfinite(b.h) && b.w > 0 && b.h > 0;
-}
-
 Box centred(double cx, double cy, double w, double h) { return {cx - w / 2, cy - h / 2, w, h}; }
 
 // The columns of a table row: the AUCs, then the biases.
@@ -35,7 +31,7 @@ BoxErrors box_errors(const std::vector<Box>& groundtruth, const std::vector<Box>
   std::vector<Box> true_size = result, true_centre = result;
   for (std::size_t i = 0; i < result.size() && i < groundtruth.size(); ++i) {
     const Box &b = result[i], &t = groundtruth[i];
-    if (!sized(b) || !sized(t)) continue;
+    if (!b.valid() || !t.valid()) continue;
     true_size[i] = centred(b.center_x(), b.center_y(), t.w, t.h);
     true_centre[i] = centred(t.center_x(), t.center_y(), b.w, b.h);
   }
@@ -46,7 +42,7 @@ BoxErrors box_errors(const std::vector<Box>& groundtruth, const std::vector<Box>
   e.auc_true_centre = score_sequence(groundtruth, true_centre, rules).curves.auc();
   for (std::size_t i = 0; i < result.size() && i < score.overlap.size(); ++i) {
     const Box &b = result[i], &t = groundtruth[i];
-    if (!(score.overlap[i] > 0) || !sized(b) || !sized(t)) continue;
+    if (!(score.overlap[i] > 0) || !b.valid() || !t.valid()) continue;
     e.centre_dx += (b.center_x() - t.center_x()) / t.w;
     e.centre_dy += (b.center_y() - t.center_y()) / t.h;
     const double log_w = std::log(b.w) - std::log(t.w), log_h = std::log(b.h) - std::log(t.h);
