@@ -99,7 +99,7 @@ TEST(Box, FormatKeepsIntegersAndTrimsDecimals) {
   EXPECT_EQ(format_box({-0.00001, 0, 1, 1}), "0,0,1,1");
 }
 
-TEST(Box, IouAndCoordinateConventions) {
+TEST(Box, IouCentringAndCoordinateConventions) {
   EXPECT_DOUBLE_EQ(iou({0, 0, 10, 10}, {0, 0, 10, 10}), 1.0);
   EXPECT_DOUBLE_EQ(iou({0, 0, 10, 10}, {5, 0, 10, 10}), 50.0 / 150.0);
   EXPECT_DOUBLE_EQ(iou({0, 0, 10, 10}, {20, 20, 5, 5}), 0.0);
@@ -108,6 +108,10 @@ TEST(Box, IouAndCoordinateConventions) {
   EXPECT_EQ(to_otb(from_otb({3.5, 7, 5, 6})), (Box{3.5, 7, 5, 6}));
   EXPECT_DOUBLE_EQ(area_inside({-5, -5, 10, 10}, 100, 100), 25.0);
   EXPECT_DOUBLE_EQ(area_inside({100, 0, 10, 10}, 100, 100), 0.0);
+  const Box centred = box_at_centre(10, 20, 6, 8);
+  EXPECT_EQ(centred, (Box{7, 16, 6, 8}));
+  EXPECT_DOUBLE_EQ(centred.center_x(), 10.0);
+  EXPECT_DOUBLE_EQ(centred.center_y(), 20.0);
 }
 
 TEST(BoxFile, SkipsAUtf8ByteOrderMark) {

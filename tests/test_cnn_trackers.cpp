@@ -336,7 +336,9 @@ TEST(CnnTrackers, IlnetHalfCellAlignmentsTrackDeterministically) {
 // Three measured options, off by default: copies of the first-frame maps
 // from the frame blurred around the target (init_blur_copies), the fine step
 // scoring on 139 px maps alone (fine_maps_alike), and the regressor trained
-// on the search map at scale 1 (regression_like_search). Each tracks the
+// on the search map at scale 1 (regression_like_search), and half the
+// first-frame positives or localisation samples read from it
+// (init_positives_like_search, init_localisation_like_search). Each tracks the
 // synthetic target deterministically, its boxes differ from those without
 // it, and the blur copies' range is checked.
 TEST(CnnTrackers, IlnetMeasuredOptionsTrackDeterministically) {
@@ -349,6 +351,12 @@ TEST(CnnTrackers, IlnetMeasuredOptionsTrackDeterministically) {
   EXPECT_TRUE(any_box_differs(plain, blurred)) << "init_blur_copies=2 changes no box";
   EXPECT_TRUE(any_box_differs(plain, alike)) << "fine_maps_alike=true changes no box";
   EXPECT_TRUE(any_box_differs(plain, like)) << "regression_like_search=true changes no box";
+  const auto mixed =
+      tracked_deterministically(scene, {{"init_phases", "2"}, {"init_positives_like_search", "true"}});
+  EXPECT_TRUE(any_box_differs(plain, mixed)) << "init_positives_like_search=true changes no box";
+  const auto mixed_localisation =
+      tracked_deterministically(scene, {{"init_phases", "2"}, {"init_localisation_like_search", "true"}});
+  EXPECT_TRUE(any_box_differs(plain, mixed_localisation)) << "init_localisation_like_search=true changes no box";
   TrackerOptions o{3};
   o.params["init_blur_copies"] = "5";
   EXPECT_NE(error_of([&] { create_tracker("ilnet", o); }).find("init_blur_copies"), std::string::npos);

@@ -16,8 +16,10 @@ namespace {
 
 std::vector<Annotation> two_sequences() {
   // As read from files holding "1,1,10,10" and "5,5,20,20".
-  return {{"A", std::vector<Box>(4, from_otb({1, 1, 10, 10})), "A/groundtruth_rect.txt", {"SV", "OCC"}},
-          {"B", std::vector<Box>(2, from_otb({5, 5, 20, 20})), "B/groundtruth_rect.txt", {"SV"}}};
+  return {{"A", std::vector<Box>(4, from_otb({1, 1, 10, 10})), "A/groundtruth_rect.txt", {"SV", "OCC"},
+           DatasetFormat::kOtb, {}},
+          {"B", std::vector<Box>(2, from_otb({5, 5, 20, 20})), "B/groundtruth_rect.txt", {"SV"},
+           DatasetFormat::kOtb, {}}};
 }
 
 }  // namespace
@@ -69,8 +71,8 @@ TEST(Report, SeedsGiveMeanAndStdAttributesAverageTheirSequences) {
     SeedResults s;
     s.scores["A"] = score_sequence(ann[0].groundtruth, std::vector<Box>(4, a_box));
     s.scores["B"] = score_sequence(ann[1].groundtruth, ann[1].groundtruth);
-    s.runs["A"] = {4, 0.3, 0.1, {}, {}, {}};
-    s.runs["B"] = {2, 0.1, 0.1, {}, {}, {}};
+    s.runs["A"] = {4, 0.3, 0.1, {}, {}, {}, {}};
+    s.runs["B"] = {2, 0.1, 0.1, {}, {}, {}, {}};
     return s;
   };
   TrackerResults r{"t", false, {seed_with({1, 1, 10, 10}), seed_with({6, 1, 10, 10})}};
@@ -108,8 +110,8 @@ TEST(Report, CountsReacquisitionsPerSeed) {
     s.scores["A"] = score_sequence(ann[0].groundtruth, ann[0].groundtruth);
     s.scores["B"] = score_sequence(ann[1].groundtruth, ann[1].groundtruth);
     const double nan = std::nan("");
-    s.runs["A"] = {4, 0.3, 0.1, {}, {nan, 0.9, 0.8, 0.7}, std::move(located)};
-    s.runs["B"] = {2, 0.1, 0.1, {}, {nan, 0.7}, {true, false}};
+    s.runs["A"] = {4, 0.3, 0.1, {}, {nan, 0.9, 0.8, 0.7}, std::move(located), {}};
+    s.runs["B"] = {2, 0.1, 0.1, {}, {nan, 0.7}, {true, false}, {}};
     return s;
   };
   // Seed 0: lost at 2, found at 3, lost at 4; seed 1: lost at 2 and 3, found at 4.
@@ -131,8 +133,8 @@ TEST(Report, RunsReportFirstFailureLostFramesAndConfidence) {
     s.scores["A"] = score_sequence(ann[0].groundtruth, {{1, 1, 10, 10}, {1, 1, 10, 10}, {2, 1, 10, 10}, last});
     s.scores["B"] = score_sequence(ann[1].groundtruth, ann[1].groundtruth);
     const double nan = std::nan("");
-    s.runs["A"] = {4, 0.3, 0.1, {}, {nan, 0.9, 0.8, last_score}, {true, true, true, last_located}};
-    s.runs["B"] = {2, 0.1, 0.1, {}, {nan, 0.7}, {true, true}};
+    s.runs["A"] = {4, 0.3, 0.1, {}, {nan, 0.9, 0.8, last_score}, {true, true, true, last_located}, {}};
+    s.runs["B"] = {2, 0.1, 0.1, {}, {nan, 0.7}, {true, true}, {}};
     return s;
   };
   // Seed 0 drifts off at frame 4 believing it (0.95, located); seed 1 says it lost it.

@@ -27,6 +27,9 @@ struct Box {
   bool operator==(const Box& o) const { return x == o.x && y == o.y && w == o.w && h == o.h; }
 };
 
+// The box of size (w, h) centred at (cx, cy).
+inline Box box_at_centre(double cx, double cy, double w, double h) { return {cx - w / 2, cy - h / 2, w, h}; }
+
 // 1-based OTB file box -> 0-based image box, and back.
 inline Box from_otb(const Box& b) { return {b.x - 1, b.y - 1, b.w, b.h}; }
 inline Box to_otb(const Box& b) { return {b.x + 1, b.y + 1, b.w, b.h}; }

@@ -91,7 +91,11 @@ struct IlnetParams : OnlineParams {
   // 3 seeds: 50 (py-MDNet's) 0.661 -> 0.645, set AUC std 0.006 -> 0.026.
   int init_iterations = 90;
   std::vector<double> init_scales = {1.0, 1.2, 1.0 / 1.2};  // maps of the first frame, one per scale
-  int map_input = 139;                   // first-frame and fine-step maps: 139x139 inputs
+  // First-frame and fine-step maps: 139x139 inputs (the paper's; 107 to
+  // 299). Development set, 3 seeds (README, Accuracy): 203, twice the
+  // context, fits loose boxes better (FaceOcc1 +0.08) but puts the other
+  // jogger into the positives (Jogging-1 0.647 -> 0.279): 0.663 -> 0.645.
+  int map_input = 139;
   // The first frame's maps (139x139 at every scale, and the search-region
   // map) are forwarded this many times (1: once, the paper; at most 4), the
   // k-th copy's crops shifted by half a scale-1 cell diagonally, across,
@@ -114,6 +118,20 @@ struct IlnetParams : OnlineParams {
   int init_blur_copies = 0;
   double init_blur_sigma = 2.0;
   int init_positives = 500;
+  // Half the first frame's positives are read as every later frame reads
+  // its candidates (scale 1 from the search-region map, other scales from
+  // the 139x139 maps), the other half from the 139x139 maps; off: all from
+  // the 139x139 maps. The close negatives come from the search map, so with
+  // positives from the 139 px maps alone the object head can tell the two
+  // apart by the map a sample comes from (the maps' cells see other context
+  // and padding) rather than by the target. Development set, 3 seeds
+  // (README, Accuracy): 0.663 -> 0.658, the neighbour joins the joggers'
+  // positives (Jogging-1 0.647 -> 0.561), and Bird1 is still lost on frame
+  // 2 (its best candidate's object probability 0.043 -> 0.064): off.
+  bool init_positives_like_search = false;
+  // The same for the first frame's localisation samples. Development set, 3
+  // seeds: alone 0.661, with init_positives_like_search 0.663, level: off.
+  bool init_localisation_like_search = false;
   int init_localisation_per_class = 100;
   int init_close_negatives = 3000;       // interpolated from the first frame's search-region map
   int init_far_negatives = 96;           // forwarded 107x107 patches

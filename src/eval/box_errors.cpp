@@ -11,8 +11,6 @@ namespace ilnet {
 
 namespace {
 
-Box centred(double cx, double cy, double w, double h) { return {cx - w / 2, cy - h / 2, w, h}; }
-
 // The columns of a table row: the AUCs, then the biases.
 std::vector<double> columns(const BoxErrors& e) {
   return {e.auc, e.auc_true_size, e.auc_true_centre, e.centre_dx, e.centre_dy, e.log_width, e.log_height,
@@ -32,8 +30,8 @@ BoxErrors box_errors(const std::vector<Box>& groundtruth, const std::vector<Box>
   for (std::size_t i = 0; i < result.size() && i < groundtruth.size(); ++i) {
     const Box &b = result[i], &t = groundtruth[i];
     if (!b.valid() || !t.valid()) continue;
-    true_size[i] = centred(b.center_x(), b.center_y(), t.w, t.h);
-    true_centre[i] = centred(t.center_x(), t.center_y(), b.w, b.h);
+    true_size[i] = box_at_centre(b.center_x(), b.center_y(), t.w, t.h);
+    true_centre[i] = box_at_centre(t.center_x(), t.center_y(), b.w, b.h);
   }
   BoxErrors e;
   const SequenceScore score = score_sequence(groundtruth, result, rules);

@@ -113,7 +113,7 @@ void export_results(const fs::path& out, ExportFormat format, const std::vector<
         write_text_file(root / tracker / (sequence + ".txt"), box_lines(r.boxes));
         continue;
       }
-      char suffix[16];
+      char suffix[32];
       std::snprintf(suffix, sizeof suffix, "_%03d.txt", seed_index + 1);
       write_text_file(root / tracker / sequence / (sequence + suffix), box_lines(r.boxes));
       for (std::size_t f = 0; f < frames && f < r.frame_s.size(); ++f)

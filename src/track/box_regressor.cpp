@@ -38,7 +38,7 @@ BoxOffsets offsets_between(const Box& b, const Box& t) {
 Box apply_offsets(const Box& b, const BoxOffsets& o) {
   const double w = b.w * std::exp(o.dw), h = b.h * std::exp(o.dh);
   const double cx = b.center_x() + o.dx * b.w, cy = b.center_y() + o.dy * b.h;
-  return {cx - w / 2, cy - h / 2, w, h};
+  return box_at_centre(cx, cy, w, h);
 }
 
 void BoxRegressor::fit(const Samples& features, const std::vector<Box>& boxes, const Box& target) {

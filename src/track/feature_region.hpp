@@ -47,8 +47,6 @@ struct Region {
   void patch_feature(double x, double y, float* out, double ax = 1, double ay = 1) const;
 };
 
-// The box of size (w, h) centred at (cx, cy).
-inline Box box_at_centre(double cx, double cy, double w, double h) { return {cx - w / 2, cy - h / 2, w, h}; }
 
 // Warps a region of `frame` into a network input of `input` pixels: image
 // point `center` to the input's centre, `sx`, `sy` network pixels per image

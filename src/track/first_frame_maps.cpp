@@ -67,4 +67,10 @@ Phases FirstFrameMaps::phases_of(const std::vector<ScaleSpace>& spaces) {
   return out;
 }
 
+Phases FirstFrameMaps::interleaved(const Phases& a, const Phases& b) {
+  Phases out;
+  for (std::size_t k = 0; k < a.size(); ++k) out.push_back(a[k]), out.push_back(b.at(k));
+  return out;
+}
+
 }  // namespace ilnet::track

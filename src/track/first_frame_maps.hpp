@@ -26,9 +26,12 @@ struct FirstFrameMaps {
   Phases wides() const { return phases_of(wide); }
   // Each copy's maps as a later frame's space holds them: scale 1 from the
   // search-region map, the other scales from the 139 px maps
-  // (IlnetParams::regression_like_search).
+  // (IlnetParams::init_positives_like_search, regression_like_search).
   std::vector<ScaleSpace> like_search() const;
   static Phases phases_of(const std::vector<ScaleSpace>& spaces);
+  // a[0], b[0], a[1], b[1], ...: samples spread over the result come from
+  // both alternately. Requires a.size() == b.size().
+  static Phases interleaved(const Phases& a, const Phases& b);
 };
 
 // Requires a target box inside `frame` (OnlineTracker::begin checks it).

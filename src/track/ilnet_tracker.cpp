@@ -57,8 +57,16 @@ class IlnetTracker : public OnlineTracker {
     const auto pos_boxes = draw_samples(box_, p_.init_positives, online_.positives, image_, rng_, in_near);
     Samples &pos = init_pos_, &loc = init_loc_, &neg = init_neg_;
     pos.clear(), loc.clear(), neg.clear();
-    sample_features(nears, pos_boxes, pos);  // sets the feature scale
-    localisation_samples(nears, box_, p_.init_localisation_per_class, loc);
+    // Maps as later frames read them (IlnetParams::init_positives_like_search,
+    // init_localisation_like_search, regression_like_search): only built
+    // when a parameter asks for them.
+    std::vector<ScaleSpace> like;
+    if (p_.init_positives_like_search || p_.init_localisation_like_search || p_.regression_like_search)
+      like = maps.like_search();
+    const Phases likes = FirstFrameMaps::phases_of(like);
+    const Phases both = like.empty() ? nears : FirstFrameMaps::interleaved(nears, likes);
+    sample_features(p_.init_positives_like_search ? both : nears, pos_boxes, pos);  // sets the feature scale
+    localisation_samples(p_.init_localisation_like_search ? both : nears, box_, p_.init_localisation_per_class, loc);
     const auto close = draw_samples(box_, p_.init_close_negatives, p_.close_negatives, image_, rng_, in_wide);
     const auto close_scaled =
         draw_samples(box_, scaled_close_negatives(), p_.scaled_close_negatives, image_, rng_, in_near);
@@ -83,9 +91,7 @@ class IlnetTracker : public OnlineTracker {
     learner_->train_object(pos_rows, neg_rows, p_.init_iterations, online_.init_sgd, rng_);
     learner_->train_localisation(loc_rows, p_.init_iterations, online_.init_sgd, rng_);
     if (online_.box_regression) {
-      std::vector<ScaleSpace> like;
-      if (p_.regression_like_search) like = maps.like_search();
-      const Phases from = like.empty() ? nears : FirstFrameMaps::phases_of(like);
+      const Phases& from = p_.regression_like_search ? likes : nears;
       const auto boxes = draw_samples(box_, online_.box_regression_samples, online_.box_regression_rule, image_,
                                       rng_, [&](const Box& b) { return from[0]->covers(b); });
       Samples feats(dim_);

@@ -99,10 +99,18 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
     online_fields(f);
     f.push_back(field<P>("init_iterations", "first-frame SGD iterations", &P::init_iterations));
     f.push_back(field<P>("init_positives", "first-frame positives", &P::init_positives));
+    f.push_back(field<P>("init_positives_like_search",
+                         "half the first-frame positives from the search map at scale 1, as later frames read "
+                         "candidates",
+                         &P::init_positives_like_search));
+    f.push_back(field<P>("init_localisation_like_search", "the same for the first-frame localisation samples",
+                         &P::init_localisation_like_search));
     f.push_back(field<P>("init_localisation_per_class", "first-frame localisation positives of each of the 5 classes",
                          &P::init_localisation_per_class, {1, 1e6}));
     f.push_back(field<P>("init_close_negatives", "first-frame negatives from the search map", &P::init_close_negatives));
     f.push_back(field<P>("init_far_negatives", "first-frame negatives forwarded as patches", &P::init_far_negatives));
+    f.push_back(field<P>("map_input", "first-frame and fine-step maps' input size in pixels (139: the paper's)",
+                         &P::map_input, {107, 299}));
     f.push_back(field<P>("init_phases",
                          "first-frame maps forwarded this many times (1: once, the paper's), each next one shifted by "
                          "half a cell",

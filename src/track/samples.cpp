@@ -34,7 +34,7 @@ std::vector<Box> draw_samples(const Box& c, std::size_t n, const SamplerParams& 
     }
     double w = c.w * s, h = c.h * s;
     if (p.aspect > 1) w *= std::pow(p.aspect, uniform(rng)), h *= std::pow(p.aspect, uniform(rng));
-    const Box b{cx - w / 2, cy - h / 2, w, h};
+    const Box b = box_at_centre(cx, cy, w, h);
     if (cx < 0 || cy < 0 || cx >= image.width || cy >= image.height || b.w < 10 || b.h < 10) continue;
     const double o = iou(b, c);
     if (o < iou_min || o > iou_max) continue;
