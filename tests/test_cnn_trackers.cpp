@@ -333,14 +333,14 @@ TEST(CnnTrackers, IlnetHalfCellAlignmentsTrackDeterministically) {
   EXPECT_NE(error_of([&] { create_tracker("ilnet", o); }).find("init_phases"), std::string::npos);
 }
 
-// Three measured options, off by default: copies of the first-frame maps
-// from the frame blurred around the target (init_blur_copies), the fine step
-// scoring on 139 px maps alone (fine_maps_alike), and the regressor trained
-// on the search map at scale 1 (regression_like_search), and half the
-// first-frame positives or localisation samples read from it
-// (init_positives_like_search, init_localisation_like_search). Each tracks the
-// synthetic target deterministically, its boxes differ from those without
-// it, and the blur copies' range is checked.
+// The measured options, off by default: copies of the first-frame maps from
+// the frame blurred around the target (init_blur_copies), the fine step
+// scoring on 139 px maps alone (fine_maps_alike), the regressor trained on
+// the search map at scale 1 (regression_like_search), half the first-frame
+// positives or localisation samples read from it (init_positives_like_search,
+// init_localisation_like_search), and larger maps than 139 px (map_input).
+// Each tracks the synthetic target deterministically, its boxes differ from
+// those without it, and the counts' and sizes' ranges are checked.
 TEST(CnnTrackers, IlnetMeasuredOptionsTrackDeterministically) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
   const SyntheticScene scene = scene_for_cnn();
@@ -357,14 +357,33 @@ TEST(CnnTrackers, IlnetMeasuredOptionsTrackDeterministically) {
   const auto mixed_localisation =
       tracked_deterministically(scene, {{"init_phases", "2"}, {"init_localisation_like_search", "true"}});
   EXPECT_TRUE(any_box_differs(plain, mixed_localisation)) << "init_localisation_like_search=true changes no box";
+  const auto larger = tracked_deterministically(scene, {{"init_phases", "2"}, {"map_input", "171"}});
+  EXPECT_TRUE(any_box_differs(plain, larger)) << "map_input=171 changes no box";
+  for (const auto& [name, value] : std::map<std::string, std::string>{{"init_blur_copies", "5"}, {"map_input", "300"}}) {
+    TrackerOptions o{3};
+    o.params[name] = value;
+    EXPECT_NE(error_of([&] { create_tracker("ilnet", o); }).find(name), std::string::npos) << name;
+  }
+}
+
+// The coarse grid's object probabilities on frame 2 (NaN where no candidate).
+cv::Mat coarse_map_of_frame_2(const SyntheticScene& scene, const std::map<std::string, std::string>& params) {
   TrackerOptions o{3};
-  o.params["init_blur_copies"] = "5";
-  EXPECT_NE(error_of([&] { create_tracker("ilnet", o); }).find("init_blur_copies"), std::string::npos);
+  o.params = params;
+  auto t = create_tracker("ilnet", o);
+  t->init(scene.frame(0), scene.box(0));
+  t->update(scene.frame(1));
+  for (const ScoreMap& m : t->diagnostics()->score_maps())
+    if (m.name == "coarse") return m.probability.clone();
+  ADD_FAILURE() << "no coarse score map";
+  return {};
 }
 
 // The swap ablation's parts (issue #9): each one done MDNet_N's way still
-// tracks, deterministically, and changes the boxes. Forwarding every
-// patch costs ~5 ms each, so a short scene and few samples.
+// tracks, deterministically, and changes what it does: the boxes, or, for
+// the coarse grid forwarded (whose vote the easy synthetic target may leave
+// where the map's was), the grid's scores. Forwarding every patch costs
+// ~5 ms each, so a short scene and few samples.
 TEST(CnnTrackers, IlnetSwapAblationOptionsTrackDeterministically) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
   SyntheticScene scene = scene_for_cnn();
@@ -379,7 +398,15 @@ TEST(CnnTrackers, IlnetSwapAblationOptionsTrackDeterministically) {
   for (const char* option : {"forward_candidates", "forward_fine_candidates", "forward_samples"}) {
     auto params = light;
     params[option] = "true";
-    EXPECT_TRUE(any_box_differs(plain, tracked_deterministically(scene, params))) << option << "=true changes no box";
+    const auto swapped = tracked_deterministically(scene, params);
+    if (std::string(option) != "forward_candidates") {
+      EXPECT_TRUE(any_box_differs(plain, swapped)) << option << "=true changes no box";
+      continue;
+    }
+    cv::Mat interpolated = coarse_map_of_frame_2(scene, light), forwarded = coarse_map_of_frame_2(scene, params);
+    ASSERT_EQ(interpolated.size(), forwarded.size());
+    cv::patchNaNs(interpolated, -1), cv::patchNaNs(forwarded, -1);
+    EXPECT_GT(cv::norm(interpolated, forwarded, cv::NORM_INF), 1e-4) << "forward_candidates=true scores the grid alike";
   }
 }
 

@@ -47,7 +47,6 @@ struct Region {
   void patch_feature(double x, double y, float* out, double ax = 1, double ay = 1) const;
 };
 
-
 // Warps a region of `frame` into a network input of `input` pixels: image
 // point `center` to the input's centre, `sx`, `sy` network pixels per image
 // pixel; outside the frame mid-grey (128), as py-MDNet pads its crops (a
