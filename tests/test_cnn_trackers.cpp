@@ -318,18 +318,20 @@ bool any_box_differs(const std::vector<TrackResult>& a, const std::vector<TrackR
 }
 
 // The first-frame maps at fewer alignments than the default 4 (init_phases;
-// 1: the paper's single forward), and at 3 (the only count that shifts
-// across but not down): the same seeded, deterministic tracking of the
-// synthetic target, and boxes that depend on the count.
-TEST(CnnTrackers, IlnetHalfCellAlignmentsTrackDeterministically) {
+// 1: the paper's single forward), at 3 (the only count that shifts across
+// but not down), and at 8 (the quarter-cell diagonals too): the same seeded,
+// deterministic tracking of the synthetic target, and boxes that depend on
+// the count.
+TEST(CnnTrackers, IlnetSubCellAlignmentsTrackDeterministically) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
   const SyntheticScene scene = scene_for_cnn();
   std::map<std::string, std::vector<TrackResult>> runs;
-  for (const std::string phases : {"1", "2", "3", "4"})
+  for (const std::string phases : {"1", "2", "3", "4", "8"})
     runs[phases] = tracked_deterministically(scene, {{"init_phases", phases}});
   EXPECT_TRUE(any_box_differs(runs["1"], runs["4"])) << "the four alignments train the heads on other samples than one";
+  EXPECT_TRUE(any_box_differs(runs["4"], runs["8"])) << "the quarter-cell alignments add no other samples";
   TrackerOptions o{3};
-  o.params["init_phases"] = "5";
+  o.params["init_phases"] = "9";
   EXPECT_NE(error_of([&] { create_tracker("ilnet", o); }).find("init_phases"), std::string::npos);
 }
 

@@ -97,13 +97,14 @@ struct IlnetParams : OnlineParams {
   // jogger into the positives (Jogging-1 0.647 -> 0.279): 0.663 -> 0.645.
   int map_input = 139;
   // The first frame's maps (139x139 at every scale, and the search-region
-  // map) are forwarded this many times (1: once, the paper; at most 4), the
+  // map) are forwarded this many times (1: once, the paper; at most 8), the
   // k-th copy's crops shifted by half a scale-1 cell diagonally, across,
-  // then down, and the training samples are spread over them. A stride-16
-  // network is not shift-invariant: interpolating one map gives the heads
-  // only blends of the cells of one alignment, while a later frame shows the
-  // target at any alignment to its cells. Development set, 3 seeds: see
-  // jump_hold.
+  // then down, then (copies 5-8) by the quarter-cell diagonals, and the
+  // training samples are spread over them. A stride-16 network is not
+  // shift-invariant: interpolating one map gives the heads only blends of
+  // the cells of one alignment, while a later frame shows the target at any
+  // alignment to its cells. Development set, 3 seeds: see jump_hold; 8
+  // copies 0.663 -> 0.659, level, for twice the first-frame forwards.
   int init_phases = 4;
   // Besides those, the first frame's maps are forwarded this many times more
   // from a copy of the frame blurred around the target (a Gaussian of

@@ -29,8 +29,10 @@ cv::Mat blurred_around_target(const cv::Mat& frame, const Box& target, const Iln
 
 FirstFrameMaps forward_first_frame_maps(Backbone& net, const cv::Mat& frame, const Box& target,
                                         const IlnetParams& p) {
-  static constexpr double kPhaseShifts[4][2] = {{0, 0}, {0.5, 0.5}, {0.5, 0}, {0, 0.5}};
-  const int phases = std::clamp(p.init_phases, 1, 4);
+  // Half-cell shifts first, then the quarter-cell diagonals.
+  static constexpr double kPhaseShifts[8][2] = {{0, 0},       {0.5, 0.5},   {0.5, 0},     {0, 0.5},
+                                                {0.25, 0.25}, {0.75, 0.75}, {0.25, 0.75}, {0.75, 0.25}};
+  const int phases = std::clamp(p.init_phases, 1, 8);
   const int copies = phases + std::clamp(p.init_blur_copies, 0, 4);
   FirstFrameMaps maps;
   cv::Mat blurred;

@@ -114,7 +114,7 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
     f.push_back(field<P>("init_phases",
                          "first-frame maps forwarded this many times (1: once, the paper's), each next one shifted by "
                          "half a cell",
-                         &P::init_phases, {1, 4}));
+                         &P::init_phases, {1, 8}));
     f.push_back(field<P>("init_blur_copies",
                          "first-frame maps forwarded this many times more from the frame blurred around the target",
                          &P::init_blur_copies, {0, 4}));
