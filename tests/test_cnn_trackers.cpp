@@ -361,7 +361,8 @@ TEST(CnnTrackers, IlnetMeasuredOptionsTrackDeterministically) {
   EXPECT_TRUE(any_box_differs(plain, mixed_localisation)) << "init_localisation_like_search=true changes no box";
   const auto larger = tracked_deterministically(scene, {{"init_phases", "2"}, {"map_input", "171"}});
   EXPECT_TRUE(any_box_differs(plain, larger)) << "map_input=171 changes no box";
-  for (const auto& [name, value] : std::map<std::string, std::string>{{"init_blur_copies", "5"}, {"map_input", "300"}}) {
+  const std::map<std::string, std::string> out_of_range = {{"init_blur_copies", "5"}, {"map_input", "300"}};
+  for (const auto& [name, value] : out_of_range) {
     TrackerOptions o{3};
     o.params[name] = value;
     EXPECT_NE(error_of([&] { create_tracker("ilnet", o); }).find(name), std::string::npos) << name;
@@ -397,19 +398,20 @@ TEST(CnnTrackers, IlnetSwapAblationOptionsTrackDeterministically) {
       {"update_positives", "10"},   {"update_negatives", "20"},
       {"update_localisation", "10"}};
   const auto plain = tracked_deterministically(scene, light);
-  for (const char* option : {"forward_candidates", "forward_fine_candidates", "forward_samples"}) {
+  auto with = [&](const char* option) {
     auto params = light;
     params[option] = "true";
-    const auto swapped = tracked_deterministically(scene, params);
-    if (std::string(option) != "forward_candidates") {
-      EXPECT_TRUE(any_box_differs(plain, swapped)) << option << "=true changes no box";
-      continue;
-    }
-    cv::Mat interpolated = coarse_map_of_frame_2(scene, light), forwarded = coarse_map_of_frame_2(scene, params);
-    ASSERT_EQ(interpolated.size(), forwarded.size());
-    cv::patchNaNs(interpolated, -1), cv::patchNaNs(forwarded, -1);
-    EXPECT_GT(cv::norm(interpolated, forwarded, cv::NORM_INF), 1e-4) << "forward_candidates=true scores the grid alike";
-  }
+    return params;
+  };
+  tracked_deterministically(scene, with("forward_candidates"));
+  for (const char* option : {"forward_fine_candidates", "forward_samples"})
+    EXPECT_TRUE(any_box_differs(plain, tracked_deterministically(scene, with(option))))
+        << option << "=true changes no box";
+  cv::Mat interpolated = coarse_map_of_frame_2(scene, light);
+  cv::Mat forwarded = coarse_map_of_frame_2(scene, with("forward_candidates"));
+  ASSERT_EQ(interpolated.size(), forwarded.size());
+  cv::patchNaNs(interpolated, -1), cv::patchNaNs(forwarded, -1);
+  EXPECT_GT(cv::norm(interpolated, forwarded, cv::NORM_INF), 1e-4) << "forward_candidates=true scores the grid alike";
 }
 
 TEST(CnnTrackers, TypedFactoriesCheckTheParameterRanges) {

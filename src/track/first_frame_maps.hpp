@@ -36,8 +36,9 @@ struct FirstFrameMaps {
 
 // Requires a target box inside `frame` (OnlineTracker::begin checks it).
 // Guarantees near.size() == wide.size() >= 1: copy k < init_phases (clamped
-// to 1..4) is the frame at the k-th alignment, its crops shifted by
-// (0, 0), (1/2, 1/2), (1/2, 0), (0, 1/2) of a scale-1 cell; then
+// to 1..8) is the frame at the k-th alignment, its crops shifted by
+// (0, 0), (1/2, 1/2), (1/2, 0), (0, 1/2), (1/4, 1/4), (3/4, 3/4),
+// (1/4, 3/4), (3/4, 1/4) of a scale-1 cell; then
 // init_blur_copies (clamped to 0..4) copies of the frame blurred around the
 // target by init_blur_sigma network pixels, at the first alignments again.
 FirstFrameMaps forward_first_frame_maps(Backbone& net, const cv::Mat& frame, const Box& target,

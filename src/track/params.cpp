@@ -112,8 +112,8 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
     f.push_back(field<P>("map_input", "first-frame and fine-step maps' input size in pixels (139: the paper's)",
                          &P::map_input, {107, 299}));
     f.push_back(field<P>("init_phases",
-                         "first-frame maps forwarded this many times (1: once, the paper's), each next one shifted by "
-                         "half a cell",
+                         "first-frame maps forwarded this many times (1: once, the paper's), the next three shifted by "
+                         "half a cell, the last four by quarter-cell diagonals",
                          &P::init_phases, {1, 8}));
     f.push_back(field<P>("init_blur_copies",
                          "first-frame maps forwarded this many times more from the frame blurred around the target",
