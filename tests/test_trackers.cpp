@@ -172,3 +172,94 @@ TEST(Run, CountsLostFramesAndReacquisitions) {
   EXPECT_EQ(j.at("summary").at("reacquisitions").get<int>(), 2);
   EXPECT_EQ(j.at("summary").at("lost_frames").get<int>(), 3);
 }
+
+namespace {
+
+// A tracker with two score maps a frame: "coarse" holding p, a NaN cell
+// (no candidate) and p / 2; "empty" holding only NaN cells.
+class MappedTracker : public Tracker, public TrackerDiagnostics {
+ public:
+  explicit MappedTracker(std::vector<float> best) : best_(std::move(best)) {}
+  void init(const cv::Mat&, const Box& box) override { box_ = box, next_ = 0, maps_.clear(); }
+  TrackResult update(const cv::Mat&) override {
+    const float p = best_.at(next_++);
+    cv::Mat coarse = (cv::Mat_<float>(1, 3) << p / 2, std::nanf(""), p);
+    maps_ = {{"coarse", coarse, box_}, {"empty", cv::Mat(2, 2, CV_32F, cv::Scalar(std::nanf(""))), box_}};
+    return {box_, 0.5, p > 0.5f};
+  }
+  std::string name() const override { return "mapped"; }
+  bool provides_score() const override { return true; }
+  const TrackerDiagnostics* diagnostics() const override { return this; }
+  StageTimes stage_times() const override { return {}; }
+  std::vector<ScoreMap> score_maps() const override { return maps_; }
+
+ private:
+  std::vector<float> best_;
+  std::size_t next_ = 0;
+  Box box_;
+  std::vector<ScoreMap> maps_;
+};
+
+}  // namespace
+
+// Each frame's stats name the best candidate of every score map that had one.
+TEST(Run, StatsRecordEachScoreMapsBestCandidate) {
+  MappedTracker tracker({0.043f, 0.75f});
+  GreyFrames frames(3);
+  TempDir dir;
+  RunOptions options;
+  options.stats_out = dir / "stats.json";
+  const RunSummary s = run_tracker(tracker, frames, {10, 10, 20, 20}, options);
+  ASSERT_EQ(s.frames.size(), 3u);
+  EXPECT_TRUE(s.frames[0].best_candidate.empty());  // frame 1 is given
+  ASSERT_EQ(s.frames[1].best_candidate.size(), 1u);  // the all-NaN map has no candidate
+  EXPECT_EQ(s.frames[1].best_candidate[0].first, "coarse");
+  EXPECT_FLOAT_EQ(float(s.frames[1].best_candidate[0].second), 0.043f);
+  const auto j = nlohmann::json::parse(read_file(dir / "stats.json"));
+  const auto& per_frame = j.at("per_frame");
+  EXPECT_FALSE(per_frame[0].contains("best_candidate"));
+  EXPECT_NEAR(per_frame[1].at("best_candidate").at("coarse").get<double>(), 0.043, 1e-6);
+  EXPECT_NEAR(per_frame[2].at("best_candidate").at("coarse").get<double>(), 0.75, 1e-6);
+  EXPECT_FALSE(per_frame[2].at("best_candidate").contains("empty"));
+}
+
+namespace {
+
+class SceneFrames : public FrameSource {
+ public:
+  explicit SceneFrames(const SyntheticScene& scene) : scene_(scene) {}
+  bool next(cv::Mat& frame) override {
+    if (given_ == scene_.frames) return false;
+    frame = scene_.frame(given_++);
+    return true;
+  }
+  std::optional<std::size_t> size() const override { return std::size_t(scene_.frames); }
+
+ private:
+  SyntheticScene scene_;
+  int given_ = 0;
+};
+
+}  // namespace
+
+// ILNET's stats carry its coarse grid's and fine step's best candidates.
+TEST(Run, IlnetStatsRecordCoarseAndFineBestCandidates) {
+  SyntheticScene scene;
+  scene.frames = 4;
+  auto tracker = create_tracker("ilnet", TrackerOptions{1});
+  SceneFrames frames(scene);
+  TempDir dir;
+  RunOptions options;
+  options.stats_out = dir / "stats.json";
+  run_tracker(*tracker, frames, scene.box(0), options);
+  const auto j = nlohmann::json::parse(read_file(dir / "stats.json"));
+  for (std::size_t f = 1; f < j.at("per_frame").size(); ++f) {
+    const auto& best = j.at("per_frame")[f].at("best_candidate");
+    ASSERT_TRUE(best.contains("coarse")) << "frame " << f + 1;
+    EXPECT_GE(best.at("coarse").get<double>(), 0.0);
+    EXPECT_LE(best.at("coarse").get<double>(), 1.0);
+    if (j.at("per_frame")[f].at("located").get<bool>()) {
+      EXPECT_TRUE(best.contains("fine")) << "frame " << f + 1;
+    }
+  }
+}

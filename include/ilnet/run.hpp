@@ -19,6 +19,12 @@ struct FrameStat {
   std::optional<double> score;   // empty when the tracker gives none
   bool located = true;
   double ms = 0;                 // wall time of init (frame 1) or update
+  // The highest object probability among the candidates of each of the
+  // frame's score maps (Tracker::diagnostics()->score_maps(); ILNET:
+  // "coarse", "fine"), so a loss can be read from the stats: a frame whose
+  // best coarse candidate is far below 0.5 had no candidate the head knew.
+  // Empty for trackers without score maps and for frame 1.
+  std::vector<std::pair<std::string, double>> best_candidate;
 };
 
 struct RunSummary {

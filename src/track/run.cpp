@@ -139,11 +139,32 @@ std::string signal_name(int sig) {
   return "signal " + std::to_string(sig);
 }
 
+// Each score map's highest probability, NaN cells (no candidate) skipped;
+// a map without any candidate is left out.
+std::vector<std::pair<std::string, double>> best_candidates(const std::vector<ScoreMap>& maps) {
+  std::vector<std::pair<std::string, double>> best;
+  for (const ScoreMap& m : maps) {
+    double top = -1;
+    for (int r = 0; r < m.probability.rows; ++r)
+      for (int c = 0; c < m.probability.cols; ++c) {
+        const float p = m.probability.at<float>(r, c);
+        if (!std::isnan(p) && p > top) top = p;
+      }
+    if (top >= 0) best.emplace_back(m.name, top);
+  }
+  return best;
+}
+
 nlohmann::json stats_json(const RunSummary& s, const Tracker& tracker, const RunOptions& options) {
   nlohmann::json frames = nlohmann::json::array();
   for (const auto& f : s.frames) {
     nlohmann::json jf = {{"frame", f.frame}, {"located", f.located}, {"ms", std::round(f.ms * 1000) / 1000}};
     jf["score"] = f.score ? nlohmann::json(*f.score) : nlohmann::json(nullptr);
+    if (!f.best_candidate.empty()) {
+      nlohmann::json best = nlohmann::json::object();
+      for (const auto& [map, p] : f.best_candidate) best[map] = std::round(p * 1e6) / 1e6;
+      jf["best_candidate"] = best;
+    }
     frames.push_back(jf);
   }
   nlohmann::json summary = {{"frames", s.frames.size()},
@@ -281,6 +302,7 @@ RunSummary run_tracker(Tracker& tracker, FrameSource& frames, const Box& initial
         stat.score = r.score;
         stat.located = r.located;
         box = r.box;
+        if (const TrackerDiagnostics* d = tracker.diagnostics()) stat.best_candidate = best_candidates(d->score_maps());
       }
       const auto& ranges = options.score_map_frames;
       if (!options.score_map_dir.empty() &&
