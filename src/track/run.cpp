@@ -139,21 +139,12 @@ std::string signal_name(int sig) {
   return "signal " + std::to_string(sig);
 }
 
-// Each score map's highest probability, NaN cells (no candidate) skipped;
-// a map without any candidate, or not of CV_32F as ScoreMap requires, is
+// Each score map's highest probability; a map without any candidate is
 // left out.
 std::vector<std::pair<std::string, double>> best_candidates(const std::vector<ScoreMap>& maps) {
   std::vector<std::pair<std::string, double>> best;
-  for (const ScoreMap& m : maps) {
-    if (m.probability.type() != CV_32F) continue;
-    double top = -1;
-    for (int r = 0; r < m.probability.rows; ++r)
-      for (int c = 0; c < m.probability.cols; ++c) {
-        const float p = m.probability.at<float>(r, c);
-        if (!std::isnan(p) && p > top) top = p;
-      }
-    if (top >= 0) best.emplace_back(m.name, top);
-  }
+  for (const ScoreMap& m : maps)
+    if (const auto range = probability_range(m)) best.emplace_back(m.name, range->second);
   return best;
 }
 

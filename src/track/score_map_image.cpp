@@ -10,6 +10,15 @@
 
 namespace ilnet {
 
+std::optional<std::pair<double, double>> probability_range(const ScoreMap& map) {
+  if (map.probability.empty()) return std::nullopt;
+  const cv::Mat candidates = map.probability == map.probability;  // NaN != NaN: cells without a candidate
+  if (cv::countNonZero(candidates) == 0) return std::nullopt;
+  double lo = 0, hi = 0;
+  cv::minMaxIdx(map.probability, &lo, &hi, nullptr, nullptr, candidates);
+  return std::pair{lo, hi};
+}
+
 cv::Mat draw_score_map(const cv::Mat& frame, const ScoreMap& map, const Box& box) {
   cv::Mat out = frame.clone();
   const cv::Rect image(0, 0, out.cols, out.rows);
@@ -34,8 +43,7 @@ cv::Mat draw_score_map(const cv::Mat& frame, const ScoreMap& map, const Box& box
     cv::rectangle(out, area, cv::Scalar(255, 255, 255), 1);
   }
   cv::rectangle(out, cv::Rect2d(box.x, box.y, box.w, box.h), cv::Scalar(255, 255, 255), 2);
-  double lo = 0, hi = 0;
-  if (!map.probability.empty()) cv::minMaxIdx(map.probability, &lo, &hi, nullptr, nullptr, map.probability == map.probability);
+  const auto [lo, hi] = probability_range(map).value_or(std::pair{0.0, 0.0});
   const std::string text = cv::format("%s %dx%d: p %.2f..%.2f (blue 0, red 1)", map.name.c_str(),
                                       map.probability.cols, map.probability.rows, lo, hi);
   cv::putText(out, text, {8, 22}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);

@@ -1,6 +1,8 @@
 #pragma once
 // Score maps drawn over their frame: what `ilnet track --score-maps` writes.
 #include <filesystem>
+#include <optional>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -8,6 +10,10 @@
 #include "ilnet/tracker.hpp"
 
 namespace ilnet {
+
+// The lowest and highest probability among the map's candidates (cells
+// that are not NaN); empty when it has none.
+std::optional<std::pair<double, double>> probability_range(const ScoreMap& map);
 
 // The frame with the map's probabilities as a heat overlay on its area (blue
 // 0 .. red 1, cells without a candidate left clear), `box` (0-based) drawn
