@@ -228,6 +228,58 @@ TEST(CnnTrackers, IlnetRedetectsATargetThatReturnsElsewhere) {
   }
 }
 
+// trusted_search: the target is hidden for six frames while a look-alike
+// (its texture, another border) stands 2.1 widths away, beyond the normal
+// search's reach but within the widened one; ILNET, lost, re-acquires the
+// look-alike, a jump it does not trust. When the target comes back where
+// it was trusted, the search of that place finds it again; without it
+// the tracker stays on the look-alike, the target out of its reach.
+TEST(CnnTrackers, IlnetHeldOnALookAlikeSearchesWhereTheTargetWasTrusted) {
+  ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
+  SyntheticScene scene;
+  scene.width = 640, scene.height = 360;
+  scene.start = {0, 0, 1, 1};  // a one-pixel object: the background alone
+  const cv::Mat background = scene.frame(0);
+  cv::Mat object(48, 40, CV_8UC3);
+  cv::RNG rng(11);
+  rng.fill(object, cv::RNG::UNIFORM, 0, 255);
+  cv::Mat look_alike = object.clone();
+  cv::rectangle(object, {2, 2, object.cols - 4, object.rows - 4}, cv::Scalar(250, 30, 30), 2);
+  cv::rectangle(look_alike, {2, 2, look_alike.cols - 4, look_alike.rows - 4}, cv::Scalar(30, 30, 250), 2);
+  const Box target{300, 150, 40, 48};
+  const Box other{384, 150, 40, 48};
+  auto frame_at = [&](int i) {
+    cv::Mat f = background.clone();
+    if (i <= 3 || i >= 10) object.copyTo(f(cv::Rect(int(target.x), int(target.y), 40, 48)));
+    if (i >= 4) look_alike.copyTo(f(cv::Rect(int(other.x), int(other.y), 40, 48)));
+    return f;
+  };
+  for (bool trusted_search : {false, true}) {
+    TrackerOptions options{4};
+    options.params["trusted_search"] = trusted_search ? "true" : "false";
+    auto t = create_tracker("ilnet", options);
+    t->init(frame_at(0), target);
+    bool on_other_while_hidden = false;
+    int back_at = 0;  // first frame index >= 10 located on the target
+    for (int i = 1; i <= 25; ++i) {
+      const TrackResult r = t->update(frame_at(i));
+      const bool on_target = r.located && iou(r.box, target) > 0.5;
+      if (i <= 9) on_other_while_hidden |= r.located && iou(r.box, other) > 0.5;
+      if (i >= 10 && on_target && !back_at) back_at = i;
+      if (back_at && i > back_at) {
+        EXPECT_TRUE(on_target) << "trusted_search " << trusted_search << " frame " << i + 1 << ": back, then off again";
+      }
+    }
+    EXPECT_TRUE(on_other_while_hidden) << "trusted_search " << trusted_search << ": the look-alike was never taken";
+    if (trusted_search) {
+      EXPECT_GE(back_at, 10) << "the target's return was never found";
+      EXPECT_LE(back_at, 12) << "found late, at frame " << back_at + 1;
+    } else {
+      EXPECT_EQ(back_at, 0) << "without the trusted place's search the target is out of reach";
+    }
+  }
+}
+
 // Drift control: a frame whose box jumped more than max_update_jump sizes
 // from the last trusted one stores no samples. The scene moves 3 px a frame
 // (0.075 widths): with the default bound every confident frame is collected,

@@ -12,6 +12,7 @@
 #include "nn/models.hpp"
 #include "track/feature_region.hpp"
 #include "track/heads.hpp"
+#include "track/sample_store.hpp"
 #include "track/samples.hpp"
 #include "nn/reference.hpp"
 
@@ -245,6 +246,15 @@ TEST(Heads, RankingMarginAgreesWithMargin) {
   int common = 0;
   for (int i : a) common += int(b.count(i));
   EXPECT_GE(common, top * 9 / 10);
+  // Rows prepared once score as the same rows unprepared, in any window.
+  Mlp::RankingRows prepared;
+  mlp.prepare_ranking(rows.data(), n, prepared);
+  EXPECT_EQ(mlp.ranking_margin(prepared, 0, n, 1), fast);
+  const std::vector<const float*> window(rows.begin() + 100, rows.begin() + 300);
+  EXPECT_EQ(mlp.ranking_margin(prepared, 100, 200, 1), mlp.ranking_margin(window.data(), 200, 1));
+  EXPECT_TRUE(mlp.ranking_margin(prepared, n, 0, 1).empty());
+  EXPECT_THROW(mlp.ranking_margin(prepared, n - 10, 11, 1), Error);
+  EXPECT_THROW(mlp.ranking_margin(prepared, -1, 5, 1), Error);
   if (!Mlp::bf16_ranking()) {  // then it is margin() of the rows gathered in their order, bit for bit
     std::vector<float> gathered(std::size_t(n) * in);
     for (int i = 0; i < n; ++i) std::copy(rows[i], rows[i] + in, gathered.data() + std::size_t(i) * in);
@@ -281,6 +291,33 @@ TEST(Samples, HonourIouBoundsAndAreSeeded) {
       std::mt19937_64 again(9);
       EXPECT_EQ(boxes, draw_samples(target, 200, p, {320, 240}, lo, hi, again));
     }
+}
+
+// A memory keeping part of a set ordered by class keeps every class.
+TEST(Samples, AppendSpreadKeepsEveryClassOfAnOrderedSet) {
+  Samples ordered(2);
+  for (int cls = 0; cls < 5; ++cls)
+    for (int k = 0; k < 100; ++k) {
+      float* r = ordered.grow(1);
+      r[0] = float(cls), r[1] = float(k);
+      ordered.labels.push_back(cls);
+    }
+  Samples kept(2);
+  kept.append_spread(ordered, 50);
+  ASSERT_EQ(kept.count(), 50u);
+  ASSERT_EQ(kept.labels.size(), 50u);
+  for (int cls = 0; cls < 5; ++cls) EXPECT_EQ(std::count(kept.labels.begin(), kept.labels.end(), cls), 10);
+  for (std::size_t i = 0; i < kept.count(); ++i) {
+    EXPECT_EQ(kept.row(i)[0], float(kept.labels[i])) << "rows travel with their labels";
+    EXPECT_EQ(kept.row(i)[1], float((i % 10) * 10));
+  }
+  Samples all(2);
+  all.append_spread(ordered, 1000);  // more than there are: every row once, in order
+  EXPECT_EQ(all.rows, ordered.rows);
+  EXPECT_EQ(all.labels, ordered.labels);
+  Samples none(2);
+  none.append_spread(ordered, 0);
+  EXPECT_EQ(none.count(), 0u);
 }
 
 // py-MDNet's aspect: width and height each vary by up to the factor, on their own.

@@ -38,6 +38,16 @@ TEST(Factory, ParametersAreCheckedByNameAndValue) {
   EXPECT_NE(error_with("ilnet", {{"fine_grid", "4x"}}).find("got '4x'"), std::string::npos);
   EXPECT_NE(error_with("ilnet", {{"fine_scale", "nan"}}).find("expected a number from 1 to 2"), std::string::npos);
   EXPECT_NE(error_with("ilnet", {{"keep_first_frame", "yes"}}).find("expected true or false"), std::string::npos);
+  // Lists: comma-separated, each value range-checked.
+  EXPECT_EQ(error_with("ilnet", {{"init_scales", "1,1.2,0.8,1.6"}}), "");
+  EXPECT_NE(error_with("ilnet", {{"init_scales", ""}}).find("parameter init_scales: expected a number"), std::string::npos);
+  EXPECT_NE(error_with("ilnet", {{"init_scales", "1,,1.2"}}).find("got ''"), std::string::npos);
+  EXPECT_NE(error_with("ilnet", {{"init_scales", "1,9"}}).find("expected a number from 0.3 to 3, got '9'"),
+            std::string::npos);
+  EXPECT_NE(error_with("ilnet", {{"init_scales", "1,1.2,"}}).find("got ''"), std::string::npos);
+  for (const char* one_sided : {"1", "1,1.2", "0.8,1", "2"})
+    EXPECT_NE(error_with("ilnet", {{"init_scales", one_sided}}).find("expected scales below and above 1"),
+              std::string::npos) << one_sided;
   EXPECT_NE(error_with("ilnet", {{"init_localisation_per_class", "0"}}).find("init_localisation_per_class: expected"),
             std::string::npos);
   EXPECT_NE(error_with("ilnet", {{"update_localisation", "4"}}).find("update_localisation: expected"), std::string::npos);

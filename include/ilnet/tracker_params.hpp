@@ -10,7 +10,12 @@
 
 namespace ilnet {
 
-// How training samples and candidates are drawn (py-MDNet's SampleGenerator).
+// How training samples and candidates are drawn (MDNet's generators). Sizes
+// vary as in MATLAB MDNet's gen_samples, 1.05^(scale * r); py-MDNet's
+// SampleGenerator takes its scale as the base instead (size * scale^r), so
+// its values (positives 1.3, negatives 1.6, regression 1.6) span wider
+// sizes there than the same numbers here (README, The ILNET tracker:
+// measured, and not better here).
 enum class SampleKind {
   kGaussian,  // centre + trans * mean(w, h) * clip(N(0, .5), -1, 1); size * 1.05^(scale * clip(N(0, .5), -1, 1))
   kUniform,   // centre + trans * mean(w, h) * U(-1, 1); size * 1.05^(scale * U(-1, 1))
@@ -212,6 +217,15 @@ struct IlnetParams : OnlineParams {
   // Development set, 3 seeds, with init_phases = 4: AUC 0.646 -> 0.663,
   // seq. std 0.033 -> 0.016 (either alone: 0.640 / 0.643).
   int jump_hold = 20;
+  // While held after a re-detection (the loss ended far from the last
+  // trusted box, not yet accepted), each frame also searches the place of
+  // the last trusted box, and its candidates win when the best of them
+  // scores higher: the target that an occlusion hid while a look-alike was
+  // re-acquired mostly comes back there. (Held after a jump while tracked,
+  // as a fast target jumps, the search stays where the box is.) Development
+  // set, 6 seeds: AUC 0.650 -> 0.659, P@20 0.864 -> 0.880 (Jogging-1 seeds
+  // 3-5 0.436 -> 0.667; Deer -0.015).
+  bool trusted_search = true;
   // Swap ablation (issue #9): each of ILNET's parts replaced by MDNet_N's.
   // All off (true for the two steps) is ILNET; none is meant for tracking.
   bool forward_candidates = false;       // the coarse grid candidates' features forwarded as patches, not interpolated

@@ -214,31 +214,42 @@ std::vector<float> Mlp::margin(const float* x, int n, int k) const {
   return margins_of(z_, n, classes(), k);
 }
 
-std::vector<float> Mlp::ranking_margin(const float* const* rows, int n, int k) const {
+void Mlp::prepare_ranking(const float* const* rows, int n, RankingRows& out) const {
   const int in = inputs();
-  if (!bf16_ranking()) {
-    std::vector<float> x(std::size_t(std::max(n, 0)) * in);
-    for (int i = 0; i < n; ++i) std::copy(rows[i], rows[i] + in, x.data() + std::size_t(i) * in);
-    return margin(x.data(), n, k);
+  n = std::max(n, 0);
+  out.count = n;
+  const bool bf16 = bf16_ranking();
+  if (bf16) out.bf16.resize(std::size_t(n) * in), out.f32.clear();
+  else out.f32.resize(std::size_t(n) * in), out.bf16.clear();
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    if (bf16) convert_to_bf16(rows[i], in, out.bf16.data() + std::size_t(i) * in);
+    else std::copy(rows[i], rows[i] + in, out.f32.data() + std::size_t(i) * in);
   }
+}
+
+std::vector<float> Mlp::ranking_margin(const float* const* rows, int n, int k) const {
+  prepare_ranking(rows, n, ranking_scratch_);
+  return ranking_margin(ranking_scratch_, 0, ranking_scratch_.count, k);
+}
+
+std::vector<float> Mlp::ranking_margin(const RankingRows& rows, int first, int n, int k) const {
   if (n <= 0) return {};
-  x16_.resize(std::size_t(n) * in);
+  if (first < 0 || first + n > rows.count) throw Error("Mlp::ranking_margin: rows outside the prepared ones");
+  const std::size_t at = std::size_t(first) * inputs();
+  if (!bf16_ranking()) return margin(rows.f32.data() + at, n, k);
   for (int l = 0; l < 2; ++l) w16_[l].resize(layers_[l].w.size());
 #pragma omp parallel
-  {
+  for (int l = 0; l < 2; ++l) {
+    const int out = layers_[l].out, cols = layers_[l].in;
 #pragma omp for schedule(static) nowait
-    for (int i = 0; i < n; ++i) convert_to_bf16(rows[i], in, x16_.data() + std::size_t(i) * in);
-    for (int l = 0; l < 2; ++l) {
-      const int rows = layers_[l].out, cols = layers_[l].in;
-#pragma omp for schedule(static) nowait
-      for (int r = 0; r < rows; ++r)
-        convert_to_bf16(layers_[l].w.data() + std::size_t(r) * cols, cols, w16_[l].data() + std::size_t(r) * cols);
-    }
+    for (int r = 0; r < out; ++r)
+      convert_to_bf16(layers_[l].w.data() + std::size_t(r) * cols, cols, w16_[l].data() + std::size_t(r) * cols);
   }
   h16_.resize(std::size_t(n) * layers_[0].out);
   h2_.resize(std::size_t(n) * layers_[1].out);
   z_.resize(std::size_t(n) * classes());
-  affine(0, x16_.data(), n, true, true, true, h16_.data());
+  affine(0, rows.bf16.data() + at, n, true, true, true, h16_.data());
   affine(1, h16_.data(), n, true, true, false, h2_.data());
   affine(2, h2_.data(), n, false, false, false, z_.data());
   return margins_of(z_, n, classes(), k);

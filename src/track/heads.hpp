@@ -46,6 +46,20 @@ class Mlp {
   // CPU has native bfloat16 dot products (about twice as fast), in float
   // otherwise. Guarantees: within ~2% of margin()'s spread of the margins.
   std::vector<float> ranking_margin(const float* const* rows, int n, int k) const;
+  // Rows converted once into ranking_margin()'s input format (bfloat16
+  // where bf16_ranking(), else float), one after another, for scoring many
+  // windows of them without converting each time (hard negative mining).
+  struct RankingRows {
+    std::vector<std::uint16_t> bf16;
+    std::vector<float> f32;
+    int count = 0;
+  };
+  // out = rows[0 .. n-1] in that format; its buffers are reused.
+  void prepare_ranking(const float* const* rows, int n, RankingRows& out) const;
+  // ranking_margin() of prepared rows first .. first + n - 1, the same values
+  // as of the unprepared rows. Requires 0 <= first, first + n <= rows.count,
+  // rows prepared by an Mlp of the same inputs().
+  std::vector<float> ranking_margin(const RankingRows& rows, int first, int n, int k) const;
   // Whether ranking_margin() runs in bfloat16 on this CPU.
   static bool bf16_ranking();
 
@@ -77,7 +91,8 @@ class Mlp {
   // Scratch buffers kept between steps: fresh megabyte allocations cost page
   // faults that dwarf the arithmetic.
   mutable std::vector<float> h1_, h2_, z_, dz_, dh1_, dh2_;
-  mutable std::vector<std::uint16_t> x16_, h16_, w16_[2];
+  mutable std::vector<std::uint16_t> h16_, w16_[2];
+  mutable RankingRows ranking_scratch_;  // ranking_margin() of unprepared rows
   mutable std::vector<std::vector<float>> grads_;
 };
 

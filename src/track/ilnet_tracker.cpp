@@ -33,8 +33,10 @@ class IlnetTracker : public OnlineTracker {
     init_loc_.dim = dim_;
     init_pos_.reserve_touched(p_.init_positives);
     init_loc_.reserve_touched(5 * p_.init_localisation_per_class);
-    init_neg_.reserve_touched(p_.init_close_negatives + scaled_close_negatives() + p_.context_negatives +
-                              p_.init_far_negatives);
+    const int negatives =
+        p_.init_close_negatives + scaled_close_negatives() + p_.context_negatives + p_.init_far_negatives;
+    init_neg_.reserve_touched(negatives);
+    learner_->reserve_negatives(negatives);
   }
   std::string name() const override { return "ilnet"; }
   std::vector<ScoreMap> score_maps() const override { return maps_; }
@@ -45,7 +47,7 @@ class IlnetTracker : public OnlineTracker {
     begin(frame, box);
     frame_ = &frame;
     redetection_.reset();
-    trusted_box_ = box_, held_frames_ = 0;
+    trusted_box_ = box_, held_frames_ = 0, held_since_loss_ = false;
     // IV.B: maps at three fixed scales and the search-region map, at several
     // alignments (first_frame_maps.hpp).
     const FirstFrameMaps maps = forward_first_frame_maps(*net_, frame, box_, p_);
@@ -100,7 +102,7 @@ class IlnetTracker : public OnlineTracker {
     }
     FrameMemory m(dim_);
     m.positives.append(pos, online_.first_frame_positives_kept);
-    m.localisation.append(loc, p_.first_frame_localisation_kept);
+    m.localisation.append_spread(loc, p_.first_frame_localisation_kept);  // loc is ordered by class
     m.negatives.append(neg, online_.first_frame_negatives_kept);  // close negatives come first, in random order
     remember(std::move(m));
   }
@@ -116,7 +118,9 @@ class IlnetTracker : public OnlineTracker {
       return cv::Point2d(cells * box_.w, cells * box_.h);
     });
     ScaleSpace space(box_.w, box_.h);
-    const auto [moved, coarse_margin] = coarse_candidates(frame, search, space);
+    auto [moved, coarse_margin] = coarse_candidates(frame, search, space, "coarse");
+    if (p_.trusted_search && held_since_loss_ && !redetection_.lost())
+      search_trusted_place(frame, space, moved, coarse_margin);
     if (moved.empty()) return lost_frame(0.0, true);
     const auto [box, margin] = p_.fine_step ? fine_step(frame, coarse_location(moved), space)
                                             : std::pair{coarse_location(moved), double(coarse_margin)};
@@ -128,8 +132,10 @@ class IlnetTracker : public OnlineTracker {
       const bool confident = !p_.redetection || score > online_.success_threshold;
       if (!confident) return lost_frame(reported_score, true);
       if (!redetection_.detect(box)) return lost_frame(reported_score, false);
+      held_since_loss_ = true;  // until trusted_update() trusts a box
     }
     const bool trusted = trusted_update(box);
+    if (trusted) held_since_loss_ = false;
     box_ = box;
     TrackResult result;
     result.box = box_;
@@ -171,6 +177,21 @@ class IlnetTracker : public OnlineTracker {
     if (jump > p_.max_update_jump && (p_.jump_hold <= 0 || held_frames_++ < p_.jump_hold)) return false;
     trusted_box_ = box, held_frames_ = 0;
     return true;
+  }
+
+  // Drift control (IlnetParams::trusted_search): while the box that a
+  // re-detection found is held away from the last trusted box, the place of
+  // that box is searched as well, and its candidates replace this frame's
+  // when they score higher.
+  void search_trusted_place(const cv::Mat& frame, ScaleSpace& space, std::vector<Box>& moved, float& margin) {
+    const std::vector<Box> here = object_candidates_;
+    ScaleSpace there(box_.w, box_.h);
+    const Redetection::Search at{{trusted_box_.center_x(), trusted_box_.center_y()}, p_.search_input};
+    auto [back, back_margin] = coarse_candidates(frame, at, there, "trusted");
+    if (!back.empty() && (moved.empty() || back_margin > margin))
+      moved = std::move(back), margin = back_margin, space = std::move(there);
+    else
+      object_candidates_ = here;
   }
 
   // The coarse grid's radius in cells for a search input: 6 (13 x 13) at
@@ -223,7 +244,7 @@ class IlnetTracker : public OnlineTracker {
   // coarse_top), each moved as the localisation head says; and the best
   // candidate's margin.
   std::pair<std::vector<Box>, float> coarse_candidates(const cv::Mat& frame, const Redetection::Search& search,
-                                                      ScaleSpace& space) {
+                                                      ScaleSpace& space, const char* map_name) {
     StageTimer t(times_, stage::kCandidates);
     const cv::Point2d at = search.centre;
     Region region = forward_regions(*net_, frame, at, box_.w, box_.h, {1.0}, {search.input, search.input})[0];
@@ -253,7 +274,7 @@ class IlnetTracker : public OnlineTracker {
     const Samples& feats = candidate_features(space, grid, p_.forward_candidates);
     const auto obj = learner_->object_margin(feats);
     if (!cells.empty())
-      add_map("coarse", 2 * radius + 1, 2 * radius + 1, cells, obj,
+      add_map(map_name, 2 * radius + 1, 2 * radius + 1, cells, obj,
               {top_left.x, top_left.y, bottom_right.x - top_left.x, bottom_right.y - top_left.y});
     std::vector<float> loc_logits(feats.count() * 5);
     learner_->localisation()->logits(feats.rows.data(), int(feats.count()), loc_logits.data());
@@ -395,6 +416,7 @@ class IlnetTracker : public OnlineTracker {
   double cell_jump_ = 16;  // network pixels between cells of the backbone
   Box trusted_box_;        // the last box judged trusted (drift control; stores samples if confident)
   int held_frames_ = 0;    // located frames since, away from it
+  bool held_since_loss_ = false;  // held, and the box away from it came from a re-detection
 };
 
 }  // namespace

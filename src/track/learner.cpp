@@ -19,10 +19,17 @@ HeadLearner::HeadLearner(const LearnerParams& params, int dim, std::uint64_t see
   std::vector<float> zeros(pool * dim_, 0.f);
   std::vector<int> labels(pool, 0);
   std::vector<const float*> rows(pool, zeros.data());
-  object_->ranking_margin(rows.data(), int(pool), 1);
+  object_->prepare_ranking(rows.data(), int(pool), ranked_);
+  object_->ranking_margin(ranked_, 0, int(pool), 1);
   object_->train_step(zeros.data(), labels.data(), p_.batch_positives + p_.batch_negatives, warm_sgd);
   if (localisation_) localisation_->train_step(zeros.data(), labels.data(), p_.batch_localisation, warm_sgd);
   reset(seed);  // the warm-up steps moved the weights
+}
+
+void HeadLearner::reserve_negatives(std::size_t n) {
+  const std::vector<float> zeros(dim_, 0.f);
+  const std::vector<const float*> rows(n + std::size_t(std::max(p_.negative_candidates, 1)), zeros.data());
+  object_->prepare_ranking(rows.data(), int(rows.size()), ranked_);
 }
 
 void HeadLearner::reset(std::uint64_t seed) {
@@ -43,7 +50,13 @@ void HeadLearner::train_object(const RowSet& pos, const RowSet& neg, int iterati
   std::size_t pos_at = 0, neg_at = 0;
   const std::size_t n_cand = std::min<std::size_t>(p_.negative_candidates, neg.count());
   const std::size_t n_neg = std::min<std::size_t>(p_.batch_negatives, n_cand);
-  std::vector<const float*> batch_rows, candidates(n_cand);
+  // Iteration it ranks the negatives it * n_cand .. (it + 1) * n_cand - 1 of
+  // the shuffled order, cyclically: prepared once, with the first n_cand
+  // repeated after the last so that every window is contiguous.
+  std::vector<const float*> cyclic(neg_rows);
+  cyclic.insert(cyclic.end(), neg_rows.begin(), neg_rows.begin() + n_cand);
+  object_->prepare_ranking(cyclic.data(), int(cyclic.size()), ranked_);
+  std::vector<const float*> batch_rows;
   std::vector<int> labels;
   std::vector<std::size_t> order(n_cand);
   for (int it = 0; it < iterations; ++it) {
@@ -53,13 +66,14 @@ void HeadLearner::train_object(const RowSet& pos, const RowSet& neg, int iterati
       batch_rows.push_back(pos_rows[pos_at % pos_rows.size()]);
       labels.push_back(1);
     }
-    for (std::size_t k = 0; k < n_cand; ++k, ++neg_at) candidates[k] = neg_rows[neg_at % neg_rows.size()];
-    const auto score = object_->ranking_margin(candidates.data(), int(n_cand), 1);
+    const std::size_t first = neg_at % neg_rows.size();
+    neg_at += n_cand;
+    const auto score = object_->ranking_margin(ranked_, int(first), int(n_cand), 1);
     std::iota(order.begin(), order.end(), 0);
     std::partial_sort(order.begin(), order.begin() + n_neg, order.end(),
                       [&](std::size_t a, std::size_t b) { return score[a] > score[b]; });
     for (std::size_t k = 0; k < n_neg; ++k) {
-      batch_rows.push_back(candidates[order[k]]);
+      batch_rows.push_back(cyclic[first + order[k]]);
       labels.push_back(0);
     }
     object_->train_step(gather(batch_rows), labels.data(), int(labels.size()), sgd);

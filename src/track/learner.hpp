@@ -21,6 +21,10 @@ class HeadLearner {
   // for the training batch sizes now, not while tracking.
   HeadLearner(const LearnerParams& params, int dim, std::uint64_t seed, bool localisation, const SgdParams& warm_sgd);
 
+  // Memory for mining among up to n negatives, touched now rather than
+  // while tracking (fresh memory costs page faults).
+  void reserve_negatives(std::size_t n);
+
   // Both heads as new ones of this seed.
   void reset(std::uint64_t seed);
 
@@ -48,6 +52,7 @@ class HeadLearner {
   int dim_;
   std::unique_ptr<Mlp> object_, localisation_;
   std::vector<float> batch_;
+  Mlp::RankingRows ranked_;  // train_object()'s negatives, prepared for ranking
 };
 
 }  // namespace ilnet::track

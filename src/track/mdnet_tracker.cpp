@@ -14,6 +14,7 @@ class MdnetTracker : public OnlineTracker {
       : OnlineTracker(p, seed, false, {{kPatchInput, p.batch_forward}}, std::move(model)), p_(p) {
     init_pos_.reserve_touched(p_.init_positives);
     init_neg_.reserve_touched(p_.init_negatives);
+    learner_->reserve_negatives(p_.init_negatives);
   }
   std::string name() const override { return "mdnet"; }
 

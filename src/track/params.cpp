@@ -1,5 +1,6 @@
 #include "params.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -51,6 +52,25 @@ void parse(const std::string& text, double& out, Range r) {
     throw Error("expected a number from " + show(r.lo) + " to " + show(r.hi) + ", got '" + text + "'");
   out = v;
 }
+// A comma-separated list of reals, each within [lo, hi].
+void parse(const std::string& text, std::vector<double>& out, Range r) {
+  std::vector<double> values;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', start);
+    double v = 0;
+    parse(text.substr(start, comma - start), v, r);
+    values.push_back(v);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  out = std::move(values);
+}
+std::string show(const std::vector<double>& v) {
+  std::string out;
+  for (double x : v) out += (out.empty() ? "" : ",") + show(x);
+  return out;
+}
 void parse(const std::string& text, bool& out, Range) {
   if (text == "true" || text == "1" || text == "on") out = true;
   else if (text == "false" || text == "0" || text == "off") out = false;
@@ -90,6 +110,14 @@ void online_fields(std::vector<Field<P>>& f) {
   f.push_back({"box_regression_aspect", "its training boxes' width and height each vary by this factor (1: aspect kept)",
                [](const P& p) { return show(p.box_regression_rule.sampler.aspect); },
                [](P& p, const std::string& text) { parse(text, p.box_regression_rule.sampler.aspect, {1, 2}); }});
+  f.push_back({"box_regression_scale",
+               "its training boxes' sizes vary by 1.05^(this x U(-1, 1)) (py-MDNet's 1.5^U: 8.3), within the "
+               "first frame's maps",
+               [](const P& p) { return show(p.box_regression_rule.sampler.scale); },
+               [](P& p, const std::string& text) { parse(text, p.box_regression_rule.sampler.scale, {0, 20}); }});
+  f.push_back({"positive_scale", "positives' sizes vary by 1.05^(this x clip(N(0, 0.5), -1, 1))",
+               [](const P& p) { return show(p.positives.sampler.scale); },
+               [](P& p, const std::string& text) { parse(text, p.positives.sampler.scale, {0, 20}); }});
 }
 
 const std::vector<Field<IlnetParams>>& ilnet_fields() {
@@ -115,6 +143,23 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
                          "first-frame maps forwarded this many times (1: once, the paper's), the next three shifted by "
                          "half a cell, the last four by quarter-cell diagonals",
                          &P::init_phases, {1, 8}));
+    f.push_back({"init_scales",
+                 "first-frame maps' scales, comma-separated, some below 1 and some above (samples of other sizes "
+                 "lie between the smallest and the largest)",
+                 [](const P& p) { return show(p.init_scales); },
+                 [](P& p, const std::string& text) {
+                   std::vector<double> scales;
+                   parse(text, scales, {0.3, 3});
+                   const auto [lo, hi] = std::minmax_element(scales.begin(), scales.end());
+                   if (!(*lo < 1 && *hi > 1))
+                     throw Error("expected scales below and above 1 (the target's own size between them), got '" +
+                                 text + "'");
+                   p.init_scales = std::move(scales);
+                 }});
+    f.push_back({"scaled_negative_scale",
+                 "the first frame's scaled close negatives' sizes vary by 1.05^(this x U(-1, 1))",
+                 [](const P& p) { return show(p.scaled_close_negatives.sampler.scale); },
+                 [](P& p, const std::string& text) { parse(text, p.scaled_close_negatives.sampler.scale, {0, 30}); }});
     f.push_back(field<P>("init_blur_copies",
                          "first-frame maps forwarded this many times more from the frame blurred around the target",
                          &P::init_blur_copies, {0, 4}));
@@ -156,6 +201,9 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
                          "after a jump, at most this many located frames store no samples unless back near the "
                          "last trusted box (0: only the jump's own frame)",
                          &P::jump_hold, {0, 100000}));
+    f.push_back(field<P>("trusted_search",
+                         "while held after a re-detection away from the last trusted box, that box's place is "
+                         "searched too, the better candidates win", &P::trusted_search));
     f.push_back(field<P>("forward_candidates", "ablation: coarse candidates forwarded as patches (MDNet_N's way)",
                          &P::forward_candidates));
     f.push_back(field<P>("forward_fine_candidates", "ablation: the fine step's samples forwarded as patches",

@@ -36,6 +36,17 @@ struct Samples {
     rows.insert(rows.end(), o.rows.begin(), o.rows.begin() + n * o.dim);
     labels.insert(labels.end(), o.labels.begin(), o.labels.begin() + std::min(n, o.labels.size()));
   }
+  // min(limit, o.count()) rows of o spread evenly over it (rows i * count /
+  // n), so that a set ordered by class keeps every class.
+  void append_spread(const Samples& o, std::size_t limit) {
+    dim = o.dim;
+    const std::size_t count = o.count(), n = std::min(count, limit);
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t i = k * count / n;
+      rows.insert(rows.end(), o.row(i), o.row(i) + o.dim);
+      if (i < o.labels.size()) labels.push_back(o.labels[i]);
+    }
+  }
 };
 
 // A training set: rows of Samples kept elsewhere, by reference.
