@@ -10,6 +10,7 @@
 #include "ilnet/error.hpp"
 #include "model_util.hpp"
 #include "nn/models.hpp"
+#include "track/drift_control.hpp"
 #include "track/feature_region.hpp"
 #include "track/heads.hpp"
 #include "track/sample_store.hpp"
@@ -291,6 +292,39 @@ TEST(Samples, HonourIouBoundsAndAreSeeded) {
       std::mt19937_64 again(9);
       EXPECT_EQ(boxes, draw_samples(target, 200, p, {320, 240}, lo, hi, again));
     }
+}
+
+// Drift control: a jump beyond max_jump is judged from the trusted box and
+// held for `hold` frames unless back near it; a re-detection's box stays
+// "held after loss" until a box is trusted.
+TEST(DriftControl, HoldsJumpsFromTheTrustedBoxAndAcceptsAfterHoldFrames) {
+  const Box start{100, 100, 20, 40};
+  auto at = [&](double dx, double dy) { return Box{start.x + dx, start.y + dy, start.w, start.h}; };
+  DriftControl d(1.0, 2);
+  d.reset(start);
+  EXPECT_TRUE(d.trusts(at(15, 0), start)) << "0.75 widths";
+  EXPECT_EQ(d.trusted_box(), at(15, 0));
+  EXPECT_FALSE(d.trusts(at(40, 0), at(15, 0))) << "1.25 widths from the trusted box";
+  EXPECT_FALSE(d.trusts(at(42, 0), at(40, 0))) << "judged from the trusted box, not the last";
+  EXPECT_TRUE(d.trusts(at(44, 0), at(42, 0))) << "after 2 held frames the new place is accepted";
+  EXPECT_EQ(d.trusted_box(), at(44, 0));
+  EXPECT_FALSE(d.trusts(at(44, 60), at(44, 0))) << "1.5 heights down";
+  EXPECT_TRUE(d.trusts(at(50, 10), at(44, 60))) << "back near the trusted box";
+  d.reacquired();
+  EXPECT_TRUE(d.held_after_loss());
+  EXPECT_FALSE(d.trusts(at(90, 10), at(50, 10)));
+  EXPECT_TRUE(d.held_after_loss()) << "still held on the re-detection's box";
+  EXPECT_TRUE(d.trusts(at(52, 10), at(90, 10)));
+  EXPECT_FALSE(d.held_after_loss());
+  DriftControl last_only(1.0, 0);  // hold 0: each frame judged from the previous one
+  last_only.reset(start);
+  EXPECT_FALSE(last_only.trusts(at(40, 0), start));
+  EXPECT_TRUE(last_only.trusts(at(42, 0), at(40, 0)));
+  DriftControl any(0.0, 20);  // max_jump 0: every frame trusted
+  any.reset(start);
+  any.reacquired();
+  EXPECT_TRUE(any.trusts(at(400, 0), start));
+  EXPECT_FALSE(any.held_after_loss());
 }
 
 // A memory keeping part of a set ordered by class keeps every class.

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "box_ops.hpp"
+#include "drift_control.hpp"
 #include "feature_region.hpp"
 #include "first_frame_maps.hpp"
 #include "ilnet/error.hpp"
@@ -29,7 +30,8 @@ class IlnetTracker : public OnlineTracker {
                        {kPatchInput, p.far_negative_batch}},
                       std::move(model)),
         p_(p),
-        redetection_(redetection_params(p)) {
+        redetection_(redetection_params(p)),
+        drift_(p.max_update_jump, p.jump_hold) {
     init_loc_.dim = dim_;
     init_pos_.reserve_touched(p_.init_positives);
     init_loc_.reserve_touched(5 * p_.init_localisation_per_class);
@@ -47,7 +49,7 @@ class IlnetTracker : public OnlineTracker {
     begin(frame, box);
     frame_ = &frame;
     redetection_.reset();
-    trusted_box_ = box_, held_frames_ = 0, held_since_loss_ = false;
+    drift_.reset(box_);
     // IV.B: maps at three fixed scales and the search-region map, at several
     // alignments (first_frame_maps.hpp).
     const FirstFrameMaps maps = forward_first_frame_maps(*net_, frame, box_, p_);
@@ -119,7 +121,7 @@ class IlnetTracker : public OnlineTracker {
     });
     ScaleSpace space(box_.w, box_.h);
     auto [moved, coarse_margin] = coarse_candidates(frame, search, space, "coarse");
-    if (p_.trusted_search && held_since_loss_ && !redetection_.lost())
+    if (p_.trusted_search && drift_.held_after_loss() && !redetection_.lost())
       search_trusted_place(frame, space, moved, coarse_margin);
     if (moved.empty()) return lost_frame(0.0, true);
     const auto [box, margin] = p_.fine_step ? fine_step(frame, coarse_location(moved), space)
@@ -132,10 +134,9 @@ class IlnetTracker : public OnlineTracker {
       const bool confident = !p_.redetection || score > online_.success_threshold;
       if (!confident) return lost_frame(reported_score, true);
       if (!redetection_.detect(box)) return lost_frame(reported_score, false);
-      held_since_loss_ = true;  // until trusted_update() trusts a box
+      drift_.reacquired();
     }
-    const bool trusted = trusted_update(box);
-    if (trusted) held_since_loss_ = false;
+    const bool trusted = drift_.trusts(box, box_);
     box_ = box;
     TrackResult result;
     result.box = box_;
@@ -165,20 +166,6 @@ class IlnetTracker : public OnlineTracker {
     return result;
   }
 
-  // Drift control (IlnetParams::max_update_jump, jump_hold): whether this
-  // frame's box may teach the heads, judged by its jump from the last box
-  // judged trusted (with jump_hold; else from the last box); after
-  // jump_hold frames away from it, the new place is accepted.
-  bool trusted_update(const Box& box) {
-    if (p_.max_update_jump <= 0) return true;
-    const Box& from = p_.jump_hold > 0 ? trusted_box_ : box_;
-    const double jump = std::max(std::abs(box.center_x() - from.center_x()) / from.w,
-                                 std::abs(box.center_y() - from.center_y()) / from.h);
-    if (jump > p_.max_update_jump && (p_.jump_hold <= 0 || held_frames_++ < p_.jump_hold)) return false;
-    trusted_box_ = box, held_frames_ = 0;
-    return true;
-  }
-
   // Drift control (IlnetParams::trusted_search): while the box that a
   // re-detection found is held away from the last trusted box, the place of
   // that box is searched as well, and its candidates replace this frame's
@@ -186,7 +173,8 @@ class IlnetTracker : public OnlineTracker {
   void search_trusted_place(const cv::Mat& frame, ScaleSpace& space, std::vector<Box>& moved, float& margin) {
     const std::vector<Box> here = object_candidates_;
     ScaleSpace there(box_.w, box_.h);
-    const Redetection::Search at{{trusted_box_.center_x(), trusted_box_.center_y()}, p_.search_input};
+    const Box& trusted = drift_.trusted_box();
+    const Redetection::Search at{{trusted.center_x(), trusted.center_y()}, p_.search_input};
     auto [back, back_margin] = coarse_candidates(frame, at, there, "trusted");
     if (!back.empty() && (moved.empty() || back_margin > margin))
       moved = std::move(back), margin = back_margin, space = std::move(there);
@@ -414,9 +402,7 @@ class IlnetTracker : public OnlineTracker {
   Samples init_loc_;  // the first frame's localisation samples
   Redetection redetection_;
   double cell_jump_ = 16;  // network pixels between cells of the backbone
-  Box trusted_box_;        // the last box judged trusted (drift control; stores samples if confident)
-  int held_frames_ = 0;    // located frames since, away from it
-  bool held_since_loss_ = false;  // held, and the box away from it came from a re-detection
+  DriftControl drift_;     // which frames store samples; held after a re-detection
 };
 
 }  // namespace
