@@ -45,6 +45,8 @@ TEST(Factory, ParametersAreCheckedByNameAndValue) {
   EXPECT_NE(error_with("ilnet", {{"init_scales", "1,9"}}).find("expected a number from 0.3 to 3, got '9'"),
             std::string::npos);
   EXPECT_NE(error_with("ilnet", {{"init_scales", "1,1.2,"}}).find("got ''"), std::string::npos);
+  EXPECT_NE(error_with("ilnet", {{"init_scales", "0.8,0.9,1,1.1,1.2,1.3,1.4,1.5,1.6"}}).find("at most 8 scales"),
+            std::string::npos);
   for (const char* one_sided : {"1", "1,1.2", "0.8,1", "2"})
     EXPECT_NE(error_with("ilnet", {{"init_scales", one_sided}}).find("expected scales below and above 1"),
               std::string::npos) << one_sided;

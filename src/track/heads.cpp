@@ -235,7 +235,7 @@ std::vector<float> Mlp::ranking_margin(const float* const* rows, int n, int k) c
 
 std::vector<float> Mlp::ranking_margin(const RankingRows& rows, int first, int n, int k) const {
   if (n <= 0) return {};
-  if (first < 0 || first + n > rows.count) throw Error("Mlp::ranking_margin: rows outside the prepared ones");
+  if (first < 0 || first > rows.count || n > rows.count - first) throw Error("Mlp::ranking_margin: rows outside the prepared ones");
   const std::size_t at = std::size_t(first) * inputs();
   if (!bf16_ranking()) return margin(rows.f32.data() + at, n, k);
   for (int l = 0; l < 2; ++l) w16_[l].resize(layers_[l].w.size());

@@ -151,6 +151,7 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
                    std::vector<double> scales;
                    parse(text, scales, {0.3, 3});
                    const auto [lo, hi] = std::minmax_element(scales.begin(), scales.end());
+                   if (scales.size() > 8) throw Error("expected at most 8 scales (one map each), got '" + text + "'");
                    if (!(*lo < 1 && *hi > 1))
                      throw Error("expected scales below and above 1 (the target's own size between them), got '" +
                                  text + "'");
