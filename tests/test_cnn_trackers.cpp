@@ -38,6 +38,23 @@ SyntheticScene scene_for_cnn() {
   return s;
 }
 
+// A synthetic scene's background alone (its object one pixel), 640x360.
+cv::Mat wide_background() {
+  SyntheticScene scene;
+  scene.width = 640, scene.height = 360;
+  scene.start = {0, 0, 1, 1};
+  return scene.frame(0);
+}
+
+// A 40x48 random texture (the same every call) inside a 2 px border of `border`.
+cv::Mat textured_object(const cv::Scalar& border) {
+  cv::Mat object(48, 40, CV_8UC3);
+  cv::RNG rng(11);
+  rng.fill(object, cv::RNG::UNIFORM, 0, 255);
+  cv::rectangle(object, {2, 2, object.cols - 4, object.rows - 4}, border, 2);
+  return object;
+}
+
 }  // namespace
 
 TEST(CnnTrackers, SameSeedSameBoxesAndScoresInRange) {
@@ -156,10 +173,7 @@ TEST(CnnTrackers, IlnetBoxesStayInsideTheImageWhenTheTargetLeaves) {
     empty.start = {0, 0, 1, 1};  // a one-pixel object: the background alone
     return empty.frame(0);
   }();
-  cv::Mat object(48, 40, CV_8UC3);
-  cv::RNG rng(11);
-  rng.fill(object, cv::RNG::UNIFORM, 0, 255);
-  cv::rectangle(object, {2, 2, object.cols - 4, object.rows - 4}, cv::Scalar(250, 30, 30), 2);
+  const cv::Mat object = textured_object(cv::Scalar(250, 30, 30));
   auto frame_with_object_at = [&](int x) {
     cv::Mat f = background.clone();
     const cv::Rect r = cv::Rect(x, 60, object.cols, object.rows) & cv::Rect(0, 0, f.cols, f.rows);
@@ -187,14 +201,8 @@ TEST(CnnTrackers, IlnetBoxesStayInsideTheImageWhenTheTargetLeaves) {
 // again by scanning the frame; without, it never does.
 TEST(CnnTrackers, IlnetRedetectsATargetThatReturnsElsewhere) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
-  SyntheticScene scene;
-  scene.width = 640, scene.height = 360;
-  scene.start = {0, 0, 1, 1};  // a one-pixel object: the background alone
-  const cv::Mat background = scene.frame(0);
-  cv::Mat object(48, 40, CV_8UC3);
-  cv::RNG rng(11);
-  rng.fill(object, cv::RNG::UNIFORM, 0, 255);
-  cv::rectangle(object, {2, 2, object.cols - 4, object.rows - 4}, cv::Scalar(250, 30, 30), 2);
+  const cv::Mat background = wide_background();
+  const cv::Mat object = textured_object(cv::Scalar(250, 30, 30));
   auto frame_with_object_at = [&](int x, int y) {
     cv::Mat f = background.clone();
     const cv::Rect r = cv::Rect(x, y, object.cols, object.rows) & cv::Rect(0, 0, f.cols, f.rows);
@@ -236,16 +244,9 @@ TEST(CnnTrackers, IlnetRedetectsATargetThatReturnsElsewhere) {
 // the tracker stays on the look-alike, the target out of its reach.
 TEST(CnnTrackers, IlnetHeldOnALookAlikeSearchesWhereTheTargetWasTrusted) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
-  SyntheticScene scene;
-  scene.width = 640, scene.height = 360;
-  scene.start = {0, 0, 1, 1};  // a one-pixel object: the background alone
-  const cv::Mat background = scene.frame(0);
-  cv::Mat object(48, 40, CV_8UC3);
-  cv::RNG rng(11);
-  rng.fill(object, cv::RNG::UNIFORM, 0, 255);
-  cv::Mat look_alike = object.clone();
-  cv::rectangle(object, {2, 2, object.cols - 4, object.rows - 4}, cv::Scalar(250, 30, 30), 2);
-  cv::rectangle(look_alike, {2, 2, look_alike.cols - 4, look_alike.rows - 4}, cv::Scalar(30, 30, 250), 2);
+  const cv::Mat background = wide_background();
+  const cv::Mat object = textured_object(cv::Scalar(250, 30, 30));
+  const cv::Mat look_alike = textured_object(cv::Scalar(30, 30, 250));  // the same texture, another border
   const Box target{300, 150, 40, 48};
   const Box other{384, 150, 40, 48};
   auto frame_at = [&](int i) {
