@@ -83,6 +83,14 @@ Field<P> field(const char* name, const char* help, T B::*member, Range range = {
           [member, range](P& p, const std::string& text) { parse(text, p.*member, range); }};
 }
 
+// A number of one of a parameter struct's sample rules' samplers.
+template <class P, class B>
+Field<P> sampler_field(const char* name, const char* help, SampleRule B::*rule, double SamplerParams::*member,
+                       Range range) {
+  return {name, help, [rule, member](const P& p) { return show((p.*rule).sampler.*member); },
+          [rule, member, range](P& p, const std::string& text) { parse(text, (p.*rule).sampler.*member, range); }};
+}
+
 template <class P>
 void online_fields(std::vector<Field<P>>& f) {
   f.push_back(field<P>("update_iterations", "SGD iterations of an online update", &OnlineParams::update_iterations));
@@ -107,17 +115,15 @@ void online_fields(std::vector<Field<P>>& f) {
                        &OnlineParams::box_regression_max_shift, {0, 1}));
   f.push_back(field<P>("box_regression_max_scale", "its largest resize factor", &OnlineParams::box_regression_max_scale,
                        {1, 2}));
-  f.push_back({"box_regression_aspect", "its training boxes' width and height each vary by this factor (1: aspect kept)",
-               [](const P& p) { return show(p.box_regression_rule.sampler.aspect); },
-               [](P& p, const std::string& text) { parse(text, p.box_regression_rule.sampler.aspect, {1, 2}); }});
-  f.push_back({"box_regression_scale",
-               "its training boxes' sizes vary by 1.05^(this x U(-1, 1)) (py-MDNet's 1.5^U: 8.3), within the "
-               "first frame's maps",
-               [](const P& p) { return show(p.box_regression_rule.sampler.scale); },
-               [](P& p, const std::string& text) { parse(text, p.box_regression_rule.sampler.scale, {0, 20}); }});
-  f.push_back({"positive_scale", "positives' sizes vary by 1.05^(this x clip(N(0, 0.5), -1, 1))",
-               [](const P& p) { return show(p.positives.sampler.scale); },
-               [](P& p, const std::string& text) { parse(text, p.positives.sampler.scale, {0, 20}); }});
+  f.push_back(sampler_field<P>("box_regression_aspect",
+                               "its training boxes' width and height each vary by this factor (1: aspect kept)",
+                               &OnlineParams::box_regression_rule, &SamplerParams::aspect, {1, 2}));
+  f.push_back(sampler_field<P>("box_regression_scale",
+                               "its training boxes' sizes vary by 1.05^(this x U(-1, 1)) (py-MDNet's 1.5^U: 8.3), "
+                               "within the first frame's maps",
+                               &OnlineParams::box_regression_rule, &SamplerParams::scale, {0, 20}));
+  f.push_back(sampler_field<P>("positive_scale", "positives' sizes vary by 1.05^(this x clip(N(0, 0.5), -1, 1))",
+                               &OnlineParams::positives, &SamplerParams::scale, {0, 20}));
 }
 
 const std::vector<Field<IlnetParams>>& ilnet_fields() {
@@ -157,10 +163,9 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
                                  text + "'");
                    p.init_scales = std::move(scales);
                  }});
-    f.push_back({"scaled_negative_scale",
-                 "the first frame's scaled close negatives' sizes vary by 1.05^(this x U(-1, 1))",
-                 [](const P& p) { return show(p.scaled_close_negatives.sampler.scale); },
-                 [](P& p, const std::string& text) { parse(text, p.scaled_close_negatives.sampler.scale, {0, 30}); }});
+    f.push_back(sampler_field<P>("scaled_negative_scale",
+                                 "the first frame's scaled close negatives' sizes vary by 1.05^(this x U(-1, 1))",
+                                 &P::scaled_close_negatives, &SamplerParams::scale, {0, 30}));
     f.push_back(field<P>("init_blur_copies",
                          "first-frame maps forwarded this many times more from the frame blurred around the target",
                          &P::init_blur_copies, {0, 4}));
