@@ -73,6 +73,7 @@ add_library(ilnet SHARED
   src/track/samples.cpp
   src/track/feature_region.cpp
   src/track/box_ops.cpp
+  src/track/localisation.cpp
   src/track/patch_features.cpp
   src/track/learner.cpp
   src/track/online_tracker.cpp

@@ -1,6 +1,7 @@
 // The ILNET tracker's parts: heads (gradients, training), samplers, feature
 // interpolation and the candidate geometry.
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <random>
 #include <set>
@@ -13,6 +14,7 @@
 #include "track/drift_control.hpp"
 #include "track/feature_region.hpp"
 #include "track/heads.hpp"
+#include "track/localisation.hpp"
 #include "track/sample_store.hpp"
 #include "track/samples.hpp"
 #include "nn/reference.hpp"
@@ -292,6 +294,42 @@ TEST(Samples, HonourIouBoundsAndAreSeeded) {
       std::mt19937_64 again(9);
       EXPECT_EQ(boxes, draw_samples(target, 200, p, {320, 240}, lo, hi, again));
     }
+}
+
+// Localisation classes (IV.A): each class's patches hold the target where
+// the class says (a patch of class "up" lies lower than the target), overlap
+// it >= 0.7 and are seeded; moving them by their class centres them on the
+// target.
+TEST(Localisation, PatchesHoldTheTargetWhereTheirClassSays) {
+  const Box target{200, 150, 40, 80};
+  for (int cls = 0; cls < kLocalisationClasses; ++cls) {
+    std::mt19937_64 rng(3), again(3);
+    const auto patches = localisation_patches(target, cls, 60, 0.1, 0.03, {640, 480}, rng, {});
+    ASSERT_GT(patches.size(), 40u) << "class " << cls;
+    EXPECT_EQ(patches, localisation_patches(target, cls, 60, 0.1, 0.03, {640, 480}, again, {}));
+    // Mean centre offsets from the target in its widths / heights, before and after the move.
+    double dx = 0, dy = 0, moved_dx = 0, moved_dy = 0;
+    const double n = double(patches.size());
+    for (const Box& p : patches) {
+      EXPECT_GE(iou(p, target), 0.7);
+      const Box m = move_by_class(p, cls, 0.1);
+      dx += (p.center_x() - target.center_x()) / target.w / n, dy += (p.center_y() - target.center_y()) / target.h / n;
+      moved_dx += (m.center_x() - target.center_x()) / target.w / n;
+      moved_dy += (m.center_y() - target.center_y()) / target.h / n;
+    }
+    const double ex = cls == kLeft ? 0.1 : cls == kRight ? -0.1 : 0.0;  // a "left" patch lies right of the target
+    const double ey = cls == kUp ? 0.1 : cls == kDown ? -0.1 : 0.0;
+    EXPECT_NEAR(dx, ex, 0.02) << "class " << cls;
+    EXPECT_NEAR(dy, ey, 0.02) << "class " << cls;
+    EXPECT_NEAR(moved_dx, 0.0, 0.02) << "class " << cls;
+    EXPECT_NEAR(moved_dy, 0.0, 0.02) << "class " << cls;
+  }
+  std::mt19937_64 rng(3);
+  const auto inside = localisation_patches(target, kUp, 60, 0.1, 0.03, {640, 480}, rng,
+                                           [&](const Box& b) { return b.center_y() < target.center_y() + 8; });
+  for (const Box& p : inside) EXPECT_LT(p.center_y(), target.center_y() + 8);
+  EXPECT_THROW(move_by_class(target, kLocalisationClasses, 0.1), Error);
+  EXPECT_THROW(localisation_patches(target, -1, 5, 0.1, 0.03, {640, 480}, rng, {}), Error);
 }
 
 // Drift control: a jump beyond max_jump is judged from the trusted box and

@@ -9,15 +9,13 @@
 #include "feature_region.hpp"
 #include "first_frame_maps.hpp"
 #include "ilnet/error.hpp"
+#include "localisation.hpp"
 #include "online_tracker.hpp"
 #include "redetection.hpp"
 
 namespace ilnet::track {
 
 namespace {
-
-// Localisation classes: where the target sits in the patch.
-enum LocClass { kUp = 0, kDown, kLeft, kRight, kMiddle };
 
 class IlnetTracker : public OnlineTracker {
  public:
@@ -264,7 +262,7 @@ class IlnetTracker : public OnlineTracker {
     if (!cells.empty())
       add_map(map_name, 2 * radius + 1, 2 * radius + 1, cells, obj,
               {top_left.x, top_left.y, bottom_right.x - top_left.x, bottom_right.y - top_left.y});
-    std::vector<float> loc_logits(feats.count() * 5);
+    std::vector<float> loc_logits(feats.count() * kLocalisationClasses);
     learner_->localisation()->logits(feats.rows.data(), int(feats.count()), loc_logits.data());
     // Object candidates (probability > 0.5), at most the coarse_top best.
     std::vector<std::size_t> order;
@@ -275,8 +273,9 @@ class IlnetTracker : public OnlineTracker {
     if (p_.coarse_top > 0 && order.size() > std::size_t(p_.coarse_top)) order.resize(p_.coarse_top);
     std::vector<Box> moved;
     for (std::size_t i : order) {
-      const float* z = &loc_logits[i * 5];
-      moved.push_back(p_.localisation_move ? move_by_class(grid[i], int(std::max_element(z, z + 5) - z)) : grid[i]);
+      const float* z = &loc_logits[i * kLocalisationClasses];
+      const int cls = int(std::max_element(z, z + kLocalisationClasses) - z);
+      moved.push_back(p_.localisation_move ? move_by_class(grid[i], cls, p_.localisation_shift) : grid[i]);
     }
     return {moved, order.empty() ? 0.f : obj[order[0]]};
   }
@@ -343,34 +342,12 @@ class IlnetTracker : public OnlineTracker {
     maps_.push_back(std::move(m));
   }
 
-  Box move_by_class(const Box& b, int cls) const {
-    const double dx = p_.localisation_shift * b.w, dy = p_.localisation_shift * b.h;
-    switch (cls) {
-      case kUp:  // the target is in the upper part: move the patch up
-        return {b.x, b.y - dy, b.w, b.h};
-      case kDown:
-        return {b.x, b.y + dy, b.w, b.h};
-      case kLeft:
-        return {b.x - dx, b.y, b.w, b.h};
-      case kRight:
-        return {b.x + dx, b.y, b.w, b.h};
-      default:
-        return b;
-    }
-  }
-
-  // Patches whose target sits up / down / left / right / in the middle:
-  // five Gaussians around shifted centres, IoU >= 0.7 with the target.
+  // Localisation samples (localisation.hpp), per_class of each class, labelled.
   void localisation_samples(const Phases& phases, const Box& target, int per_class, Samples& out) {
     const ScaleSpace& space = *phases[0];
-    for (int cls = 0; cls < 5; ++cls) {
-      // A patch holding the target in its upper part lies lower than the target.
-      const Box centre = move_by_class(target, cls == kUp ? kDown : cls == kDown ? kUp : cls == kLeft ? kRight
-                                                                  : cls == kRight ? kLeft : kMiddle);
-      const auto boxes = draw_samples(centre, per_class, {SampleKind::kGaussian, 2 * p_.localisation_sigma, 0.5},
-                                      image_, 0.0, 1.0, rng_, [&](const Box& b) {
-                                        return iou(b, target) >= 0.7 && space.covers(b);
-                                      });
+    for (int cls = 0; cls < kLocalisationClasses; ++cls) {
+      const auto boxes = localisation_patches(target, cls, per_class, p_.localisation_shift, p_.localisation_sigma,
+                                              image_, rng_, [&](const Box& b) { return space.covers(b); });
       sample_features(phases, boxes, out);
       out.labels.insert(out.labels.end(), boxes.size(), cls);
     }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <numeric>
 
+#include "localisation.hpp"
+
 namespace ilnet::track {
 
 namespace {
@@ -14,7 +16,7 @@ HeadLearner::HeadLearner(const LearnerParams& params, int dim, std::uint64_t see
                          const SgdParams& warm_sgd)
     : p_(params), dim_(dim) {
   object_ = std::make_unique<Mlp>(dim_, 2, object_seed(seed));
-  if (localisation) localisation_ = std::make_unique<Mlp>(dim_, 5, localisation_seed(seed));
+  if (localisation) localisation_ = std::make_unique<Mlp>(dim_, kLocalisationClasses, localisation_seed(seed));
   const std::size_t pool = std::size_t(std::max(p_.negative_candidates, 1));
   std::vector<float> zeros(pool * dim_, 0.f);
   std::vector<int> labels(pool, 0);
@@ -81,7 +83,7 @@ void HeadLearner::train_object(const RowSet& pos, const RowSet& neg, int iterati
 }
 
 void HeadLearner::train_localisation(const RowSet& loc, int iterations, const SgdParams& sgd, std::mt19937_64& rng) {
-  if (!localisation_ || loc.count() < 5) return;
+  if (!localisation_ || loc.count() < kLocalisationClasses) return;
   std::uniform_int_distribution<std::size_t> pick(0, loc.count() - 1);
   std::vector<const float*> batch_rows;
   std::vector<int> labels;

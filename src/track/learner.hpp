@@ -17,7 +17,7 @@ namespace ilnet::track {
 class HeadLearner {
  public:
   // Heads on `dim`-float features: the object head (2 classes) and, when
-  // `localisation`, the localisation head (5 classes). Builds their kernels
+  // `localisation`, the localisation head (kLocalisationClasses, localisation.hpp). Builds their kernels
   // for the training batch sizes now, not while tracking.
   HeadLearner(const LearnerParams& params, int dim, std::uint64_t seed, bool localisation, const SgdParams& warm_sgd);
 
