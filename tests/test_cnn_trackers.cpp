@@ -388,32 +388,30 @@ TEST(CnnTrackers, IlnetSubCellAlignmentsTrackDeterministically) {
   EXPECT_NE(error_of([&] { create_tracker("ilnet", o); }).find("init_phases"), std::string::npos);
 }
 
-// The measured options, off by default: copies of the first-frame maps from
-// the frame blurred around the target (init_blur_copies), the fine step
-// scoring on 139 px maps alone (fine_maps_alike), the regressor trained on
-// the search map at scale 1 (regression_like_search), half the first-frame
-// positives or localisation samples read from it (init_positives_like_search,
-// init_localisation_like_search), and larger maps than 139 px (map_input).
-// Each tracks the synthetic target deterministically, its boxes differ from
-// those without it, and the counts' and sizes' ranges are checked.
+// The measured options: copies of the first-frame maps from the frame
+// blurred around the target (init_blur_copies, on by default), and, off by
+// default, the fine step scoring on 139 px maps alone (fine_maps_alike), the
+// regressor trained on the search map at scale 1 (regression_like_search),
+// half the first-frame positives or localisation samples read from it
+// (init_positives_like_search, init_localisation_like_search), and larger
+// maps than 139 px (map_input). Against a plain run without any of them,
+// each tracks the synthetic target deterministically, its boxes differ, and
+// the counts' and sizes' ranges are checked.
 TEST(CnnTrackers, IlnetMeasuredOptionsTrackDeterministically) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
   const SyntheticScene scene = scene_for_cnn();
-  const auto plain = tracked_deterministically(scene, {{"init_phases", "2"}});
-  const auto blurred = tracked_deterministically(scene, {{"init_phases", "2"}, {"init_blur_copies", "2"}});
-  const auto alike = tracked_deterministically(scene, {{"init_phases", "2"}, {"fine_maps_alike", "true"}});
-  const auto like = tracked_deterministically(scene, {{"init_phases", "2"}, {"regression_like_search", "true"}});
-  EXPECT_TRUE(any_box_differs(plain, blurred)) << "init_blur_copies=2 changes no box";
-  EXPECT_TRUE(any_box_differs(plain, alike)) << "fine_maps_alike=true changes no box";
-  EXPECT_TRUE(any_box_differs(plain, like)) << "regression_like_search=true changes no box";
-  const auto mixed =
-      tracked_deterministically(scene, {{"init_phases", "2"}, {"init_positives_like_search", "true"}});
-  EXPECT_TRUE(any_box_differs(plain, mixed)) << "init_positives_like_search=true changes no box";
-  const auto mixed_localisation =
-      tracked_deterministically(scene, {{"init_phases", "2"}, {"init_localisation_like_search", "true"}});
-  EXPECT_TRUE(any_box_differs(plain, mixed_localisation)) << "init_localisation_like_search=true changes no box";
-  const auto larger = tracked_deterministically(scene, {{"init_phases", "2"}, {"map_input", "171"}});
-  EXPECT_TRUE(any_box_differs(plain, larger)) << "map_input=171 changes no box";
+  const std::map<std::string, std::string> plain_params = {{"init_phases", "2"}, {"init_blur_copies", "0"}};
+  const auto plain = tracked_deterministically(scene, plain_params);
+  const std::map<std::string, std::string> options = {
+      {"init_blur_copies", "2"},           {"fine_maps_alike", "true"},
+      {"regression_like_search", "true"},  {"init_positives_like_search", "true"},
+      {"init_localisation_like_search", "true"}, {"map_input", "171"}};
+  for (const auto& [name, value] : options) {
+    auto params = plain_params;
+    params[name] = value;
+    EXPECT_TRUE(any_box_differs(plain, tracked_deterministically(scene, params))) << name << "=" << value
+                                                                                  << " changes no box";
+  }
   const std::map<std::string, std::string> out_of_range = {{"init_blur_copies", "5"}, {"map_input", "300"}};
   for (const auto& [name, value] : out_of_range) {
     TrackerOptions o{3};

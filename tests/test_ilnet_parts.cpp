@@ -304,9 +304,9 @@ TEST(Localisation, PatchesHoldTheTargetWhereTheirClassSays) {
   const Box target{200, 150, 40, 80};
   for (int cls = 0; cls < kLocalisationClasses; ++cls) {
     std::mt19937_64 rng(3), again(3);
-    const auto patches = localisation_patches(target, cls, 60, 0.1, 0.03, {640, 480}, rng, {});
-    ASSERT_GT(patches.size(), 40u) << "class " << cls;
-    EXPECT_EQ(patches, localisation_patches(target, cls, 60, 0.1, 0.03, {640, 480}, again, {}));
+    const auto patches = localisation_patches(target, cls, 300, 0.1, 0.03, {640, 480}, rng, {});
+    ASSERT_GT(patches.size(), 250u) << "class " << cls;
+    EXPECT_EQ(patches, localisation_patches(target, cls, 300, 0.1, 0.03, {640, 480}, again, {}));
     // Mean centre offsets from the target in its widths / heights, before and after the move.
     double dx = 0, dy = 0, moved_dx = 0, moved_dy = 0;
     const double n = double(patches.size());
@@ -319,14 +319,17 @@ TEST(Localisation, PatchesHoldTheTargetWhereTheirClassSays) {
     }
     const double ex = cls == kLeft ? 0.1 : cls == kRight ? -0.1 : 0.0;  // a "left" patch lies right of the target
     const double ey = cls == kUp ? 0.1 : cls == kDown ? -0.1 : 0.0;
-    EXPECT_NEAR(dx, ex, 0.02) << "class " << cls;
-    EXPECT_NEAR(dy, ey, 0.02) << "class " << cls;
-    EXPECT_NEAR(moved_dx, 0.0, 0.02) << "class " << cls;
-    EXPECT_NEAR(moved_dy, 0.0, 0.02) << "class " << cls;
+    // The IoU >= 0.7 filter trims the far tail: a bias toward the target of
+    // ~0.01, and the means' standard errors are ~0.003.
+    EXPECT_NEAR(dx, ex, 0.025) << "class " << cls;
+    EXPECT_NEAR(dy, ey, 0.025) << "class " << cls;
+    EXPECT_NEAR(moved_dx, 0.0, 0.025) << "class " << cls;
+    EXPECT_NEAR(moved_dy, 0.0, 0.025) << "class " << cls;
   }
   std::mt19937_64 rng(3);
   const auto inside = localisation_patches(target, kUp, 60, 0.1, 0.03, {640, 480}, rng,
                                            [&](const Box& b) { return b.center_y() < target.center_y() + 8; });
+  ASSERT_FALSE(inside.empty());
   for (const Box& p : inside) EXPECT_LT(p.center_y(), target.center_y() + 8);
   EXPECT_THROW(move_by_class(target, kLocalisationClasses, 0.1), Error);
   EXPECT_THROW(localisation_patches(target, -1, 5, 0.1, 0.03, {640, 480}, rng, {}), Error);

@@ -118,10 +118,11 @@ struct IlnetParams : OnlineParams {
   // spread over these copies too. The first frame is the only labelled view:
   // without such copies the heads never see the target blurred, as motion
   // blur shows it (online trackers such as ECO and DiMP augment their first
-  // frame with blur for this). 0: none; at most 4. Development set, 3 seeds
-  // (README, Accuracy): 2 copies 0.661 -> 0.663, level, for half as much
-  // again in first-frame forwards: off.
-  int init_blur_copies = 0;
+  // frame with blur for this). 0: none; at most 4. Development set (README,
+  // Accuracy), 2 copies: 6 seeds AUC 0.659 -> 0.666, P@20 0.880 -> 0.890,
+  // set AUC std 0.012 -> 0.006 (3 seeds on an AVX2 machine: 0.661 -> 0.663);
+  // the first frame alone ~0.03 s longer (0.81-0.83 s -> 0.84-0.86 s).
+  int init_blur_copies = 2;
   double init_blur_sigma = 2.0;
   int init_positives = 500;
   // Half the first frame's positives are read as every later frame reads
@@ -238,9 +239,10 @@ struct IlnetParams : OnlineParams {
   // The reported confidence: sigmoid(confidence_slope * m + confidence_offset)
   // of the final box's margin m (the fine step's best three), Platt-scaled so
   // that it is the frequency of frames on the target (overlap > 0) at that
-  // score: fitted on the development set (3 seeds, 17,826 frames with a
-  // candidate). Monotone in m: the ranking and `located` do not depend on it.
-  double confidence_slope = 0.0675, confidence_offset = 0.99;
+  // score: fitted on the development set (6 seeds of this default, 35,669
+  // frames with a candidate; bench/fit_confidence.py). Monotone in m: the
+  // ranking and `located` do not depend on it.
+  double confidence_slope = 0.105, confidence_offset = 1.29;
 };
 
 // MDNet without offline training and bounding-box regression (MDNet_N; the

@@ -32,7 +32,7 @@ class IlnetTracker : public OnlineTracker {
         drift_(p.max_update_jump, p.jump_hold) {
     init_loc_.dim = dim_;
     init_pos_.reserve_touched(p_.init_positives);
-    init_loc_.reserve_touched(5 * p_.init_localisation_per_class);
+    init_loc_.reserve_touched(kLocalisationClasses * p_.init_localisation_per_class);
     const int negatives =
         p_.init_close_negatives + scaled_close_negatives() + p_.context_negatives + p_.init_far_negatives;
     init_neg_.reserve_touched(negatives);
@@ -342,7 +342,7 @@ class IlnetTracker : public OnlineTracker {
     maps_.push_back(std::move(m));
   }
 
-  // Localisation samples (localisation.hpp), per_class of each class, labelled.
+  // Localisation samples (localisation.hpp), up to per_class of each class, labelled.
   void localisation_samples(const Phases& phases, const Box& target, int per_class, Samples& out) {
     const ScaleSpace& space = *phases[0];
     for (int cls = 0; cls < kLocalisationClasses; ++cls) {
@@ -360,7 +360,7 @@ class IlnetTracker : public OnlineTracker {
     FrameMemory m(dim_);
     sample_features(space, draw_samples(box_, p_.update_positives, online_.positives, image_, rng_, covered),
                     m.positives);
-    localisation_samples({&space}, box_, std::max(1, p_.update_localisation / 5), m.localisation);
+    localisation_samples({&space}, box_, std::max(1, p_.update_localisation / kLocalisationClasses), m.localisation);
     sample_features(space, draw_samples(box_, p_.update_negatives, p_.update_negative_rule, image_, rng_, covered),
                     m.negatives);
     if (p_.distractor_negatives) {

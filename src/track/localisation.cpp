@@ -1,5 +1,8 @@
 #include "localisation.hpp"
 
+#include <algorithm>
+#include <string>
+
 #include "box_ops.hpp"
 #include "ilnet/error.hpp"
 #include "samples.hpp"

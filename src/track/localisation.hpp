@@ -22,8 +22,9 @@ Box move_by_class(const Box& patch, int cls, double shift);
 // Up to n patches of class `cls` around `target`: drawn as
 // SampleKind::kGaussian (trans 2 x sigma, scale 0.5) around the target moved
 // the other way by shift (a patch holding the target in its upper
-// part lies lower than the target), each with IoU >= 0.7 with the target and
-// accepted by `accept` (e.g. inside a feature map). Same rng state, same
+// part lies lower than the target), each with IoU >= 0.7 with the target,
+// kept as draw_samples keeps boxes (centre inside the image, sides >= 10 px)
+// and accepted by `accept` (e.g. inside a feature map). Same rng state, same
 // patches.
 std::vector<Box> localisation_patches(const Box& target, int cls, int n, double shift, double sigma, cv::Size image,
                                       std::mt19937_64& rng, const std::function<bool(const Box&)>& accept);
