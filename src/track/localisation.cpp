@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <string>
 
-#include "box_ops.hpp"
 #include "ilnet/error.hpp"
 #include "samples.hpp"
 
