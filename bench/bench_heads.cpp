@@ -21,7 +21,7 @@ void BM_HeadScore(benchmark::State& state) {
   const auto x = random_rows(n, dim);
   for (auto _ : state) benchmark::DoNotOptimize(mlp.probability(x.data(), n, 1));
 }
-BENCHMARK(BM_HeadScore)->Args({1024, 792})->Args({169, 792})->Args({1024, 4608})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_HeadScore)->Args({1024, 1368})->Args({169, 1368})->Args({1024, 4608})->Unit(benchmark::kMillisecond);
 
 // 90 steps from a fresh initialisation, as in the first frame.
 void BM_HeadTrain90(benchmark::State& state) {
@@ -34,6 +34,6 @@ void BM_HeadTrain90(benchmark::State& state) {
     for (int it = 0; it < 90; ++it) benchmark::DoNotOptimize(mlp.train_step(x.data(), labels.data(), n, {}));
   }
 }
-BENCHMARK(BM_HeadTrain90)->Args({128, 792})->Args({128, 4608})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_HeadTrain90)->Args({128, 1368})->Args({128, 4608})->Unit(benchmark::kMillisecond);
 
 }  // namespace

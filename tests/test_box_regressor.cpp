@@ -1,6 +1,8 @@
 // Bounding-box regression: offsets round-trip, and a regressor trained on
 // features that depend linearly on a box's misplacement undoes synthetic
 // shifts and scalings it has not seen.
+#include <omp.h>
+
 #include <random>
 #include <utility>
 #include <vector>
@@ -81,7 +83,7 @@ TEST(BoxRegressor, UndoesShiftsAndScalings) {
 TEST(BoxRegressor, RowGramMatchesThePlainProduct) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> value(-2.0, 2.0);
-  for (const auto& [n, d] : {std::pair{1, 1}, {2, 3}, {5, 4}, {7, 9}, {33, 17}, {64, 792}}) {
+  for (const auto& [n, d] : {std::pair{1, 1}, {2, 3}, {5, 4}, {7, 9}, {33, 17}, {64, 792}, {61, 1368}}) {
     std::vector<double> x(std::size_t(n) * d);
     for (double& v : x) v = value(rng);
     std::vector<double> got(std::size_t(n) * n, -1.0);
@@ -93,4 +95,22 @@ TEST(BoxRegressor, RowGramMatchesThePlainProduct) {
         EXPECT_NEAR(got[std::size_t(i) * n + j], want, 1e-12 * (1 + d)) << n << "x" << d << " at " << i << "," << j;
       }
   }
+}
+
+// The rows are shared among the OpenMP team, each entry summed by one thread
+// in one order: one thread and two give the same bits.
+TEST(BoxRegressor, RowGramDoesNotDependOnTheTeamSize) {
+  std::mt19937_64 rng(12);
+  std::normal_distribution<double> value;
+  const int n = 97, d = 1368;
+  std::vector<double> x(std::size_t(n) * d);
+  for (double& v : x) v = value(rng);
+  std::vector<double> one(std::size_t(n) * n), two(std::size_t(n) * n);
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(1);
+  row_gram(x.data(), n, d, one.data());
+  omp_set_num_threads(2);
+  row_gram(x.data(), n, d, two.data());
+  omp_set_num_threads(before);
+  EXPECT_EQ(one, two);
 }

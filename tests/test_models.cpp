@@ -57,7 +57,8 @@ TEST(TfjsImport, CenternetTrunkMatchesTfjs) {
   ILNET_REQUIRE_TFJS();
   const fs::path model = models_dir() / "mobilenet_v3_centernet" / "model.json";
   const std::vector<std::string> taps = {"tower_0/MobilenetV3/expanded_conv_11/add",
-                                         "tower_0/MobilenetV3/expanded_conv_5/add"};
+                                         "tower_0/MobilenetV3/expanded_conv_5/add",
+                                         "tower_0/MobilenetV3/expanded_conv_9/add"};
   const auto imported = nn::import_tfjs(model, taps);
   nn::Engine engine(imported.graph);
   const auto images = sample_images();
@@ -66,12 +67,12 @@ TEST(TfjsImport, CenternetTrunkMatchesTfjs) {
     const nn::Tensor x = image_tensor(images[0], size, 1.f);
     const auto ours = engine.forward(x, imported.outputs);
     const auto ref = tfjs_reference(model, x, taps);
-    ASSERT_EQ(ref.size(), 2u);
+    ASSERT_EQ(ref.size(), 3u);
     EXPECT_EQ(ours[0].shape, ref[0].shape);
     EXPECT_EQ(ours[0].shape.c, 88);
     EXPECT_EQ(ours[1].shape.c, 32);
-    EXPECT_LT(relative_error(ours[0], ref[0]), 1e-3) << size;
-    EXPECT_LT(relative_error(ours[1], ref[1]), 1e-3) << size;
+    EXPECT_EQ(ours[2].shape.c, 64);
+    for (int t = 0; t < 3; ++t) EXPECT_LT(relative_error(ours[t], ref[t]), 1e-3) << size << " " << taps[t];
   }
 }
 
@@ -136,6 +137,63 @@ TEST(Backbones, BackbonesOfOneModelShareItAndComputeTheSame) {
   a.reset();
   b.reset();
   EXPECT_TRUE(weak.expired());
+}
+
+namespace {
+
+// A toy same-padding net: conv s2 (4 ch) -> conv s1 (5 ch) -> conv s2 (2 ch),
+// seeded random weights; returns the three convolutions' ids.
+std::vector<int> toy_trunk(nn::Graph& g) {
+  cv::RNG rng(17);
+  auto conv = [&](int cin, int cout, int stride) {
+    nn::ConvParams p;
+    p.window.kh = p.window.kw = 3, p.window.sh = p.window.sw = stride, p.window.same = true;
+    p.cin = cin, p.cout = cout;
+    p.weights.resize(std::size_t(cout) * cin * 9);
+    for (float& w : p.weights) w = float(rng.uniform(-1.0, 1.0));
+    p.bias.assign(cout, 0.1f);
+    p.activation = nn::Activation::kRelu;
+    return p;
+  };
+  const int in = g.add_input("in", 3);
+  const int a = g.add_conv("a", in, conv(3, 4, 2));
+  const int b = g.add_conv("b", a, conv(4, 5, 1));
+  const int c = g.add_conv("c", b, conv(5, 2, 2));
+  return {a, b, c};
+}
+
+}  // namespace
+
+// A model of several taps: each cell holds the taps' channels in tap order,
+// exactly what each tap alone gives; taps on other cells are refused.
+TEST(Backbones, SeveralTapsConcatenateTheirChannelsCellByCell) {
+  nn::Graph g;
+  const std::vector<int> ids = toy_trunk(g);
+  BackboneInfo info;
+  info.name = "toy";
+  const auto both = nn::GraphModel::create(info, g, std::vector<int>{ids[0], ids[1]}, {});
+  const auto first = nn::GraphModel::create(info, g, ids[0], {}), second = nn::GraphModel::create(info, g, ids[1], {});
+  EXPECT_EQ(both->info().channels, 9);
+  EXPECT_EQ(both->info().receptive_field, second->info().receptive_field);
+  cv::Mat img(41, 37, CV_8UC3);
+  cv::randu(img, 0, 255);
+  const auto net = both->new_backbone();
+  const FeatureMap m = net->forward({img, img})[1];
+  const FeatureMap ma = first->new_backbone()->forward({img})[0], mb = second->new_backbone()->forward({img})[0];
+  ASSERT_EQ(m.height, ma.height);
+  ASSERT_EQ(m.width, ma.width);
+  ASSERT_EQ(m.channels, 9);
+  for (int r = 0; r < m.height; ++r)
+    for (int c = 0; c < m.width; ++c) {
+      for (int k = 0; k < 4; ++k) ASSERT_EQ(m.cell(r, c)[k], ma.cell(r, c)[k]) << r << "," << c << " ch " << k;
+      for (int k = 0; k < 5; ++k) ASSERT_EQ(m.cell(r, c)[4 + k], mb.cell(r, c)[k]) << r << "," << c << " ch " << k;
+    }
+  EXPECT_EQ(net->cell_center(2, 3, {37, 41}), first->new_backbone()->cell_center(2, 3, {37, 41}));
+  EXPECT_NE(error_of([&] { nn::GraphModel::create(info, g, std::vector<int>{ids[1], ids[2]}, {}); })
+                .find("backbone toy: tap 'c' has other cells than 'b'"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { nn::GraphModel::create(info, g, std::vector<int>{}, {}); }).find("no output tap"),
+            std::string::npos);
 }
 
 // Moving the input by one stride moves the map by one cell, and cell_center
@@ -209,6 +267,7 @@ TEST(Geometry, SamePaddingCentreIsTheReceptiveFieldMiddle) {
 TEST(Geometry, MobileNetShiftMovesTheMapByOneCell) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
   auto net = load_backbone("mobilenetv3");
+  EXPECT_EQ(net->info().channels, 64 + 88);  // expanded_conv_9 and expanded_conv_11
   const cv::Mat photo = sample_images().at(0);
   cv::Mat big;
   cv::resize(photo, big, {331, 331});

@@ -27,10 +27,10 @@ struct BackboneInfo {
   std::string name;          // factory name, e.g. "vggm"
   std::string description;   // what it is
   std::string source;        // the file it was read from
-  int stride = 16;           // input pixels per feature cell at the output tap
-  int channels = 0;          // channels at the output tap
+  int stride = 16;           // input pixels per feature cell at the output tap(s)
+  int channels = 0;          // channels at the output tap (all taps' together)
   bool valid_padding = false;  // true: no padding anywhere (VGG-M), cells are exact
-  int receptive_field = 0;   // of one output cell, input pixels (before clipping)
+  int receptive_field = 0;   // of one output cell, input pixels (before clipping; the deepest tap's)
 };
 
 class Backbone {
@@ -40,7 +40,8 @@ class Backbone {
 
   // Requires: images non-empty, all 8-bit BGR of one size, at least the
   // smallest size the network takes. Guarantees: one feature map per image
-  // from the output (stride-16) tap. Throws ilnet::Error otherwise. Not
+  // from the output (stride-16) tap; a backbone of several taps on the same
+  // cells gives each cell their channels one after the other. Throws ilnet::Error otherwise. Not
   // thread-safe: one thread at a time per Backbone.
   virtual std::vector<FeatureMap> forward(const std::vector<cv::Mat>& images) = 0;
 

@@ -239,10 +239,10 @@ struct IlnetParams : OnlineParams {
   // The reported confidence: sigmoid(confidence_slope * m + confidence_offset)
   // of the final box's margin m (the fine step's best three), Platt-scaled so
   // that it is the frequency of frames on the target (overlap > 0) at that
-  // score: fitted on the development set (6 seeds of this default, 35,669
+  // score: fitted on the development set (6 seeds of this default, 36,280
   // frames with a candidate; bench/fit_confidence.py). Monotone in m: the
   // ranking and `located` do not depend on it.
-  double confidence_slope = 0.105, confidence_offset = 1.29;
+  double confidence_slope = 0.0955, confidence_offset = 1.025;
 };
 
 // MDNet without offline training and bounding-box regression (MDNet_N; the

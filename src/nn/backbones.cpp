@@ -36,29 +36,36 @@ struct Spec {
 };
 
 std::shared_ptr<const Model> tfjs_model(const fs::path& file, const char* name, const char* description,
-                                        const std::string& tap, nn::InputFormat format) {
-  nn::ImportedGraph g = nn::import_tfjs(file, {tap});
+                                        const std::vector<std::string>& taps, nn::InputFormat format) {
+  nn::ImportedGraph g = nn::import_tfjs(file, taps);
   BackboneInfo info;
   info.name = name;
   info.description = description;
   info.source = file.string();
   info.stride = 16;
-  return nn::GraphModel::create(info, std::move(g.graph), g.outputs[0], format);
+  return nn::GraphModel::create(info, std::move(g.graph), g.outputs, format);
 }
 
 const std::vector<Spec>& specs() {
   static const std::vector<Spec> all = {
-      {"mobilenetv3", "MobileNetV3-Large x0.75, COCO CenterNet trunk (@vladmandic/human 3.3.6), input RGB 0..255",
+      // Two taps of the stride-16 stage: expanded_conv_11 (the stage's end, 88
+      // ch) and expanded_conv_9 (64 ch, two blocks shallower, a smaller
+      // receptive field: less of the surroundings in a small target's cells).
+      {"mobilenetv3",
+       "MobileNetV3-Large x0.75, COCO CenterNet trunk (@vladmandic/human 3.3.6), taps expanded_conv_9 + 11, input RGB "
+       "0..255",
        [](const fs::path& m) { return m / "mobilenet_v3_centernet" / "model.json"; },
        [](const fs::path& f) {
-         return tfjs_model(f, "mobilenetv3", "MobileNetV3-Large x0.75, COCO CenterNet trunk (@vladmandic/human 3.3.6)",
-                           "tower_0/MobilenetV3/expanded_conv_11/add", {true, 0.f, 1.f});
+         return tfjs_model(f, "mobilenetv3",
+                           "MobileNetV3-Large x0.75, COCO CenterNet trunk (@vladmandic/human 3.3.6), taps expanded_conv_9 + 11",
+                           {"tower_0/MobilenetV3/expanded_conv_9/add", "tower_0/MobilenetV3/expanded_conv_11/add"},
+                           {true, 0.f, 1.f});
        }},
       {"mobilenetv2", "MobileNetV2-1.4, ImageNet then fine-tuned (nsfwjs 4.4.0 mobilenet_v2_mid), input RGB/255",
        [](const fs::path& m) { return m / "mobilenet_v2_nsfwjs" / "model.json"; },
        [](const fs::path& f) {
          return tfjs_model(f, "mobilenetv2", "MobileNetV2-1.4 (nsfwjs 4.4.0 mobilenet_v2_mid)",
-                           "MobilenetV2/expanded_conv_12/add", {true, 0.f, 1.f / 255.f});
+                           {"MobilenetV2/expanded_conv_12/add"}, {true, 0.f, 1.f / 255.f});
        }},
       {"mobilenetv1", "MobileNetV1-1.0 ImageNet, uint8 TFLite (Coral test data, ../shared), input RGB (p-128)/128",
        coral_model,

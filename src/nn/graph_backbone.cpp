@@ -1,16 +1,36 @@
 #include "graph_backbone.hpp"
 
+#include <algorithm>
 #include <cstring>
 
 #include "ilnet/error.hpp"
 
 namespace ilnet::nn {
 
-GraphModel::GraphModel(Key, BackboneInfo info, Graph graph, int tap, InputFormat format)
-    : info_(std::move(info)), graph_(std::move(graph)), tap_(tap), format_(format) {
+GraphModel::GraphModel(Key, BackboneInfo info, Graph graph, std::vector<int> taps, InputFormat format)
+    : info_(std::move(info)), graph_(std::move(graph)), taps_(std::move(taps)), format_(format) {
+  if (taps_.empty()) throw Error("backbone " + info_.name + ": no output tap");
+  // Taps on the same cells: the same map size and cell centres, at two
+  // input sizes (SAME padding depends on the size).
+  const int first = taps_[0];
+  auto same_cells = [&](int tap) {
+    for (const Shape in : {Shape{1, 224, 224, 3}, Shape{1, 139, 203, 3}}) {
+      const Shape a = graph_.infer_shapes(in, tap)[tap], b = graph_.infer_shapes(in, first)[first];
+      if (a.h != b.h || a.w != b.w) return false;
+      for (const bool vertical : {false, true})
+        if (input_position(graph_, tap, in, 0, vertical) != input_position(graph_, first, in, 0, vertical)) return false;
+    }
+    return true;
+  };
   const Shape probe{1, 224, 224, 3};
-  info_.channels = graph_.infer_shapes(probe, tap_)[tap_].c;
-  info_.receptive_field = receptive_field(graph_, tap_, probe, false);
+  info_.channels = 0;
+  for (int tap : taps_) {
+    if (!same_cells(tap))
+      throw Error("backbone " + info_.name + ": tap '" + graph_.node(tap).name + "' has other cells than '" +
+                  graph_.node(first).name + "'");
+    info_.channels += graph_.infer_shapes(probe, tap)[tap].c;
+    info_.receptive_field = std::max(info_.receptive_field, receptive_field(graph_, tap, probe, false));
+  }
 }
 
 std::unique_ptr<Backbone> GraphModel::new_backbone() const { return new_graph_backbone(); }
@@ -41,12 +61,23 @@ GraphBackbone::GraphBackbone(std::shared_ptr<const GraphModel> model)
     : model_(std::move(model)), engine_(model_->graph_, model_->shared_) {}
 
 std::vector<FeatureMap> GraphBackbone::forward(const std::vector<cv::Mat>& images) {
-  const Tensor y = engine_.forward(to_input(images), {tap()})[0];
-  std::vector<FeatureMap> maps(y.shape.n);
-  const std::size_t per = std::size_t(y.shape.h) * y.shape.w * y.shape.c;
-  for (int n = 0; n < y.shape.n; ++n) {
-    maps[n].height = y.shape.h, maps[n].width = y.shape.w, maps[n].channels = y.shape.c;
-    maps[n].data.assign(y.data.begin() + n * per, y.data.begin() + (n + 1) * per);
+  const std::vector<Tensor> ys = engine_.forward(to_input(images), taps());
+  const Shape& s = ys[0].shape;
+  int channels = 0;
+  for (const Tensor& y : ys) channels += y.shape.c;
+  std::vector<FeatureMap> maps(s.n);
+  const std::size_t cells = std::size_t(s.h) * s.w;
+  for (int n = 0; n < s.n; ++n) {
+    FeatureMap& m = maps[n];
+    m.height = s.h, m.width = s.w, m.channels = channels;
+    m.data.resize(cells * channels);
+    int offset = 0;  // each tap's channels, in tap order, in every cell
+    for (const Tensor& y : ys) {
+      const int c = y.shape.c;
+      const float* from = y.data.data() + n * cells * c;
+      for (std::size_t k = 0; k < cells; ++k) std::memcpy(&m.data[k * channels + offset], from + k * c, c * sizeof(float));
+      offset += c;
+    }
   }
   return maps;
 }

@@ -25,9 +25,17 @@ class GraphModel : public Model, public std::enable_shared_from_this<GraphModel>
  public:
   // Requires: tap is a node of `graph`.
   static std::shared_ptr<GraphModel> create(BackboneInfo info, Graph graph, int tap, InputFormat format) {
-    return std::make_shared<GraphModel>(Key{}, std::move(info), std::move(graph), tap, format);
+    return create(std::move(info), std::move(graph), std::vector<int>{tap}, format);
   }
-  GraphModel(Key, BackboneInfo info, Graph graph, int tap, InputFormat format);
+  // Several taps: their maps concatenated along channels, in this order.
+  // Requires: every tap is a node of `graph`, and all have the first one's
+  // cells (the same output size and cell centres for any input); throws
+  // ilnet::Error otherwise.
+  static std::shared_ptr<GraphModel> create(BackboneInfo info, Graph graph, std::vector<int> taps,
+                                            InputFormat format) {
+    return std::make_shared<GraphModel>(Key{}, std::move(info), std::move(graph), std::move(taps), format);
+  }
+  GraphModel(Key, BackboneInfo info, Graph graph, std::vector<int> taps, InputFormat format);
   // The weight cache belongs to this graph (its convolutions' addresses).
   GraphModel(const GraphModel&) = delete;
   GraphModel& operator=(const GraphModel&) = delete;
@@ -37,14 +45,15 @@ class GraphModel : public Model, public std::enable_shared_from_this<GraphModel>
   std::unique_ptr<GraphBackbone> new_graph_backbone() const;
 
   const Graph& graph() const { return graph_; }
-  int tap() const { return tap_; }
+  int tap() const { return taps_.back(); }  // the last tap (the factory lists the deepest last)
+  const std::vector<int>& taps() const { return taps_; }
   // The network input tensor for a batch of images (what forward() feeds).
   Tensor to_input(const std::vector<cv::Mat>& images) const;
 
  private:
   BackboneInfo info_;
   Graph graph_;
-  int tap_;
+  std::vector<int> taps_;
   InputFormat format_;
   std::shared_ptr<EngineShared> shared_ = std::make_shared<EngineShared>();
   friend class GraphBackbone;
@@ -65,6 +74,7 @@ class GraphBackbone : public Backbone {
   const GraphModel& model() const { return *model_; }
   const Graph& graph() const { return model_->graph(); }
   int tap() const { return model_->tap(); }
+  const std::vector<int>& taps() const { return model_->taps(); }
   Tensor to_input(const std::vector<cv::Mat>& images) const { return model_->to_input(images); }
 
  private:

@@ -9,25 +9,34 @@
 
 namespace ilnet::track {
 
-// Four partial sums a row pair, so that the clones vectorise the dot
-// product (OpenCV's gemm calls the reference BLAS here, ~4x slower for the
-// first frame's 500 x 500 from ~800 dimensions, and computes both halves).
-ILNET_CPU_DISPATCH void row_gram(const double* x, int n, int d, double* out) {
-  for (int i = 0; i < n; ++i) {
-    const double* a = x + std::size_t(i) * d;
-    for (int j = i; j < n; ++j) {
-      const double* b = x + std::size_t(j) * d;
-      double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
-      int k = 0;
-      for (; k + 4 <= d; k += 4) {
-        s0 += a[k] * b[k], s1 += a[k + 1] * b[k + 1];
-        s2 += a[k + 2] * b[k + 2], s3 += a[k + 3] * b[k + 3];
-      }
-      double sum = (s0 + s1) + (s2 + s3);
-      for (; k < d; ++k) sum += a[k] * b[k];
-      out[std::size_t(i) * n + j] = out[std::size_t(j) * n + i] = sum;
+namespace {
+
+// Row i of X X^T from column i on. Four partial sums a row pair, so that
+// the clones vectorise the dot product.
+ILNET_CPU_DISPATCH void gram_row(const double* x, int n, int d, int i, double* out) {
+  const double* a = x + std::size_t(i) * d;
+  for (int j = i; j < n; ++j) {
+    const double* b = x + std::size_t(j) * d;
+    double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+    int k = 0;
+    for (; k + 4 <= d; k += 4) {
+      s0 += a[k] * b[k], s1 += a[k + 1] * b[k + 1];
+      s2 += a[k + 2] * b[k + 2], s3 += a[k + 3] * b[k + 3];
     }
+    double sum = (s0 + s1) + (s2 + s3);
+    for (; k < d; ++k) sum += a[k] * b[k];
+    out[std::size_t(i) * n + j] = out[std::size_t(j) * n + i] = sum;
   }
+}
+
+}  // namespace
+
+// Rows shared among the OpenMP team; each entry is one thread's sum in a
+// fixed order, so the result does not depend on the team size. (OpenCV's
+// gemm calls the reference BLAS here, ~4x slower, and computes both halves.)
+void row_gram(const double* x, int n, int d, double* out) {
+#pragma omp parallel for schedule(dynamic, 4)
+  for (int i = 0; i < n; ++i) gram_row(x, n, d, i, out);
 }
 
 BoxOffsets offsets_between(const Box& b, const Box& t) {
@@ -55,7 +64,8 @@ void BoxRegressor::fit(const Samples& features, const std::vector<Box>& boxes, c
   cv::Mat x(n, d, CV_64F), y(n, 4, CV_64F);
   double y_mean[4] = {0, 0, 0, 0};
   for (int i = 0; i < n; ++i) {
-    for (int k = 0; k < d; ++k) x.at<double>(i, k) = features.row(i)[k] - mean_[k];
+    double* xi = x.ptr<double>(i);
+    for (int k = 0; k < d; ++k) xi[k] = features.row(i)[k] - mean_[k];
     const BoxOffsets o = offsets_between(boxes[i], target);
     const double v[4] = {o.dx, o.dy, o.dw, o.dh};
     for (int j = 0; j < 4; ++j) y.at<double>(i, j) = v[j], y_mean[j] += v[j] / n;
@@ -69,8 +79,14 @@ void BoxRegressor::fit(const Samples& features, const std::vector<Box>& boxes, c
   gram += cv::Mat::eye(n, n, CV_64F) * std::max(lambda, 1e-12);
   cv::Mat dual;
   if (!cv::solve(gram, y, dual, cv::DECOMP_CHOLESKY)) return;
-  const cv::Mat w = x.t() * dual;  // d x 4
-  weights_.assign(w.begin<double>(), w.end<double>());
+  // W = Xc^T dual (d x 4), row by row of Xc: no transposed copy.
+  weights_.assign(std::size_t(d) * 4, 0.0);
+  for (int i = 0; i < n; ++i) {
+    const double* xi = x.ptr<double>(i);
+    const double* ai = dual.ptr<double>(i);
+    for (int k = 0; k < d; ++k)
+      for (int j = 0; j < 4; ++j) weights_[std::size_t(k) * 4 + j] += xi[k] * ai[j];
+  }
   for (int j = 0; j < 4; ++j) bias_[j] = y_mean[j];
 }
 
