@@ -98,19 +98,34 @@ TEST(BoxRegressor, RowGramMatchesThePlainProduct) {
 }
 
 // The rows are shared among the OpenMP team, each entry summed by one thread
-// in one order: one thread and two give the same bits.
+// in one order: teams of 1, 2 and 3 (uneven chunks) give the same bits.
 TEST(BoxRegressor, RowGramDoesNotDependOnTheTeamSize) {
   std::mt19937_64 rng(12);
   std::normal_distribution<double> value;
   const int n = 97, d = 1368;
   std::vector<double> x(std::size_t(n) * d);
   for (double& v : x) v = value(rng);
-  std::vector<double> one(std::size_t(n) * n), two(std::size_t(n) * n);
   const int before = omp_get_max_threads();
-  omp_set_num_threads(1);
-  row_gram(x.data(), n, d, one.data());
-  omp_set_num_threads(2);
-  row_gram(x.data(), n, d, two.data());
+  const bool dynamic = omp_get_dynamic();
+  omp_set_dynamic(0);  // the asked-for team, not fewer
+  auto gram_with = [&](int threads, int& formed) {
+    omp_set_num_threads(threads);
+#pragma omp parallel
+#pragma omp single
+    formed = omp_get_num_threads();
+    std::vector<double> g(std::size_t(n) * n);
+    row_gram(x.data(), n, d, g.data());
+    return g;
+  };
+  int formed = 0;
+  const std::vector<double> one = gram_with(1, formed);
+  for (int threads : {2, 3}) {
+    const std::vector<double> many = gram_with(threads, formed);
+    EXPECT_EQ(formed, threads) << "the team did not form";
+    std::size_t differing = 0;
+    for (std::size_t k = 0; k < one.size(); ++k) differing += one[k] != many[k];
+    EXPECT_EQ(differing, 0u) << "entries that differ with " << threads << " threads";
+  }
   omp_set_num_threads(before);
-  EXPECT_EQ(one, two);
+  omp_set_dynamic(dynamic);
 }

@@ -399,8 +399,8 @@ TEST(CnnTrackers, IlnetSubCellAlignmentsTrackDeterministically) {
 // the counts' and sizes' ranges are checked. init_localisation_like_search
 // trains the localisation head alone, on other samples; with the two-tap
 // trunk that head moves this easy target's candidates the same way either
-// way (also at twice the speed and with 4 alignments), so only its
-// determinism is checked.
+// way (tried too: the target moving 5 and 3 px a frame instead of 3 and
+// 1.5, and 4 alignments instead of 2), so only its determinism is checked.
 TEST(CnnTrackers, IlnetMeasuredOptionsTrackDeterministically) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
   const SyntheticScene scene = scene_for_cnn();

@@ -152,8 +152,8 @@ TEST_P(HeadForward, MatchesNaiveReference) {
 // The batch sizes the trackers use (mini-batches 128 and 65, the mining pool,
 // candidate grids) and odd ones.
 INSTANTIATE_TEST_SUITE_P(Shapes, HeadForward,
-                         ::testing::Values(HeadShape{1, 12, 8, 2}, HeadShape{5, 40, 64, 5}, HeadShape{128, 792, 512, 2},
-                                           HeadShape{65, 792, 512, 5}, HeadShape{169, 792, 512, 2},
+                         ::testing::Values(HeadShape{1, 12, 8, 2}, HeadShape{5, 40, 64, 5}, HeadShape{128, 1368, 512, 2},
+                                           HeadShape{65, 1368, 512, 5}, HeadShape{169, 1368, 512, 2},
                                            HeadShape{1024, 100, 512, 2}, HeadShape{3, 4608, 512, 2}),
                          [](const ::testing::TestParamInfo<HeadShape>& info) {
                            const HeadShape& s = info.param;
@@ -164,7 +164,7 @@ INSTANTIATE_TEST_SUITE_P(Shapes, HeadForward,
 // The gradients at the trackers' batch sizes against backpropagation written
 // out in double (the finite-difference test covers the small shapes).
 TEST(Heads, GradientsMatchNaiveBackpropagation) {
-  for (auto [n, in, classes] : {std::tuple{128, 792, 2}, std::tuple{65, 792, 5}}) {
+  for (auto [n, in, classes] : {std::tuple{128, 1368, 2}, std::tuple{65, 1368, 5}}) {
     Mlp mlp(in, classes, 13);
     train_a_little(mlp, 3);
     const auto x = random_rows(n, in, 41);
@@ -226,7 +226,7 @@ TEST(Heads, GradientsMatchNaiveBackpropagation) {
 // Hard-negative mining ranks in bfloat16 (where the CPU has it): the margins
 // stay close to float's and the 96 best of 1024 are nearly the same set.
 TEST(Heads, RankingMarginAgreesWithMargin) {
-  const int n = 1024, in = 792, top = 96;
+  const int n = 1024, in = 1368, top = 96;
   Mlp mlp(in, 2, 9);
   train_a_little(mlp, 10);
   const auto x = random_rows(n, in, 31);

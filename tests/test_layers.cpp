@@ -1,11 +1,13 @@
 // Every layer of the oneDNN engine against the naive reference, on seeded
-// random data over a table of shapes (ncnn-style: one test per layer).
+// random data over a table of shapes (ncnn-style: one test per layer); and
+// a model's several output taps concatenated.
 #include <random>
 #include <thread>
 
 #include <omp.h>
 
 #include "nn/engine.hpp"
+#include "nn/graph_backbone.hpp"
 #include "nn/reference.hpp"
 #include "test_util.hpp"
 
@@ -208,4 +210,70 @@ TEST(Engine, CachesOnePlanPerShapeAndReusesBuffers) {
   valid.add_conv("c", valid.add_input("in", 3), random_conv(3, 4, 1, window(3, 1, 0), true, Activation::kNone, 5));
   Engine small(valid);
   EXPECT_THROW(small.forward(random_tensor({1, 2, 2, 3}, 3), {1}), Error);  // input smaller than the window
+}
+
+namespace {
+
+// A toy same-padding trunk, seeded weights: conv 3x3 s2 (4 ch) -> conv 3x3
+// s1 (5 ch), and two taps on other cells: conv 3x3 s2 on top (a coarser
+// map) and conv 2x2 s1 (the same map size, centres half a cell off).
+struct ToyTrunk {
+  Graph g;
+  int a, b, coarser, shifted;
+  ToyTrunk() {
+    auto conv = [](int cin, int cout, int k, int stride, unsigned seed) {
+      Window w;
+      w.kh = w.kw = k, w.sh = w.sw = stride, w.same = true;
+      return random_conv(cin, cout, 1, w, true, Activation::kRelu, seed);
+    };
+    const int in = g.add_input("in", 3);
+    a = g.add_conv("a", in, conv(3, 4, 3, 2, 21));
+    b = g.add_conv("b", a, conv(4, 5, 3, 1, 22));
+    coarser = g.add_conv("coarser", b, conv(5, 2, 3, 2, 23));
+    shifted = g.add_conv("shifted", b, conv(5, 2, 2, 1, 24));
+  }
+};
+
+}  // namespace
+
+// Each cell holds the taps' channels in tap order, exactly what each tap
+// alone gives, image by image of a batch; taps on other cells are refused.
+TEST(GraphModel, SeveralTapsConcatenateTheirChannelsCellByCell) {
+  const ToyTrunk toy;
+  ilnet::BackboneInfo info;
+  info.name = "toy";
+  const auto both = GraphModel::create(info, toy.g, std::vector<int>{toy.a, toy.b}, {});
+  const auto first = GraphModel::create(info, toy.g, toy.a, {}), second = GraphModel::create(info, toy.g, toy.b, {});
+  EXPECT_EQ(both->info().channels, 9);
+  EXPECT_EQ(both->info().receptive_field, second->info().receptive_field);
+  cv::Mat img0(41, 37, CV_8UC3), img1(41, 37, CV_8UC3);
+  cv::randu(img0, 0, 255), cv::randu(img1, 0, 255);
+  const auto net = both->new_backbone();
+  const auto maps = net->forward({img0, img1});
+  const auto ma = first->new_backbone()->forward({img0, img1}), mb = second->new_backbone()->forward({img0, img1});
+  ASSERT_EQ(maps.size(), 2u);
+  for (int n = 0; n < 2; ++n) {
+    const ilnet::FeatureMap& m = maps[n];
+    ASSERT_EQ(m.height, ma[n].height);
+    ASSERT_EQ(m.width, ma[n].width);
+    ASSERT_EQ(m.channels, 9);
+    int differing = 0;
+    for (int r = 0; r < m.height; ++r)
+      for (int c = 0; c < m.width; ++c) {
+        for (int k = 0; k < 4; ++k) differing += m.cell(r, c)[k] != ma[n].cell(r, c)[k];
+        for (int k = 0; k < 5; ++k) differing += m.cell(r, c)[4 + k] != mb[n].cell(r, c)[k];
+      }
+    EXPECT_EQ(differing, 0) << "image " << n;
+  }
+  EXPECT_NE(maps[0].data, maps[1].data);
+  EXPECT_EQ(net->cell_center(2, 3, {37, 41}), first->new_backbone()->cell_center(2, 3, {37, 41}));
+  for (const int other : {toy.coarser, toy.shifted}) {
+    const std::string name = toy.g.node(other).name;
+    EXPECT_NE(ilnet::test::error_of([&] { GraphModel::create(info, toy.g, std::vector<int>{toy.b, other}, {}); })
+                  .find("backbone toy: tap '" + name + "' has other cells than 'b'"),
+              std::string::npos)
+        << name;
+  }
+  EXPECT_NE(ilnet::test::error_of([&] { GraphModel::create(info, toy.g, std::vector<int>{}, {}); }).find("no output tap"),
+            std::string::npos);
 }

@@ -139,63 +139,6 @@ TEST(Backbones, BackbonesOfOneModelShareItAndComputeTheSame) {
   EXPECT_TRUE(weak.expired());
 }
 
-namespace {
-
-// A toy same-padding net: conv s2 (4 ch) -> conv s1 (5 ch) -> conv s2 (2 ch),
-// seeded random weights; returns the three convolutions' ids.
-std::vector<int> toy_trunk(nn::Graph& g) {
-  cv::RNG rng(17);
-  auto conv = [&](int cin, int cout, int stride) {
-    nn::ConvParams p;
-    p.window.kh = p.window.kw = 3, p.window.sh = p.window.sw = stride, p.window.same = true;
-    p.cin = cin, p.cout = cout;
-    p.weights.resize(std::size_t(cout) * cin * 9);
-    for (float& w : p.weights) w = float(rng.uniform(-1.0, 1.0));
-    p.bias.assign(cout, 0.1f);
-    p.activation = nn::Activation::kRelu;
-    return p;
-  };
-  const int in = g.add_input("in", 3);
-  const int a = g.add_conv("a", in, conv(3, 4, 2));
-  const int b = g.add_conv("b", a, conv(4, 5, 1));
-  const int c = g.add_conv("c", b, conv(5, 2, 2));
-  return {a, b, c};
-}
-
-}  // namespace
-
-// A model of several taps: each cell holds the taps' channels in tap order,
-// exactly what each tap alone gives; taps on other cells are refused.
-TEST(Backbones, SeveralTapsConcatenateTheirChannelsCellByCell) {
-  nn::Graph g;
-  const std::vector<int> ids = toy_trunk(g);
-  BackboneInfo info;
-  info.name = "toy";
-  const auto both = nn::GraphModel::create(info, g, std::vector<int>{ids[0], ids[1]}, {});
-  const auto first = nn::GraphModel::create(info, g, ids[0], {}), second = nn::GraphModel::create(info, g, ids[1], {});
-  EXPECT_EQ(both->info().channels, 9);
-  EXPECT_EQ(both->info().receptive_field, second->info().receptive_field);
-  cv::Mat img(41, 37, CV_8UC3);
-  cv::randu(img, 0, 255);
-  const auto net = both->new_backbone();
-  const FeatureMap m = net->forward({img, img})[1];
-  const FeatureMap ma = first->new_backbone()->forward({img})[0], mb = second->new_backbone()->forward({img})[0];
-  ASSERT_EQ(m.height, ma.height);
-  ASSERT_EQ(m.width, ma.width);
-  ASSERT_EQ(m.channels, 9);
-  for (int r = 0; r < m.height; ++r)
-    for (int c = 0; c < m.width; ++c) {
-      for (int k = 0; k < 4; ++k) ASSERT_EQ(m.cell(r, c)[k], ma.cell(r, c)[k]) << r << "," << c << " ch " << k;
-      for (int k = 0; k < 5; ++k) ASSERT_EQ(m.cell(r, c)[4 + k], mb.cell(r, c)[k]) << r << "," << c << " ch " << k;
-    }
-  EXPECT_EQ(net->cell_center(2, 3, {37, 41}), first->new_backbone()->cell_center(2, 3, {37, 41}));
-  EXPECT_NE(error_of([&] { nn::GraphModel::create(info, g, std::vector<int>{ids[1], ids[2]}, {}); })
-                .find("backbone toy: tap 'c' has other cells than 'b'"),
-            std::string::npos);
-  EXPECT_NE(error_of([&] { nn::GraphModel::create(info, g, std::vector<int>{}, {}); }).find("no output tap"),
-            std::string::npos);
-}
-
 // Moving the input by one stride moves the map by one cell, and cell_center
 // says where each cell looks (valid-padding VGG-M: exactly).
 TEST(Geometry, VggmShapesCentresAndShifts) {

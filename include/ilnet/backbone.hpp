@@ -30,7 +30,7 @@ struct BackboneInfo {
   int stride = 16;           // input pixels per feature cell at the output tap(s)
   int channels = 0;          // channels at the output tap (all taps' together)
   bool valid_padding = false;  // true: no padding anywhere (VGG-M), cells are exact
-  int receptive_field = 0;   // of one output cell, input pixels (before clipping; the deepest tap's)
+  int receptive_field = 0;   // of one output cell, input pixels (before clipping; the largest of the taps')
 };
 
 class Backbone {
@@ -40,9 +40,9 @@ class Backbone {
 
   // Requires: images non-empty, all 8-bit BGR of one size, at least the
   // smallest size the network takes. Guarantees: one feature map per image
-  // from the output (stride-16) tap; a backbone of several taps on the same
-  // cells gives each cell their channels one after the other. Throws ilnet::Error otherwise. Not
-  // thread-safe: one thread at a time per Backbone.
+  // from the output tap(s), stride 16; several taps' channels concatenated
+  // per cell, in tap order. Throws ilnet::Error otherwise. Not thread-safe:
+  // one thread at a time per Backbone.
   virtual std::vector<FeatureMap> forward(const std::vector<cv::Mat>& images) = 0;
 
   // Feature-map size for an input of `input` pixels.

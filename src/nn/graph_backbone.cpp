@@ -10,22 +10,25 @@ namespace ilnet::nn {
 GraphModel::GraphModel(Key, BackboneInfo info, Graph graph, std::vector<int> taps, InputFormat format)
     : info_(std::move(info)), graph_(std::move(graph)), taps_(std::move(taps)), format_(format) {
   if (taps_.empty()) throw Error("backbone " + info_.name + ": no output tap");
-  // Taps on the same cells: the same map size and cell centres, at two
-  // input sizes (SAME padding depends on the size).
+  // Taps on the first one's cells: the same map size, first cell and cell
+  // step, at two input sizes (SAME padding depends on the size).
   const int first = taps_[0];
   auto same_cells = [&](int tap) {
     for (const Shape in : {Shape{1, 224, 224, 3}, Shape{1, 139, 203, 3}}) {
       const Shape a = graph_.infer_shapes(in, tap)[tap], b = graph_.infer_shapes(in, first)[first];
       if (a.h != b.h || a.w != b.w) return false;
       for (const bool vertical : {false, true})
-        if (input_position(graph_, tap, in, 0, vertical) != input_position(graph_, first, in, 0, vertical)) return false;
+        for (const double cell : {0.0, 1.0})
+          if (input_position(graph_, tap, in, cell, vertical) != input_position(graph_, first, in, cell, vertical))
+            return false;
     }
     return true;
   };
   const Shape probe{1, 224, 224, 3};
-  info_.channels = 0;
-  for (int tap : taps_) {
-    if (!same_cells(tap))
+  info_.channels = 0, info_.receptive_field = 0;
+  for (std::size_t t = 0; t < taps_.size(); ++t) {
+    const int tap = taps_[t];
+    if (t > 0 && !same_cells(tap))
       throw Error("backbone " + info_.name + ": tap '" + graph_.node(tap).name + "' has other cells than '" +
                   graph_.node(first).name + "'");
     info_.channels += graph_.infer_shapes(probe, tap)[tap].c;
@@ -64,7 +67,12 @@ std::vector<FeatureMap> GraphBackbone::forward(const std::vector<cv::Mat>& image
   const std::vector<Tensor> ys = engine_.forward(to_input(images), taps());
   const Shape& s = ys[0].shape;
   int channels = 0;
-  for (const Tensor& y : ys) channels += y.shape.c;
+  for (const Tensor& y : ys) {
+    if (y.shape.n != s.n || y.shape.h != s.h || y.shape.w != s.w)  // load time checked two input sizes only
+      throw Error("backbone " + info().name + ": its taps give maps of other sizes for a " +
+                  std::to_string(images[0].cols) + "x" + std::to_string(images[0].rows) + " input");
+    channels += y.shape.c;
+  }
   std::vector<FeatureMap> maps(s.n);
   const std::size_t cells = std::size_t(s.h) * s.w;
   for (int n = 0; n < s.n; ++n) {
@@ -75,7 +83,8 @@ std::vector<FeatureMap> GraphBackbone::forward(const std::vector<cv::Mat>& image
     for (const Tensor& y : ys) {
       const int c = y.shape.c;
       const float* from = y.data.data() + n * cells * c;
-      for (std::size_t k = 0; k < cells; ++k) std::memcpy(&m.data[k * channels + offset], from + k * c, c * sizeof(float));
+      for (std::size_t k = 0; k < cells; ++k)
+        std::memcpy(&m.data[k * channels + offset], from + k * c, c * sizeof(float));
       offset += c;
     }
   }

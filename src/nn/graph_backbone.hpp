@@ -1,6 +1,7 @@
 #pragma once
 // A Model made of a Graph, its output tap and its input normalisation, and
 // the Backbones that run it.
+#include <algorithm>
 #include <memory>
 
 #include "engine.hpp"
@@ -29,8 +30,9 @@ class GraphModel : public Model, public std::enable_shared_from_this<GraphModel>
   }
   // Several taps: their maps concatenated along channels, in this order.
   // Requires: every tap is a node of `graph`, and all have the first one's
-  // cells (the same output size and cell centres for any input); throws
-  // ilnet::Error otherwise.
+  // cells (the same output size and cell centres; checked at two input
+  // sizes, throwing ilnet::Error, and forward() throws where the sizes
+  // differ after all).
   static std::shared_ptr<GraphModel> create(BackboneInfo info, Graph graph, std::vector<int> taps,
                                             InputFormat format) {
     return std::make_shared<GraphModel>(Key{}, std::move(info), std::move(graph), std::move(taps), format);
@@ -45,7 +47,8 @@ class GraphModel : public Model, public std::enable_shared_from_this<GraphModel>
   std::unique_ptr<GraphBackbone> new_graph_backbone() const;
 
   const Graph& graph() const { return graph_; }
-  int tap() const { return taps_.back(); }  // the last tap (the factory lists the deepest last)
+  // The tap computed last (the highest node id: nodes are in execution order).
+  int tap() const { return *std::max_element(taps_.begin(), taps_.end()); }
   const std::vector<int>& taps() const { return taps_; }
   // The network input tensor for a batch of images (what forward() feeds).
   Tensor to_input(const std::vector<cv::Mat>& images) const;

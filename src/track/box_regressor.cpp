@@ -11,8 +11,8 @@ namespace ilnet::track {
 
 namespace {
 
-// Row i of X X^T from column i on. Four partial sums a row pair, so that
-// the clones vectorise the dot product.
+// Row i of X X^T from column i on (the upper triangle). Four partial sums a
+// row pair, so that the clones vectorise the dot product.
 ILNET_CPU_DISPATCH void gram_row(const double* x, int n, int d, int i, double* out) {
   const double* a = x + std::size_t(i) * d;
   for (int j = i; j < n; ++j) {
@@ -25,18 +25,22 @@ ILNET_CPU_DISPATCH void gram_row(const double* x, int n, int d, int i, double* o
     }
     double sum = (s0 + s1) + (s2 + s3);
     for (; k < d; ++k) sum += a[k] * b[k];
-    out[std::size_t(i) * n + j] = out[std::size_t(j) * n + i] = sum;
+    out[std::size_t(i) * n + j] = sum;
   }
 }
 
 }  // namespace
 
 // Rows shared among the OpenMP team; each entry is one thread's sum in a
-// fixed order, so the result does not depend on the team size. (OpenCV's
-// gemm calls the reference BLAS here, ~4x slower, and computes both halves.)
+// fixed order, so the result does not depend on the team size. The lower
+// triangle is mirrored afterwards (written in the loop, neighbouring rows'
+// threads would share its cache lines). OpenCV's gemm calls the reference
+// BLAS here, ~4x slower, and computes both halves.
 void row_gram(const double* x, int n, int d, double* out) {
 #pragma omp parallel for schedule(dynamic, 4)
   for (int i = 0; i < n; ++i) gram_row(x, n, d, i, out);
+  for (int i = 1; i < n; ++i)
+    for (int j = 0; j < i; ++j) out[std::size_t(i) * n + j] = out[std::size_t(j) * n + i];
 }
 
 BoxOffsets offsets_between(const Box& b, const Box& t) {
@@ -79,7 +83,7 @@ void BoxRegressor::fit(const Samples& features, const std::vector<Box>& boxes, c
   gram += cv::Mat::eye(n, n, CV_64F) * std::max(lambda, 1e-12);
   cv::Mat dual;
   if (!cv::solve(gram, y, dual, cv::DECOMP_CHOLESKY)) return;
-  // W = Xc^T dual (d x 4), row by row of Xc: no transposed copy.
+  // W = Xc^T dual (d x 4), row by row of Xc.
   weights_.assign(std::size_t(d) * 4, 0.0);
   for (int i = 0; i < n; ++i) {
     const double* xi = x.ptr<double>(i);

@@ -20,7 +20,8 @@ Box apply_offsets(const Box& box, const BoxOffsets& o);
 
 // out = X X^T for the n rows of X (n x d, row-major, doubles): the Gram
 // matrix of the regressor's dual form, n x n row-major, symmetric by
-// construction. Requires n, d >= 0 and room for n * n doubles in out.
+// construction. Requires n, d >= 0 and room for n * n doubles in out. Runs
+// on the calling thread's OpenMP team; the same bits for any team size.
 void row_gram(const double* x, int n, int d, double* out);
 
 class BoxRegressor {
