@@ -274,6 +274,6 @@ TEST(GraphModel, SeveralTapsConcatenateTheirChannelsCellByCell) {
               std::string::npos)
         << name;
   }
-  EXPECT_NE(ilnet::test::error_of([&] { GraphModel::create(info, toy.g, std::vector<int>{}, {}); }).find("no output tap"),
-            std::string::npos);
+  const std::string no_tap = ilnet::test::error_of([&] { GraphModel::create(info, toy.g, std::vector<int>{}, {}); });
+  EXPECT_NE(no_tap.find("no output tap"), std::string::npos);
 }

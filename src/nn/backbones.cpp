@@ -57,7 +57,8 @@ const std::vector<Spec>& specs() {
        [](const fs::path& m) { return m / "mobilenet_v3_centernet" / "model.json"; },
        [](const fs::path& f) {
          return tfjs_model(f, "mobilenetv3",
-                           "MobileNetV3-Large x0.75, COCO CenterNet trunk (@vladmandic/human 3.3.6), taps expanded_conv_9 + 11",
+                           "MobileNetV3-Large x0.75, COCO CenterNet trunk (@vladmandic/human 3.3.6), "
+                           "taps expanded_conv_9 + 11",
                            {"tower_0/MobilenetV3/expanded_conv_9/add", "tower_0/MobilenetV3/expanded_conv_11/add"},
                            {true, 0.f, 1.f});
        }},

@@ -1,5 +1,5 @@
 #pragma once
-// A Model made of a Graph, its output tap and its input normalisation, and
+// A Model made of a Graph, its output tap(s) and its input normalisation, and
 // the Backbones that run it.
 #include <algorithm>
 #include <memory>
