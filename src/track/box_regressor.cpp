@@ -83,14 +83,8 @@ void BoxRegressor::fit(const Samples& features, const std::vector<Box>& boxes, c
   gram += cv::Mat::eye(n, n, CV_64F) * std::max(lambda, 1e-12);
   cv::Mat dual;
   if (!cv::solve(gram, y, dual, cv::DECOMP_CHOLESKY)) return;
-  // W = Xc^T dual (d x 4), row by row of Xc.
-  weights_.assign(std::size_t(d) * 4, 0.0);
-  for (int i = 0; i < n; ++i) {
-    const double* xi = x.ptr<double>(i);
-    const double* ai = dual.ptr<double>(i);
-    for (int k = 0; k < d; ++k)
-      for (int j = 0; j < 4; ++j) weights_[std::size_t(k) * 4 + j] += xi[k] * ai[j];
-  }
+  const cv::Mat w = x.t() * dual;  // d x 4
+  weights_.assign(w.begin<double>(), w.end<double>());
   for (int j = 0; j < 4; ++j) bias_[j] = y_mean[j];
 }
 
