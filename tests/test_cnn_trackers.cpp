@@ -161,6 +161,18 @@ TEST(CnnTrackers, LostTargetKeepsTheBoxAndSaysSo) {
   const auto times = t->diagnostics()->stage_times();
   for (const char* name : {stage::kCandidates, stage::kUpdate, stage::kFirstFrame, stage::kFrames})
     EXPECT_TRUE(times.count(name)) << name;
+  // The first frame's parts account for all of it, but for the timers' own
+  // microseconds.
+  double parts = 0;
+  for (const char* name : {stage::kFirstFrameData, stage::kFirstFrameObjectHead, stage::kFirstFrameLocalisationHead,
+                           stage::kFirstFrameRegression}) {
+    ASSERT_TRUE(times.count(name)) << name;
+    EXPECT_TRUE(stage::per_sequence(name)) << name;
+    parts += times.at(name);
+  }
+  EXPECT_LE(parts, times.at(stage::kFirstFrame));
+  EXPECT_GT(parts, 0.95 * times.at(stage::kFirstFrame));
+  EXPECT_FALSE(stage::per_sequence(stage::kCandidates));
 }
 
 // The target walks out of the frame: ILNET's boxes stay inside the image

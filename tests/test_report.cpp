@@ -5,6 +5,7 @@
 
 #include "ilnet/error.hpp"
 #include "ilnet/report.hpp"
+#include "ilnet/tracker.hpp"
 #include "test_util.hpp"
 
 namespace fs = std::filesystem;
@@ -215,4 +216,38 @@ TEST(Report, PlotsAreWrittenAsPng) {
     EXPECT_GT(png.cols, 400) << f;
   }
   EXPECT_NE(read_file(dir / "success.gp").find("t [0.952]"), std::string::npos);
+}
+
+// The timing table (paper Table I): per-frame stages over frames 2..N of
+// every run, the first frame and its parts per run, the baseline's column
+// first and the speed-up over it; a part no tracker timed gets no row.
+TEST(Report, TimingTableAveragesStagesPerFrameAndTheFirstFramesPerRun) {
+  const auto ann = two_sequences();  // 4 and 2 frames: 3 + 1 tracked frames a seed
+  auto seed_with = [&](double scale, bool localisation) {
+    SeedResults s;
+    for (const auto& a : ann) {
+      s.scores[a.name] = score_sequence(a.groundtruth, a.groundtruth);
+      RunRecord run{a.groundtruth.size(), 0.4, 1.0, {}, {}, {}, {}};
+      run.stage_s = {{stage::kCandidates, 0.2 * scale},
+                     {stage::kFirstFrame, 1.0 * scale},
+                     {stage::kFirstFrameObjectHead, 0.5 * scale}};
+      if (localisation) run.stage_s[stage::kFirstFrameLocalisationHead] = 0.25 * scale;
+      s.runs[a.name] = run;
+    }
+    return s;
+  };
+  const TrackerSummary ilnet = summarize({"ilnet", false, {seed_with(1, true), seed_with(1, true)}}, ann);
+  const TrackerSummary mdnet = summarize({"mdnet", false, {seed_with(4, false)}}, ann);
+  EXPECT_DOUBLE_EQ(ilnet.stage_s.at(stage::kCandidates), 0.2 * 4 / 8);  // 4 runs, 8 tracked frames
+  EXPECT_DOUBLE_EQ(ilnet.stage_s.at(stage::kFirstFrame), 1.0);
+  EXPECT_DOUBLE_EQ(ilnet.stage_s.at(stage::kFirstFrameObjectHead), 0.5);
+  EXPECT_DOUBLE_EQ(mdnet.stage_s.at(stage::kFirstFrameObjectHead), 2.0);
+  const std::string md = summary_markdown({ilnet, mdnet}, ann);
+  EXPECT_NE(md.find("| stage | mdnet | ilnet | speed-up |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| Candidate processing (s / frame) | 0.4000 | 0.1000 | 4.0x |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| First frame training (s / sequence) | 4.0000 | 1.0000 | 4.0x |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| - its object head's SGD (s / sequence) | 2.0000 | 0.5000 | 4.0x |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| - its localisation head's SGD (s / sequence) | - | 0.2500 | - |"), std::string::npos) << md;
+  EXPECT_EQ(md.find("its box regressor"), std::string::npos) << md;
+  EXPECT_EQ(md.find("Network update"), std::string::npos) << md;
 }

@@ -91,8 +91,9 @@ struct TrackerSummary {
   std::size_t seeds = 1;
   std::map<std::string, SequenceSummary> sequences;
   std::map<std::string, Curves> attributes;  // attribute code -> curves over its sequences
-  // Per-stage seconds per frame (frames 2..N), except "first_frame_training":
-  // seconds per sequence. Empty for trackers without stage timers.
+  // Per-stage seconds per frame (frames 2..N), except the first frame's
+  // (stage::per_sequence()): seconds per sequence. Empty for trackers
+  // without stage timers.
   std::map<std::string, double> stage_s;
 };
 

@@ -37,13 +37,24 @@ struct ScoreMap {
 // stage name (the constants of `stage`).
 using StageTimes = std::map<std::string, double>;
 
-// The stages the CNN trackers time: the rows of the paper's Table I.
+// The stages the CNN trackers time: the rows of the paper's Table I, and
+// the parts of the first frame (every name that starts with "first_frame"
+// is a part of init(), timed once a sequence).
 namespace stage {
 inline constexpr const char* kCandidates = "candidate_processing";
 inline constexpr const char* kTrainingData = "training_data_processing";
 inline constexpr const char* kUpdate = "network_update";
 inline constexpr const char* kFirstFrame = "first_frame_training";  // all of init()
 inline constexpr const char* kFrames = "frame_processing";          // all of each update()
+// Parts of init(): the training samples' features (maps or patches
+// forwarded, features interpolated), each head's SGD (hard negative mining
+// included), and the box regressor (its samples' features and its fit).
+inline constexpr const char* kFirstFrameData = "first_frame_training_data";
+inline constexpr const char* kFirstFrameObjectHead = "first_frame_object_head";
+inline constexpr const char* kFirstFrameLocalisationHead = "first_frame_localisation_head";
+inline constexpr const char* kFirstFrameRegression = "first_frame_box_regression";
+// Whether a stage is timed once a sequence (a part of init()), not each frame.
+inline bool per_sequence(const std::string& name) { return name.rfind("first_frame", 0) == 0; }
 }  // namespace stage
 
 // What a tracker can show of its work beyond its boxes, for the evaluator's

@@ -112,6 +112,10 @@ std::string timing_table(const std::vector<TrackerSummary>& trackers) {
       {stage::kTrainingData, "Training data processing (s / frame)"},
       {stage::kUpdate, "Network update (s / frame)"},
       {stage::kFirstFrame, "First frame training (s / sequence)"},
+      {stage::kFirstFrameData, "- its training data: features of the samples (s / sequence)"},
+      {stage::kFirstFrameObjectHead, "- its object head's SGD (s / sequence)"},
+      {stage::kFirstFrameLocalisationHead, "- its localisation head's SGD (s / sequence)"},
+      {stage::kFirstFrameRegression, "- its box regressor (s / sequence)"},
       {stage::kFrames, "Frame processing without first frame (s / frame)"}};
   std::ostringstream md;
   md << "\n## Timing (paper Table I)\n\n| stage |";
@@ -121,6 +125,7 @@ std::string timing_table(const std::vector<TrackerSummary>& trackers) {
   for (std::size_t i = 0; i < timed.size() + (base && compared); ++i) md << "---|";
   md << "\n";
   for (const auto& [key, label] : rows) {
+    if (std::none_of(timed.begin(), timed.end(), [&](auto t) { return t->stage_s.count(key) > 0; })) continue;
     md << "| " << label << " |";
     for (auto* t : timed) {
       const auto it = t->stage_s.find(key);

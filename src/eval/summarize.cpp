@@ -208,7 +208,7 @@ TrackerSummary summarize(const TrackerResults& results, const std::vector<Annota
       for (const auto& [stage, secs] : run.stage_s) s.stage_s[stage] += secs;
     }
   for (auto& [stage, secs] : s.stage_s)
-    secs /= stage == stage::kFirstFrame ? double(std::max<std::size_t>(runs, 1)) : std::max(frames_total, 1.0);
+    secs /= stage::per_sequence(stage) ? double(std::max<std::size_t>(runs, 1)) : std::max(frames_total, 1.0);
   for (const auto& code : attribute_codes(annotations)) {
     std::vector<Curves> with;
     for (const auto* a : scored)

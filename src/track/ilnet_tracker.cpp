@@ -50,6 +50,7 @@ class IlnetTracker : public OnlineTracker {
     drift_.reset(box_);
     // IV.B: maps at three fixed scales and the search-region map, at several
     // alignments (first_frame_maps.hpp).
+    StageLaps part(times_, stage::kFirstFrameData);
     const FirstFrameMaps maps = forward_first_frame_maps(*net_, frame, box_, p_);
     const ScaleSpace &near = maps.near[0], &wide = maps.wide[0];
     const Phases nears = maps.nears(), wides = maps.wides();
@@ -87,11 +88,14 @@ class IlnetTracker : public OnlineTracker {
       return !in_wide(b) && !(p_.context_negatives > 0 && context.covers(b));
     });
     features_->forward(frame, far, p_.far_negative_batch, neg);
+    part.next(stage::kFirstFrameObjectHead);
 
     RowSet pos_rows, neg_rows, loc_rows;
     pos_rows.add(pos), neg_rows.add(neg), loc_rows.add(loc);
     learner_->train_object(pos_rows, neg_rows, p_.init_iterations, online_.init_sgd, rng_);
+    part.next(stage::kFirstFrameLocalisationHead);
     learner_->train_localisation(loc_rows, p_.init_iterations, online_.init_sgd, rng_);
+    part.next(stage::kFirstFrameRegression);
     if (online_.box_regression) {
       const Phases& from = p_.regression_like_search ? likes : nears;
       const auto boxes = draw_samples(box_, online_.box_regression_samples, online_.box_regression_rule, image_,
@@ -100,6 +104,7 @@ class IlnetTracker : public OnlineTracker {
       sample_features(from, boxes, feats);
       regressor_.fit(feats, boxes, box_);
     }
+    part.next(stage::kFirstFrameData);  // the samples kept
     FrameMemory m(dim_);
     m.positives.append(pos, online_.first_frame_positives_kept);
     m.localisation.append_spread(loc, p_.first_frame_localisation_kept);  // loc is ordered by class

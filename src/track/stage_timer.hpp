@@ -21,4 +21,28 @@ class StageTimer {
   Clock::time_point start_;
 };
 
+// Times consecutive stages of one scope: next() ends the stage running and
+// starts another; the last one ends with the scope.
+class StageLaps {
+ public:
+  StageLaps(StageTimes& times, const char* first) : times_(times), stage_(first), start_(StageTimer::Clock::now()) {}
+  ~StageLaps() { end(); }
+  void next(const char* stage) {
+    end();
+    stage_ = stage;
+  }
+  StageLaps(const StageLaps&) = delete;
+  StageLaps& operator=(const StageLaps&) = delete;
+
+ private:
+  void end() {
+    const auto now = StageTimer::Clock::now();
+    times_[stage_] += std::chrono::duration<double>(now - start_).count();
+    start_ = now;
+  }
+  StageTimes& times_;
+  const char* stage_;
+  StageTimer::Clock::time_point start_;
+};
+
 }  // namespace ilnet::track
