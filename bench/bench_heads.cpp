@@ -31,9 +31,17 @@ void BM_HeadTrain90(benchmark::State& state) {
   for (int i = 0; i < n; ++i) labels[i] = i % 2;
   for (auto _ : state) {
     ilnet::track::Mlp mlp(dim, 2, 1);
+    mlp.set_bf16_training(state.range(2) != 0);
     for (int it = 0; it < 90; ++it) benchmark::DoNotOptimize(mlp.train_step(x.data(), labels.data(), n, {}));
   }
 }
-BENCHMARK(BM_HeadTrain90)->Args({128, 1368})->Args({128, 4608})->Unit(benchmark::kMillisecond);
+// Third argument: bfloat16 first layer where the CPU has it (Mlp::set_bf16_training).
+BENCHMARK(BM_HeadTrain90)
+    ->Args({128, 1368, 0})
+    ->Args({128, 1368, 1})
+    ->Args({65, 1368, 0})
+    ->Args({65, 1368, 1})
+    ->Args({128, 4608, 0})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -20,6 +20,7 @@ add_executable(ilnet_tests
   test_vggm.cpp
   test_tflite.cpp
   test_ilnet_parts.cpp
+  test_heads.cpp
   test_redetection.cpp
   test_cnn_trackers.cpp
   test_threads.cpp

@@ -150,15 +150,26 @@ Mlp::Mlp(int inputs, int classes, std::uint64_t seed, int hidden) : kernels_(std
 }
 
 void Mlp::reset(std::uint64_t seed) {
-  rng_.seed(seed);
+  w16_current_ = false;
+  const bool cached = initial_.seed == seed && !initial_.w[0].empty();
+  if (cached) rng_ = initial_.rng;
+  else rng_.seed(seed);
   for (int l = 0; l < 3; ++l) {
     Layer& L = layers_[l];
     std::fill(L.b.begin(), L.b.end(), 0.f);
     std::fill(L.vw.begin(), L.vw.end(), 0.f);
     std::fill(L.vb.begin(), L.vb.end(), 0.f);
+    if (cached) {
+      std::copy(initial_.w[l].begin(), initial_.w[l].end(), L.w.begin());
+      continue;
+    }
     std::normal_distribution<float> d(0.f, l < 2 ? std::sqrt(2.f / L.in) : 0.01f);
     for (float& v : L.w) v = d(rng_);
   }
+  if (cached) return;
+  initial_.seed = seed;
+  initial_.rng = rng_;
+  for (int l = 0; l < 3; ++l) initial_.w[l] = layers_[l].w;
 }
 
 Mlp::~Mlp() = default;
@@ -238,14 +249,7 @@ std::vector<float> Mlp::ranking_margin(const RankingRows& rows, int first, int n
   if (first < 0 || first > rows.count || n > rows.count - first) throw Error("Mlp::ranking_margin: rows outside the prepared ones");
   const std::size_t at = std::size_t(first) * inputs();
   if (!bf16_ranking()) return margin(rows.f32.data() + at, n, k);
-  for (int l = 0; l < 2; ++l) w16_[l].resize(layers_[l].w.size());
-#pragma omp parallel
-  for (int l = 0; l < 2; ++l) {
-    const int out = layers_[l].out, cols = layers_[l].in;
-#pragma omp for schedule(static) nowait
-    for (int r = 0; r < out; ++r)
-      convert_to_bf16(layers_[l].w.data() + std::size_t(r) * cols, cols, w16_[l].data() + std::size_t(r) * cols);
-  }
+  convert_weights();
   h16_.resize(std::size_t(n) * layers_[0].out);
   h2_.resize(std::size_t(n) * layers_[1].out);
   z_.resize(std::size_t(n) * classes());
@@ -255,14 +259,28 @@ std::vector<float> Mlp::ranking_margin(const RankingRows& rows, int first, int n
   return margins_of(z_, n, classes(), k);
 }
 
+void Mlp::convert_weights() const {
+  if (w16_current_) return;
+  for (int l = 0; l < 2; ++l) w16_[l].resize(layers_[l].w.size());
+#pragma omp parallel
+  for (int l = 0; l < 2; ++l) {
+    const int out = layers_[l].out, cols = layers_[l].in;
+#pragma omp for schedule(static) nowait
+    for (int r = 0; r < out; ++r)
+      convert_to_bf16(layers_[l].w.data() + std::size_t(r) * cols, cols, w16_[l].data() + std::size_t(r) * cols);
+  }
+  w16_current_ = true;
+}
+
 std::vector<std::vector<float>*> Mlp::parameters() {
+  w16_current_ = false;  // the caller may change them
   std::vector<std::vector<float>*> out;
   for (auto& L : layers_) out.push_back(&L.w), out.push_back(&L.b);
   return out;
 }
 
 float Mlp::forward_backward(const float* x, const int* labels, int n, std::mt19937_64* dropout_rng,
-                            std::vector<std::vector<float>>* grads) const {
+                            std::vector<std::vector<float>>* grads, bool bf16) const {
   const Layer &L0 = layers_[0], &L1 = layers_[1], &L2 = layers_[2];
   std::vector<float>&h1 = h1_, &h2 = h2_, &z = z_;
   h1.resize(std::size_t(n) * L0.out), h2.resize(std::size_t(n) * L1.out), z.resize(std::size_t(n) * L2.out);
@@ -276,7 +294,14 @@ float Mlp::forward_backward(const float* x, const int* labels, int n, std::mt199
       drop_units(h.data() + b * 64, std::min<std::size_t>(64, h.size() - b * 64), bits);
     }
   };
-  affine(0, x, n, true, false, false, h1.data());
+  if (bf16) {
+    convert_weights();
+    x16_.resize(std::size_t(n) * L0.in);
+    convert_to_bf16(x, x16_.size(), x16_.data());
+    affine(0, x16_.data(), n, true, true, false, h1.data());
+  } else {
+    affine(0, x, n, true, false, false, h1.data());
+  }
   drop(h1);
   affine(1, h1.data(), n, true, false, false, h2.data());
   drop(h2);
@@ -304,12 +329,17 @@ float Mlp::forward_backward(const float* x, const int* labels, int n, std::mt199
 
   grads->resize(6);
   auto& g = *grads;
-  auto layer_grads = [&](const Layer& L, const float* input, const std::vector<float>& dy, int gi) {
+  // dW = dY^T X, from dy_in and input in `type` (dY itself, or its
+  // bfloat16 copy), and the bias gradient from dY.
+  auto layer_grads = [&](const Layer& L, const void* input, const std::vector<float>& dy, const void* dy_in,
+                         DataType type, int gi) {
     g[gi].resize(L.w.size());
-    kernels_->run(L.out, L.in, n, dy.data(), true, input, false, nullptr, false, DataType::f32, DataType::f32,
-                  g[gi].data());  // dW = dY^T X
+    kernels_->run(L.out, L.in, n, dy_in, true, input, false, nullptr, false, type, DataType::f32, g[gi].data());
     g[gi + 1].assign(L.out, 0.f);
     add_rows(dy.data(), n, L.out, g[gi + 1].data());
+  };
+  auto float_grads = [&](const Layer& L, const float* input, const std::vector<float>& dy, int gi) {
+    layer_grads(L, input, dy, dy.data(), DataType::f32, gi);
   };
   // dX = dY W through the ReLU (and dropout: a kept unit passes 2x, a dropped
   // one is 0 after dropout, so h > 0 tells both).
@@ -320,11 +350,17 @@ float Mlp::forward_backward(const float* x, const int* labels, int n, std::mt199
                   dh.data());
     relu_backward(dh.data(), h.data(), dh.size(), keep_gain);
   };
-  layer_grads(L2, h2.data(), dz, 4);
+  float_grads(L2, h2.data(), dz, 4);
   back(L2, dz, h2, dh2_);
-  layer_grads(L1, h1.data(), dh2_, 2);
+  float_grads(L1, h1.data(), dh2_, 2);
   back(L1, dh2_, h1, dh1_);
-  layer_grads(L0, x, dh1_, 0);
+  if (bf16) {
+    dh16_.resize(dh1_.size());
+    convert_to_bf16(dh1_.data(), dh1_.size(), dh16_.data());
+    layer_grads(L0, x16_.data(), dh1_, dh16_.data(), DataType::bf16, 0);
+  } else {
+    float_grads(L0, x, dh1_, 0);
+  }
   return float(loss);
 }
 
@@ -334,7 +370,8 @@ float Mlp::loss_and_gradient(const float* x, const int* labels, int n, std::vect
 
 float Mlp::train_step(const float* x, const int* labels, int n, const SgdParams& p) {
   std::vector<std::vector<float>>& g = grads_;
-  const float loss = forward_backward(x, labels, n, &rng_, &g);
+  const float loss = forward_backward(x, labels, n, &rng_, &g, bf16_training());
+  w16_current_ = false;  // the weights change below
   double norm2 = 0;
   for (const auto& v : g) norm2 += sum_of_squares(v);
   const float clip = (p.gradient_clip > 0 && norm2 > double(p.gradient_clip) * p.gradient_clip)

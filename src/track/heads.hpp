@@ -6,7 +6,8 @@
 // cross-entropy summed over the mini-batch, as MDNet does.
 //
 // The products run as oneDNN matmul primitives (bias and ReLU fused), cached
-// per batch size; ranking_margin() runs in bfloat16 where the CPU has it.
+// per batch size; ranking_margin() runs in bfloat16 where the CPU has it, and
+// so may the training step's first layer (set_bf16_training()).
 #include <cstdint>
 #include <memory>
 #include <random>
@@ -66,6 +67,14 @@ class Mlp {
   // One SGD step on a mini-batch; returns the summed cross-entropy loss
   // before the step. Dropout masks come from the instance's seeded generator.
   float train_step(const float* x, const int* labels, int n, const SgdParams& params);
+  // With `on` and bf16_ranking(), train_step() computes the first layer's
+  // two products (its output and its weights' gradient, about two thirds of
+  // a step's arithmetic) from bfloat16 inputs with float sums, as mixed-
+  // precision training does; the weights, the rest of the step and the
+  // update stay float. Off (the default): all float. Requires no step in flight.
+  void set_bf16_training(bool on) { bf16_training_ = on; }
+  // Whether train_step() runs its first layer in bfloat16.
+  bool bf16_training() const { return bf16_training_ && bf16_ranking(); }
 
   // Summed cross-entropy and the gradient of every parameter (no dropout):
   // what train_step descends, for the gradient check.
@@ -81,17 +90,30 @@ class Mlp {
   // y = x W^T + b (ReLU if `relu`) over n rows.
   void affine(int layer, const void* x, int n, bool relu, bool bf16_in, bool bf16_out, void* y) const;
   // Loss, and the gradients when `grads`; dropout with `dropout_rng`'s coins
-  // when not null.
+  // when not null; the first layer in bfloat16 when `bf16`.
   float forward_backward(const float* x, const int* labels, int n, std::mt19937_64* dropout_rng,
-                         std::vector<std::vector<float>>* grads) const;
+                         std::vector<std::vector<float>>* grads, bool bf16 = false) const;
+  // w16_ = the hidden layers' weights in bfloat16, unless already so since
+  // the weights last changed.
+  void convert_weights() const;
   Layer layers_[3];
   std::mt19937_64 rng_;
+  // The weights and generator state that reset(seed) last drew: resetting
+  // to the same seed again (each init() of a tracker) copies them instead
+  // of drawing a million normal numbers (~30 ms of the first frame).
+  struct Initial {
+    std::uint64_t seed = 0;
+    std::vector<float> w[3];
+    std::mt19937_64 rng;
+  } initial_;
   struct Kernels;  // oneDNN stream and cached primitives
   std::unique_ptr<Kernels> kernels_;
   // Scratch buffers kept between steps: fresh megabyte allocations cost page
   // faults that dwarf the arithmetic.
   mutable std::vector<float> h1_, h2_, z_, dz_, dh1_, dh2_;
-  mutable std::vector<std::uint16_t> h16_, w16_[2];
+  mutable std::vector<std::uint16_t> h16_, w16_[2], x16_, dh16_;
+  mutable bool w16_current_ = false;  // w16_ holds the present weights
+  bool bf16_training_ = false;
   mutable RankingRows ranking_scratch_;  // ranking_margin() of unprepared rows
   mutable std::vector<std::vector<float>> grads_;
 };

@@ -17,6 +17,8 @@ HeadLearner::HeadLearner(const LearnerParams& params, int dim, std::uint64_t see
     : p_(params), dim_(dim) {
   object_ = std::make_unique<Mlp>(dim_, 2, object_seed(seed));
   if (localisation) localisation_ = std::make_unique<Mlp>(dim_, kLocalisationClasses, localisation_seed(seed));
+  object_->set_bf16_training(p_.bf16_training);
+  if (localisation_) localisation_->set_bf16_training(p_.bf16_training);
   const std::size_t pool = std::size_t(std::max(p_.negative_candidates, 1));
   std::vector<float> zeros(pool * dim_, 0.f);
   std::vector<int> labels(pool, 0);
