@@ -23,6 +23,7 @@ add_executable(ilnet_tests
   test_heads.cpp
   test_redetection.cpp
   test_cnn_trackers.cpp
+  test_ilnet_behaviour.cpp
   test_threads.cpp
   test_box_regressor.cpp
   test_box_errors.cpp
