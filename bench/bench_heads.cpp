@@ -23,25 +23,29 @@ void BM_HeadScore(benchmark::State& state) {
 }
 BENCHMARK(BM_HeadScore)->Args({1024, 1368})->Args({169, 1368})->Args({1024, 4608})->Unit(benchmark::kMillisecond);
 
-// 90 steps from a fresh initialisation, as in the first frame.
+// 90 steps from a fresh initialisation, as in the first frame (reset() as
+// each init() does). Arguments: mini-batch, inputs, classes (2: object
+// head, 5: localisation head), and 1 for a bfloat16 first layer where the
+// CPU has it (Mlp::set_bf16_training; the label says which ran).
 void BM_HeadTrain90(benchmark::State& state) {
-  const int n = int(state.range(0)), dim = int(state.range(1));
+  const int n = int(state.range(0)), dim = int(state.range(1)), classes = int(state.range(2));
   const auto x = random_rows(n, dim);
   std::vector<int> labels(n);
-  for (int i = 0; i < n; ++i) labels[i] = i % 2;
+  for (int i = 0; i < n; ++i) labels[i] = i % classes;
+  ilnet::track::Mlp mlp(dim, classes, 1);
+  mlp.set_bf16_training(state.range(3) != 0);
+  state.SetLabel(mlp.bf16_training() ? "bf16" : "f32");
   for (auto _ : state) {
-    ilnet::track::Mlp mlp(dim, 2, 1);
-    mlp.set_bf16_training(state.range(2) != 0);
+    mlp.reset(1);
     for (int it = 0; it < 90; ++it) benchmark::DoNotOptimize(mlp.train_step(x.data(), labels.data(), n, {}));
   }
 }
-// Third argument: bfloat16 first layer where the CPU has it (Mlp::set_bf16_training).
 BENCHMARK(BM_HeadTrain90)
-    ->Args({128, 1368, 0})
-    ->Args({128, 1368, 1})
-    ->Args({65, 1368, 0})
-    ->Args({65, 1368, 1})
-    ->Args({128, 4608, 0})
+    ->Args({128, 1368, 2, 0})
+    ->Args({128, 1368, 2, 1})
+    ->Args({65, 1368, 5, 0})
+    ->Args({65, 1368, 5, 1})
+    ->Args({128, 4608, 2, 0})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

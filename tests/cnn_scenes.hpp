@@ -47,4 +47,12 @@ inline cv::Mat textured_object(const cv::Scalar& border) {
   return object;
 }
 
+// MDNet_N with fewer samples than the paper's: the same code, faster tests.
+inline MdnetParams light_mdnet_params() {
+  MdnetParams p;
+  p.init_positives = 100, p.init_negatives = 400, p.candidates = 64;
+  p.update_positives = 20, p.update_negatives = 50;
+  return p;
+}
+
 }  // namespace ilnet::test

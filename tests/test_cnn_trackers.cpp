@@ -18,10 +18,7 @@ using namespace ilnet::test;
 TEST(CnnTrackers, SameSeedSameBoxesAndScoresInRange) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
   const SyntheticScene scene = scene_for_cnn();
-  // MDNet_N with fewer first-frame samples: the same code, a faster test.
-  MdnetParams light;
-  light.init_positives = 100, light.init_negatives = 400, light.candidates = 64;
-  light.update_positives = 20, light.update_negatives = 50;
+  const MdnetParams light = light_mdnet_params();
   auto make = [&](const std::string& name, std::uint64_t seed) {
     return name == "mdnet" ? create_mdnet(light, seed) : create_tracker(name, TrackerOptions{seed});
   };
@@ -119,18 +116,47 @@ TEST(CnnTrackers, LostTargetKeepsTheBoxAndSaysSo) {
   const auto times = t->diagnostics()->stage_times();
   for (const char* name : {stage::kCandidates, stage::kUpdate, stage::kFirstFrame, stage::kFrames})
     EXPECT_TRUE(times.count(name)) << name;
-  // The first frame's parts account for all of it, but for the timers' own
-  // microseconds.
-  double parts = 0;
-  for (const char* name : {stage::kFirstFrameData, stage::kFirstFrameObjectHead, stage::kFirstFrameLocalisationHead,
-                           stage::kFirstFrameRegression}) {
-    ASSERT_TRUE(times.count(name)) << name;
-    EXPECT_TRUE(stage::per_sequence(name)) << name;
-    parts += times.at(name);
+}
+
+// The first frame's parts (stage::kFirstFrame*) add up to the whole of
+// init(), but for the timers' own microseconds, for both trackers; the box
+// regressor's only where there is one, the localisation head's only for
+// ILNET. They are timed once a sequence, the frames' stages per frame.
+TEST(CnnTrackers, FirstFrameStagesAddUpToTheFirstFrame) {
+  ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
+  const SyntheticScene scene = scene_for_cnn();
+  IlnetParams without_regression;
+  without_regression.box_regression = false;
+  MdnetParams mdnet = light_mdnet_params();
+  mdnet.box_regression = true, mdnet.box_regression_samples = 100;
+  struct Case {
+    std::unique_ptr<Tracker> tracker;
+    std::vector<const char*> parts;
+  };
+  Case cases[3];
+  cases[0] = {create_ilnet({}, 1), {stage::kFirstFrameTrainingData, stage::kFirstFrameObjectHead,
+                                    stage::kFirstFrameLocalisationHead, stage::kFirstFrameBoxRegression}};
+  cases[1] = {create_ilnet(without_regression, 1),
+              {stage::kFirstFrameTrainingData, stage::kFirstFrameObjectHead, stage::kFirstFrameLocalisationHead}};
+  cases[2] = {create_mdnet(mdnet, 1),
+              {stage::kFirstFrameTrainingData, stage::kFirstFrameObjectHead, stage::kFirstFrameBoxRegression}};
+  for (auto& [tracker, parts] : cases) {
+    tracker->init(scene.frame(0), scene.box(0));
+    const auto times = tracker->diagnostics()->stage_times();
+    double sum = 0;
+    std::size_t first_frame_stages = 0;
+    for (const auto& [name, secs] : times) first_frame_stages += stage::per_sequence(name);
+    EXPECT_EQ(first_frame_stages, parts.size() + 1) << tracker->name();  // the parts and the whole
+    for (const char* name : parts) {
+      ASSERT_TRUE(times.count(name)) << tracker->name() << " " << name;
+      sum += times.at(name);
+    }
+    EXPECT_LE(sum, times.at(stage::kFirstFrame)) << tracker->name();
+    EXPECT_GT(sum, 0.99 * times.at(stage::kFirstFrame)) << tracker->name();
   }
-  EXPECT_LE(parts, times.at(stage::kFirstFrame));
-  EXPECT_GT(parts, 0.95 * times.at(stage::kFirstFrame));
+  EXPECT_TRUE(stage::per_sequence(stage::kFirstFrame));
   EXPECT_FALSE(stage::per_sequence(stage::kCandidates));
+  EXPECT_FALSE(stage::per_sequence(stage::kFrames));
 }
 
 // The target walks out of the frame: ILNET's boxes stay inside the image

@@ -261,11 +261,17 @@ TEST(Heads, RankingMarginAgreesWithMargin) {
 // reset() gives the state of a new instance: weights, momenta and the dropout coins.
 TEST(Heads, ResetEqualsFreshInstance) {
   Mlp used(30, 5, 4, 16), fresh(30, 5, 4, 16);
+  used.set_bf16_training(true);
+  const auto x = random_rows(7, 30, 3);
+  const std::vector<const float*> rows{x.data(), x.data() + 30, x.data() + 60};
   train_a_little(used, 5);
+  used.ranking_margin(rows.data(), 3, 2);  // a bfloat16 copy of the trained weights, if any
   used.reset(4);
+  EXPECT_EQ(used.ranking_margin(rows.data(), 3, 2), fresh.ranking_margin(rows.data(), 3, 2));
+  EXPECT_EQ(used.bf16_training(), Mlp::bf16_ranking());  // the setting stays
+  used.set_bf16_training(false);
   train_a_little(used, 2);
   train_a_little(fresh, 2);
-  const auto x = random_rows(7, 30, 3);
   EXPECT_EQ(used.margin(x.data(), 7, 2), fresh.margin(x.data(), 7, 2));
   // Through another seed and back (reset() keeps the last seed's initial state).
   Mlp fresh_other(30, 5, 6, 16);
@@ -295,8 +301,14 @@ TEST(Heads, Bf16TrainingStepFollowsTheFloatStep) {
     for (int i = 0; i < n; ++i) labels[i] = (i * 7) % classes;
     std::vector<std::vector<float>> before;
     for (const auto* p : exact.parameters()) before.push_back(*p);
+    std::vector<const float*> rows;
+    for (int i = 0; i < n; ++i) rows.push_back(x.data() + std::size_t(i) * in);
+    mixed.ranking_margin(rows.data(), n, 1);  // converts the weights before the step
     const float loss_exact = exact.train_step(x.data(), labels.data(), n, SgdParams{1e-3f});
     const float loss_mixed = mixed.train_step(x.data(), labels.data(), n, SgdParams{1e-3f});
+    // The step's bfloat16 weights are not reused for ranking once stale:
+    // the mixed head ranks as a head given its new weights afresh (below).
+    const auto ranked_after_step = mixed.ranking_margin(rows.data(), n, 1);
     EXPECT_NEAR(loss_mixed, loss_exact, 0.01 * std::abs(loss_exact));
     const auto pe = exact.parameters(), pm = mixed.parameters();
     for (std::size_t t = 0; t < pe.size(); ++t) {
@@ -311,14 +323,10 @@ TEST(Heads, Bf16TrainingStepFollowsTheFloatStep) {
       // their sum's relative rounding error is well above bfloat16's 0.4%.
       else EXPECT_LT(std::sqrt(apart / moved), 0.05) << "parameter " << t << ", n " << n;
     }
-    // The step's bfloat16 weights are not reused for ranking once stale: the
-    // mixed head ranks as a head given its new weights afresh.
     Mlp copy(in, classes, 0);
     const auto pc = copy.parameters();
     for (std::size_t t = 0; t < pc.size(); ++t) *pc[t] = *pm[t];
-    std::vector<const float*> rows;
-    for (int i = 0; i < n; ++i) rows.push_back(x.data() + std::size_t(i) * in);
-    EXPECT_EQ(mixed.ranking_margin(rows.data(), n, 1), copy.ranking_margin(rows.data(), n, 1));
+    EXPECT_EQ(ranked_after_step, copy.ranking_margin(rows.data(), n, 1));
   }
 }
 
@@ -326,6 +334,7 @@ TEST(Heads, Bf16TrainingStepFollowsTheFloatStep) {
 // (the float run: TrainingSeparatesObjectFromBackground), over the steps
 // and weight changes of many calls.
 TEST(Heads, Bf16TrainingSeparatesObjectFromBackground) {
+  if (!Mlp::bf16_ranking()) GTEST_SKIP() << "no native bfloat16 on this CPU: the float run is the other test";
   const int in = 300, n = 128;
   std::mt19937 rng(6);
   std::normal_distribution<float> d(0.f, 1.f);

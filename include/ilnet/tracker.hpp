@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -34,27 +35,31 @@ struct ScoreMap {
 };
 
 // Accumulated per-stage wall time of one tracker instance, seconds, keyed by
-// stage name (the constants of `stage`).
+// stage name (the constants of `stage`). A name that starts with
+// "first_frame" is timed once a sequence (init() or a part of it), any other
+// over the frames after the first (stage::per_sequence()).
 using StageTimes = std::map<std::string, double>;
 
 // The stages the CNN trackers time: the rows of the paper's Table I, and
-// the parts of the first frame (every name that starts with "first_frame"
-// is a part of init(), timed once a sequence).
+// the parts of the first frame.
 namespace stage {
 inline constexpr const char* kCandidates = "candidate_processing";
 inline constexpr const char* kTrainingData = "training_data_processing";
 inline constexpr const char* kUpdate = "network_update";
 inline constexpr const char* kFirstFrame = "first_frame_training";  // all of init()
 inline constexpr const char* kFrames = "frame_processing";          // all of each update()
-// Parts of init(): the training samples' features (maps or patches
-// forwarded, features interpolated), each head's SGD (hard negative mining
-// included), and the box regressor (its samples' features and its fit).
-inline constexpr const char* kFirstFrameData = "first_frame_training_data";
+// Parts of init(), which add up to it: the training samples' features (maps
+// or patches forwarded, features interpolated; the state reset before them
+// and the samples kept after), each head's SGD (the object head's with its
+// hard negative mining), and the box regressor (its samples' features and
+// its fit; absent when the tracker has none).
+inline constexpr const char* kFirstFrameTrainingData = "first_frame_training_data";
 inline constexpr const char* kFirstFrameObjectHead = "first_frame_object_head";
 inline constexpr const char* kFirstFrameLocalisationHead = "first_frame_localisation_head";
-inline constexpr const char* kFirstFrameRegression = "first_frame_box_regression";
-// Whether a stage is timed once a sequence (a part of init()), not each frame.
-inline bool per_sequence(const std::string& name) { return name.rfind("first_frame", 0) == 0; }
+inline constexpr const char* kFirstFrameBoxRegression = "first_frame_box_regression";
+// Whether a stage is timed once a sequence (its name starts with
+// "first_frame"), not over the frames after the first.
+inline bool per_sequence(std::string_view name) { return name.substr(0, 11) == "first_frame"; }
 }  // namespace stage
 
 // What a tracker can show of its work beyond its boxes, for the evaluator's

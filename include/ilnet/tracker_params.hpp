@@ -51,11 +51,12 @@ struct LearnerParams {
   int batch_negatives = 96;
   int negative_candidates = 1024;  // hard negative mining pool per iteration
   int batch_localisation = 65;     // fc7-9 mini-batch (13 per class)
-  // Where the CPU has native bfloat16 dot products (as for the mining's
-  // ranking), each SGD step's first-layer products, two thirds of its
-  // arithmetic, take bfloat16 inputs with float sums (mixed precision); the
-  // weights and their update stay float. Elsewhere, and when false: float.
-  // ILNET's first frame alone on 2 AVX-512 cores 0.77 -> 0.73 s, but
+  // Where the CPU has native bfloat16 dot products (AVX-512 BF16 or AMX, as
+  // for the mining's ranking), each SGD step's first-layer products (64% of
+  // its arithmetic at ILNET's 1,368 inputs) take bfloat16 inputs with float
+  // sums (mixed precision); the weights and their update stay float.
+  // Elsewhere, and when false: float. ILNET's first frame alone on 2 AVX-512
+  // BF16 cores 0.77 -> 0.73 s, but
   // development set, 3 seeds (README, Accuracy): AUC 0.675 -> 0.666, lower
   // in each seed (Bird1 0.101 -> 0.010, DragonBaby and Deer -0.04): off.
   bool bf16_training = false;

@@ -112,10 +112,10 @@ std::string timing_table(const std::vector<TrackerSummary>& trackers) {
       {stage::kTrainingData, "Training data processing (s / frame)"},
       {stage::kUpdate, "Network update (s / frame)"},
       {stage::kFirstFrame, "First frame training (s / sequence)"},
-      {stage::kFirstFrameData, "- its training data: features of the samples (s / sequence)"},
+      {stage::kFirstFrameTrainingData, "- its training data: features of the samples (s / sequence)"},
       {stage::kFirstFrameObjectHead, "- its object head's SGD (s / sequence)"},
       {stage::kFirstFrameLocalisationHead, "- its localisation head's SGD (s / sequence)"},
-      {stage::kFirstFrameRegression, "- its box regressor (s / sequence)"},
+      {stage::kFirstFrameBoxRegression, "- its box regressor (s / sequence)"},
       {stage::kFrames, "Frame processing without first frame (s / frame)"}};
   std::ostringstream md;
   md << "\n## Timing (paper Table I)\n\n| stage |";

@@ -150,7 +150,7 @@ Mlp::Mlp(int inputs, int classes, std::uint64_t seed, int hidden) : kernels_(std
 }
 
 void Mlp::reset(std::uint64_t seed) {
-  w16_current_ = false;
+  weights_changed();
   const bool cached = initial_.seed == seed && !initial_.w[0].empty();
   if (cached) rng_ = initial_.rng;
   else rng_.seed(seed);
@@ -249,7 +249,7 @@ std::vector<float> Mlp::ranking_margin(const RankingRows& rows, int first, int n
   if (first < 0 || first > rows.count || n > rows.count - first) throw Error("Mlp::ranking_margin: rows outside the prepared ones");
   const std::size_t at = std::size_t(first) * inputs();
   if (!bf16_ranking()) return margin(rows.f32.data() + at, n, k);
-  convert_weights();
+  convert_weights(2);
   h16_.resize(std::size_t(n) * layers_[0].out);
   h2_.resize(std::size_t(n) * layers_[1].out);
   z_.resize(std::size_t(n) * classes());
@@ -259,21 +259,21 @@ std::vector<float> Mlp::ranking_margin(const RankingRows& rows, int first, int n
   return margins_of(z_, n, classes(), k);
 }
 
-void Mlp::convert_weights() const {
-  if (w16_current_) return;
-  for (int l = 0; l < 2; ++l) w16_[l].resize(layers_[l].w.size());
+void Mlp::convert_weights(int layers) const {
+  for (int l = 0; l < layers; ++l) w16_[l].resize(layers_[l].w.size());
 #pragma omp parallel
-  for (int l = 0; l < 2; ++l) {
+  for (int l = 0; l < layers; ++l) {
+    if (w16_current_[l]) continue;
     const int out = layers_[l].out, cols = layers_[l].in;
 #pragma omp for schedule(static) nowait
     for (int r = 0; r < out; ++r)
       convert_to_bf16(layers_[l].w.data() + std::size_t(r) * cols, cols, w16_[l].data() + std::size_t(r) * cols);
   }
-  w16_current_ = true;
+  for (int l = 0; l < layers; ++l) w16_current_[l] = true;
 }
 
 std::vector<std::vector<float>*> Mlp::parameters() {
-  w16_current_ = false;  // the caller may change them
+  weights_changed();  // the caller may change them
   std::vector<std::vector<float>*> out;
   for (auto& L : layers_) out.push_back(&L.w), out.push_back(&L.b);
   return out;
@@ -295,9 +295,11 @@ float Mlp::forward_backward(const float* x, const int* labels, int n, std::mt199
     }
   };
   if (bf16) {
-    convert_weights();
+    convert_weights(1);
     x16_.resize(std::size_t(n) * L0.in);
-    convert_to_bf16(x, x16_.size(), x16_.data());
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; ++i)
+      convert_to_bf16(x + std::size_t(i) * L0.in, L0.in, x16_.data() + std::size_t(i) * L0.in);
     affine(0, x16_.data(), n, true, true, false, h1.data());
   } else {
     affine(0, x, n, true, false, false, h1.data());
@@ -371,7 +373,7 @@ float Mlp::loss_and_gradient(const float* x, const int* labels, int n, std::vect
 float Mlp::train_step(const float* x, const int* labels, int n, const SgdParams& p) {
   std::vector<std::vector<float>>& g = grads_;
   const float loss = forward_backward(x, labels, n, &rng_, &g, bf16_training());
-  w16_current_ = false;  // the weights change below
+  weights_changed();  // below
   double norm2 = 0;
   for (const auto& v : g) norm2 += sum_of_squares(v);
   const float clip = (p.gradient_clip > 0 && norm2 > double(p.gradient_clip) * p.gradient_clip)

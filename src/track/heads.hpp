@@ -25,7 +25,7 @@ class Mlp {
   Mlp(int inputs, int classes, std::uint64_t seed, int hidden = 512);
   // He-initialised hidden layers, N(0, 0.01) last layer, zero biases and
   // momenta, dropout coins from `seed`: the same state as a new instance,
-  // without reallocating.
+  // without reallocating (set_bf16_training() stays as it was).
   void reset(std::uint64_t seed);
   ~Mlp();
   Mlp(const Mlp&) = delete;
@@ -68,18 +68,22 @@ class Mlp {
   // before the step. Dropout masks come from the instance's seeded generator.
   float train_step(const float* x, const int* labels, int n, const SgdParams& params);
   // With `on` and bf16_ranking(), train_step() computes the first layer's
-  // two products (its output and its weights' gradient, about two thirds of
-  // a step's arithmetic) from bfloat16 inputs with float sums, as mixed-
-  // precision training does; the weights, the rest of the step and the
-  // update stay float. Off (the default): all float. Requires no step in flight.
+  // two products (its output and its weights' gradient: 64% of a step's
+  // arithmetic at 1,368 inputs, 86% at 4,608) from bfloat16 inputs with
+  // float sums, as mixed-precision training does; the weights, the rest of
+  // the step and the update stay float. Off (the default): all float.
   void set_bf16_training(bool on) { bf16_training_ = on; }
   // Whether train_step() runs its first layer in bfloat16.
   bool bf16_training() const { return bf16_training_ && bf16_ranking(); }
 
-  // Summed cross-entropy and the gradient of every parameter (no dropout):
-  // what train_step descends, for the gradient check.
+  // Summed cross-entropy and the gradient of every parameter (no dropout),
+  // in float: what train_step descends (without bf16_training()), for the
+  // gradient check.
   float loss_and_gradient(const float* x, const int* labels, int n, std::vector<std::vector<float>>& grads) const;
   // Parameters in the order of the gradients: W4, b4, W5, b5, W6, b6.
+  // Writes through them must come before the next ranking_margin() or
+  // train_step(), or be followed by another call of parameters() (the
+  // bfloat16 copy of the weights is refreshed only then).
   std::vector<std::vector<float>*> parameters();
 
  private:
@@ -93,9 +97,10 @@ class Mlp {
   // when not null; the first layer in bfloat16 when `bf16`.
   float forward_backward(const float* x, const int* labels, int n, std::mt19937_64* dropout_rng,
                          std::vector<std::vector<float>>* grads, bool bf16 = false) const;
-  // w16_ = the hidden layers' weights in bfloat16, unless already so since
-  // the weights last changed.
-  void convert_weights() const;
+  // w16_[l] = layer l's weights in bfloat16 for l < layers, each unless
+  // already so since the weights last changed.
+  void convert_weights(int layers) const;
+  void weights_changed() const { w16_current_[0] = w16_current_[1] = false; }
   Layer layers_[3];
   std::mt19937_64 rng_;
   // The weights and generator state that reset(seed) last drew: resetting
@@ -112,7 +117,7 @@ class Mlp {
   // faults that dwarf the arithmetic.
   mutable std::vector<float> h1_, h2_, z_, dz_, dh1_, dh2_;
   mutable std::vector<std::uint16_t> h16_, w16_[2], x16_, dh16_;
-  mutable bool w16_current_ = false;  // w16_ holds the present weights
+  mutable bool w16_current_[2] = {false, false};  // w16_[l] holds layer l's present weights
   bool bf16_training_ = false;
   mutable RankingRows ranking_scratch_;  // ranking_margin() of unprepared rows
   mutable std::vector<std::vector<float>> grads_;

@@ -44,13 +44,13 @@ class IlnetTracker : public OnlineTracker {
   void init(const cv::Mat& frame, const Box& box) override {
     times_.clear();
     StageTimer total(times_, stage::kFirstFrame);
+    StageLaps part(times_, stage::kFirstFrameTrainingData);
     begin(frame, box);
     frame_ = &frame;
     redetection_.reset();
     drift_.reset(box_);
     // IV.B: maps at three fixed scales and the search-region map, at several
     // alignments (first_frame_maps.hpp).
-    StageLaps part(times_, stage::kFirstFrameData);
     const FirstFrameMaps maps = forward_first_frame_maps(*net_, frame, box_, p_);
     const ScaleSpace &near = maps.near[0], &wide = maps.wide[0];
     const Phases nears = maps.nears(), wides = maps.wides();
@@ -95,8 +95,8 @@ class IlnetTracker : public OnlineTracker {
     learner_->train_object(pos_rows, neg_rows, p_.init_iterations, online_.init_sgd, rng_);
     part.next(stage::kFirstFrameLocalisationHead);
     learner_->train_localisation(loc_rows, p_.init_iterations, online_.init_sgd, rng_);
-    part.next(stage::kFirstFrameRegression);
     if (online_.box_regression) {
+      part.next(stage::kFirstFrameBoxRegression);
       const Phases& from = p_.regression_like_search ? likes : nears;
       const auto boxes = draw_samples(box_, online_.box_regression_samples, online_.box_regression_rule, image_,
                                       rng_, [&](const Box& b) { return from[0]->covers(b); });
@@ -104,7 +104,7 @@ class IlnetTracker : public OnlineTracker {
       sample_features(from, boxes, feats);
       regressor_.fit(feats, boxes, box_);
     }
-    part.next(stage::kFirstFrameData);  // the samples kept
+    part.next(stage::kFirstFrameTrainingData);  // the samples kept
     FrameMemory m(dim_);
     m.positives.append(pos, online_.first_frame_positives_kept);
     m.localisation.append_spread(loc, p_.first_frame_localisation_kept);  // loc is ordered by class

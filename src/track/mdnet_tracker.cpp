@@ -21,11 +21,11 @@ class MdnetTracker : public OnlineTracker {
   void init(const cv::Mat& frame, const Box& box) override {
     times_.clear();
     StageTimer total(times_, stage::kFirstFrame);
+    StageLaps part(times_, stage::kFirstFrameTrainingData);
     begin(frame, box);
     trans_ = p_.candidate_trans;
     Samples &pos = init_pos_, &neg = init_neg_;
     pos.clear(), neg.clear();
-    StageLaps part(times_, stage::kFirstFrameData);
     features_->forward(frame, draw_samples(box_, p_.init_positives, online_.positives, image_, rng_), p_.batch_forward,
                        pos);
     auto neg_boxes = draw_samples(box_, p_.init_negatives / 2, p_.near_negatives, image_, rng_);
@@ -36,14 +36,14 @@ class MdnetTracker : public OnlineTracker {
     pos_rows.add(pos), neg_rows.add(neg);
     part.next(stage::kFirstFrameObjectHead);
     learner_->train_object(pos_rows, neg_rows, p_.init_iterations, online_.init_sgd, rng_);
-    part.next(stage::kFirstFrameRegression);
     if (online_.box_regression) {
+      part.next(stage::kFirstFrameBoxRegression);
       const auto boxes = draw_samples(box_, online_.box_regression_samples, online_.box_regression_rule, image_, rng_);
       Samples feats(dim_);
       features_->forward(frame, boxes, p_.batch_forward, feats);
       regressor_.fit(feats, boxes, box_);
     }
-    part.next(stage::kFirstFrameData);  // the samples kept
+    part.next(stage::kFirstFrameTrainingData);  // the samples kept
     FrameMemory m(dim_);
     m.positives.append(pos, online_.first_frame_positives_kept);
     m.negatives.append(neg, online_.first_frame_negatives_kept);

@@ -94,6 +94,9 @@ Field<P> sampler_field(const char* name, const char* help, SampleRule B::*rule, 
 template <class P>
 void online_fields(std::vector<Field<P>>& f) {
   f.push_back(field<P>("update_iterations", "SGD iterations of an online update", &OnlineParams::update_iterations));
+  f.push_back({"bf16_training", "the heads' SGD steps run their first layer in bfloat16 where the CPU has it",
+               [](const P& p) { return show(p.learner.bf16_training); },
+               [](P& p, const std::string& text) { parse(text, p.learner.bf16_training, {}); }});
   f.push_back(field<P>("long_term_interval", "frames between long-term updates", &OnlineParams::long_term_interval, {1, 1e6}));
   f.push_back(field<P>("long_term_frames", "frames whose positives the long-term memory keeps",
                        &OnlineParams::long_term_frames, {1, 1e6}));
@@ -122,9 +125,6 @@ void online_fields(std::vector<Field<P>>& f) {
                                "its training boxes' sizes vary by 1.05^(this x U(-1, 1)) (py-MDNet's 1.5^U: 8.3), "
                                "within the first frame's maps",
                                &OnlineParams::box_regression_rule, &SamplerParams::scale, {0, 20}));
-  f.push_back({"bf16_training", "the heads' SGD steps run their first layer in bfloat16 where the CPU has it",
-               [](const P& p) { return show(p.learner.bf16_training); },
-               [](P& p, const std::string& text) { parse(text, p.learner.bf16_training, {}); }});
   f.push_back(sampler_field<P>("positive_scale", "positives' sizes vary by 1.05^(this x clip(N(0, 0.5), -1, 1))",
                                &OnlineParams::positives, &SamplerParams::scale, {0, 20}));
 }
