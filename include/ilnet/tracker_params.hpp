@@ -56,9 +56,9 @@ struct LearnerParams {
   // its arithmetic at ILNET's 1,368 inputs) take bfloat16 inputs with float
   // sums (mixed precision); the weights and their update stay float.
   // Elsewhere, and when false: float. ILNET's first frame alone on 2 AVX-512
-  // BF16 cores 0.77 -> 0.73 s, but
-  // development set, 3 seeds (README, Accuracy): AUC 0.675 -> 0.666, lower
-  // in each seed (Bird1 0.101 -> 0.010, DragonBaby and Deer -0.04): off.
+  // BF16 cores 0.77 -> 0.73 s, but development set, 3 seeds (README,
+  // Accuracy): AUC 0.675 -> 0.666, lower in each seed (Bird1 0.101 -> 0.010,
+  // DragonBaby and Deer -0.04): off.
   bool bf16_training = false;
 };
 
