@@ -46,18 +46,21 @@ TEST(Heads, GradientsMatchFiniteDifferences) {
   }
 }
 
-// Training lowers the loss and separates two classes.
-TEST(Heads, TrainingSeparatesObjectFromBackground) {
-  const int in = 40, n = 128;
-  std::mt19937 rng(5);
+namespace {
+
+// 60 SGD steps on 128 rows of `in` normal numbers whose first `signal`
+// carry +-shift by class (seeded by data_seed) halve the loss and classify
+// 90% of the rows.
+void expect_training_separates(Mlp& mlp, int in, unsigned data_seed, float shift, int signal) {
+  const int n = 128;
+  std::mt19937 rng(data_seed);
   std::normal_distribution<float> d(0.f, 1.f);
-  std::vector<float> x(n * in);
+  std::vector<float> x(std::size_t(n) * in);
   std::vector<int> labels(n);
   for (int i = 0; i < n; ++i) {
     labels[i] = i % 2;
-    for (int k = 0; k < in; ++k) x[i * in + k] = d(rng) + (labels[i] ? 1.f : -1.f) * (k < 8);
+    for (int k = 0; k < in; ++k) x[std::size_t(i) * in + k] = d(rng) + (labels[i] ? shift : -shift) * (k < signal);
   }
-  Mlp mlp(in, 2, 11, 64);
   std::vector<std::vector<float>> g;
   const float before = mlp.loss_and_gradient(x.data(), labels.data(), n, g);
   for (int it = 0; it < 60; ++it) mlp.train_step(x.data(), labels.data(), n, SgdParams{5e-4f});
@@ -67,6 +70,14 @@ TEST(Heads, TrainingSeparatesObjectFromBackground) {
   int correct = 0;
   for (int i = 0; i < n; ++i) correct += (p[i] > 0.5f) == (labels[i] == 1);
   EXPECT_GT(correct, n * 9 / 10);
+}
+
+}  // namespace
+
+// Training lowers the loss and separates two classes.
+TEST(Heads, TrainingSeparatesObjectFromBackground) {
+  Mlp mlp(40, 2, 11, 64);
+  expect_training_separates(mlp, 40, 5, 1.f, 8);
 }
 
 namespace {
@@ -335,24 +346,7 @@ TEST(Heads, Bf16TrainingStepFollowsTheFloatStep) {
 // and weight changes of many calls.
 TEST(Heads, Bf16TrainingSeparatesObjectFromBackground) {
   if (!Mlp::bf16_ranking()) GTEST_SKIP() << "no native bfloat16 on this CPU: the float run is the other test";
-  const int in = 300, n = 128;
-  std::mt19937 rng(6);
-  std::normal_distribution<float> d(0.f, 1.f);
-  std::vector<float> x(std::size_t(n) * in);
-  std::vector<int> labels(n);
-  for (int i = 0; i < n; ++i) {
-    labels[i] = i % 2;
-    for (int k = 0; k < in; ++k) x[std::size_t(i) * in + k] = d(rng) + (labels[i] ? 0.5f : -0.5f) * (k < 20);
-  }
-  Mlp mlp(in, 2, 12, 64);
+  Mlp mlp(300, 2, 12, 64);
   mlp.set_bf16_training(true);
-  std::vector<std::vector<float>> g;
-  const float before = mlp.loss_and_gradient(x.data(), labels.data(), n, g);
-  for (int it = 0; it < 60; ++it) mlp.train_step(x.data(), labels.data(), n, SgdParams{5e-4f});
-  const float after = mlp.loss_and_gradient(x.data(), labels.data(), n, g);
-  EXPECT_LT(after, 0.5f * before);
-  const auto p = mlp.probability(x.data(), n, 1);
-  int correct = 0;
-  for (int i = 0; i < n; ++i) correct += (p[i] > 0.5f) == (labels[i] == 1);
-  EXPECT_GT(correct, n * 9 / 10);
+  expect_training_separates(mlp, 300, 6, 0.5f, 20);
 }
