@@ -1,5 +1,5 @@
 // The ILNET tracker's parts: samplers, the sample store, drift control,
-// feature interpolation and the candidate geometry (the heads: test_heads.cpp).
+// feature interpolation, the first frame's copies and the candidate geometry (the heads: test_heads.cpp).
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -10,6 +10,7 @@
 #include "nn/models.hpp"
 #include "track/drift_control.hpp"
 #include "track/feature_region.hpp"
+#include "track/first_frame_maps.hpp"
 #include "track/localisation.hpp"
 #include "track/sample_store.hpp"
 #include "track/samples.hpp"
@@ -298,3 +299,33 @@ TEST(Candidates, GridGeometry) {
 static_assert(!std::is_copy_constructible_v<nn::GraphBackbone> && !std::is_move_constructible_v<nn::GraphBackbone> &&
                   !std::is_move_assignable_v<nn::GraphBackbone>,
               "GraphBackbone must stay where it was built");
+
+// IlnetParams::init_context_copies: the target and its margin are the
+// frame's own, the far surroundings the frame moved by a search region.
+TEST(FirstFrameCopies, ContextSwappedKeepsTheTargetAndMovesTheRest) {
+  cv::Mat frame(240, 320, CV_8UC3);
+  cv::randu(frame, 0, 256);
+  const Box target{140, 100, 20, 30};  // a search region: 80 x 120 pixels
+  IlnetParams p;
+  for (int copy = 0; copy < 4; ++copy) {
+    const cv::Mat out = context_swapped_frame(frame, target, copy, p);
+    ASSERT_EQ(out.size(), frame.size());
+    ASSERT_EQ(out.type(), frame.type());
+    // The target box itself.
+    EXPECT_EQ(cv::norm(out(cv::Rect(140, 100, 20, 30)), frame(cv::Rect(140, 100, 20, 30)), cv::NORM_INF), 0.0)
+        << "copy " << copy;
+    // Beyond two margins (10 x 15 pixels): the pixel one search region away
+    // (right, left, down, up), away from the borders' mirror.
+    const int dx[4] = {80, -80, 0, 0}, dy[4] = {0, 0, 120, -120};
+    const cv::Point at[4] = {{150, 30}, {150, 30}, {40, 180}, {40, 60}};
+    const cv::Point from(at[copy].x - dx[copy], at[copy].y - dy[copy]);
+    ASSERT_TRUE(cv::Rect(0, 0, 320, 240).contains(from));
+    EXPECT_EQ(out.at<cv::Vec3b>(at[copy]), frame.at<cv::Vec3b>(from)) << "copy " << copy;
+  }
+  // Copy 0 just beyond two margins of the box's right edge (160 + 10): moved.
+  const cv::Mat out = context_swapped_frame(frame, target, 0, p);
+  EXPECT_EQ(out.at<cv::Vec3b>(115, 171), frame.at<cv::Vec3b>(115, 91));
+  p.init_context_margin = 0.0;  // no margin: the box still kept
+  const cv::Mat bare = context_swapped_frame(frame, target, 0, p);
+  EXPECT_EQ(cv::norm(bare(cv::Rect(141, 101, 18, 28)), frame(cv::Rect(141, 101, 18, 28)), cv::NORM_INF), 0.0);
+}

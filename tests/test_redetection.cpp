@@ -66,24 +66,24 @@ TEST(Redetection, OnlyConfirmedDetectionsEndTheLoss) {
   Redetection r({});
   r.miss();
   const Box seen{400, 200, 40, 48};
-  EXPECT_FALSE(r.detect(seen)) << "one detection is not enough";
+  EXPECT_EQ(r.detect(seen, kLast), Redetection::Detection::kPending) << "one detection is not enough";
   EXPECT_TRUE(r.lost());
   // The pending detection is searched again, at the base input.
   const auto s = r.next(kLast, kImage, half_cover);
   EXPECT_EQ(s.centre, cv::Point2d(420, 224));
   EXPECT_EQ(s.input, 299);
   // A second detection far from the first starts the count again...
-  EXPECT_FALSE(r.detect({100, 300, 40, 48}));
+  EXPECT_EQ(r.detect({100, 300, 40, 48}, kLast), Redetection::Detection::kPending);
   // ...one within a mean size (44 px) of it confirms.
-  EXPECT_TRUE(r.detect({130, 300, 40, 48}));
+  EXPECT_EQ(r.detect({130, 300, 40, 48}, kLast), Redetection::Detection::kConfirmed);
   EXPECT_FALSE(r.lost());
   EXPECT_EQ(r.lost_frames(), 0u);
   // A miss between two detections drops the pending one.
   r.miss();
-  EXPECT_FALSE(r.detect(seen));
+  EXPECT_EQ(r.detect(seen, kLast), Redetection::Detection::kPending);
   r.miss();
-  EXPECT_FALSE(r.detect(seen));
-  EXPECT_TRUE(r.detect(seen));
+  EXPECT_EQ(r.detect(seen, kLast), Redetection::Detection::kPending);
+  EXPECT_EQ(r.detect(seen, kLast), Redetection::Detection::kConfirmed);
 }
 
 TEST(Redetection, WithoutScanOrConfirmationItIsThePlainWidening) {
@@ -94,5 +94,22 @@ TEST(Redetection, WithoutScanOrConfirmationItIsThePlainWidening) {
   const auto s = r.next(kLast, kImage, half_cover);
   EXPECT_EQ(s.input, 491);
   EXPECT_EQ(s.centre, cv::Point2d(120, 124));
-  EXPECT_TRUE(r.detect({400, 200, 40, 48}));
+  EXPECT_EQ(r.detect({400, 200, 40, 48}, kLast), Redetection::Detection::kConfirmed);
+}
+
+TEST(Redetection, ADetectionWhereTheTargetWasLastSeenEndsTheLossAtOnce) {
+  RedetectionParams p;
+  p.accept_near = 1.0;
+  Redetection r(p);
+  r.miss();
+  // 50 px across from kLast's centre (40 wide): not near, so it waits.
+  EXPECT_EQ(r.detect({150, 100, 40, 48}, kLast), Redetection::Detection::kPending);
+  r.miss();
+  // 30 px across: within one width, no confirmation needed.
+  EXPECT_EQ(r.detect({130, 100, 40, 48}, kLast), Redetection::Detection::kNearLast);
+  EXPECT_FALSE(r.lost());
+  // Off (the default), the same detection waits.
+  Redetection off({});
+  off.miss();
+  EXPECT_EQ(off.detect({130, 100, 40, 48}, kLast), Redetection::Detection::kPending);
 }

@@ -133,6 +133,16 @@ struct IlnetParams : OnlineParams {
   // the first frame alone ~0.03 s longer (0.81-0.83 s -> 0.84-0.86 s).
   int init_blur_copies = 2;
   double init_blur_sigma = 2.0;
+  // And this many more from copies of the frame whose surroundings of the
+  // target are another part of the same frame (moved by one search region
+  // right, left, down, up; blended in from init_context_margin of the
+  // target's size beyond the box to twice that), at the first alignments
+  // again. The cells' receptive fields see far
+  // beyond a small target: trained on one view of its surroundings, the
+  // object head may learn them (Bird1's wings, which the box leaves out)
+  // rather than the target. 0: none; at most 4.
+  int init_context_copies = 0;
+  double init_context_margin = 0.25;
   int init_positives = 500;
   // Half the first frame's positives are read as every later frame reads
   // its candidates (scale 1 from the search-region map, other scales from
@@ -172,6 +182,14 @@ struct IlnetParams : OnlineParams {
   int search_input = 299;
   int grid_radius = 6;                   // 13 x 13 = 169 candidates, k = -6..6 cells
   int coarse_top = 5;                    // vote among the 5 best object candidates (0: all of them, the paper)
+  // While tracking, a frame without coarse object candidates (none above
+  // success_threshold) still runs the fine step around the vote of this
+  // many best coarse candidates, and is lost only when the fine step finds
+  // no object either (0: lost at once, the paper). The grid's candidates
+  // have the last box's size and one cell's spacing; the fine step's
+  // displaced and rescaled samples fit a target whose look or size moved
+  // better (Bird1 frame 3: best coarse 0.66, fine 0.999).
+  int coarse_fallback = 0;
   double fine_scale = 1.05;              // fine-step maps at 1.05 and 1/1.05 (scale 1: the search map)
   int fine_grid = 10;                    // 10 x 10 = 100 fine samples
   double fine_extent = 0.6;              // fine displacements span +-0.6 cell
@@ -210,6 +228,11 @@ struct IlnetParams : OnlineParams {
   // ends it.
   bool redetection = true;               // development set, 3 seeds: AUC 0.633 -> 0.637, seq. std 0.069 -> 0.050
   int reacquire_frames = 2;
+  // A confident detection within this many widths (and heights) of the last box
+  // before the loss ends it at once: confirmation guards against a
+  // look-alike elsewhere, and one found where the target was last seen is
+  // no jump (MDNet moves on every frame, confident or not). 0: off.
+  double reacquire_near = 0.0;
   // Drift control: a located frame's samples are stored (its fine score
   // passing success_threshold) only when its box's centre moved at most
   // max_update_jump widths (and heights) from the last box, or from the last

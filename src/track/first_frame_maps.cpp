@@ -27,19 +27,49 @@ cv::Mat blurred_around_target(const cv::Mat& frame, const Box& target, const Iln
 
 }  // namespace
 
+cv::Mat context_swapped_frame(const cv::Mat& frame, const Box& target, int copy, const IlnetParams& p) {
+  static constexpr int kDirections[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+  // Whole pixels, so that the moved part stays as sharp as the frame.
+  const double span_x = std::round(p.search_input / kTargetPixels * target.w);
+  const double span_y = std::round(p.search_input / kTargetPixels * target.h);
+  const cv::Matx23d move(1, 0, kDirections[copy % 4][0] * span_x, 0, 1, kDirections[copy % 4][1] * span_y);
+  cv::Mat other;
+  cv::warpAffine(frame, other, move, frame.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT_101);
+  const double mx = p.init_context_margin * target.w, my = p.init_context_margin * target.h;
+  cv::Mat keep(frame.size(), CV_32F, cv::Scalar(0));
+  const cv::Rect inner = cv::Rect(cv::Point(int(std::floor(target.x - mx)), int(std::floor(target.y - my))),
+                                  cv::Point(int(std::ceil(target.x + target.w + mx)),
+                                            int(std::ceil(target.y + target.h + my)))) &
+                         cv::Rect(0, 0, frame.cols, frame.rows);
+  keep(inner).setTo(1.0);
+  // The edge spreads +-3 sigma = one margin around `inner`: the box kept
+  // whole, the frame moved from two margins beyond it.
+  cv::GaussianBlur(keep, keep, cv::Size(0, 0), std::max(mx, 0.5) / 3, std::max(my, 0.5) / 3, cv::BORDER_CONSTANT);
+  cv::Mat a, b, out;
+  frame.convertTo(a, CV_32F);
+  other.convertTo(b, CV_32F);
+  cv::Mat keep3;
+  cv::merge(std::vector<cv::Mat>(std::size_t(frame.channels()), keep), keep3);
+  out = a.mul(keep3) + b.mul(cv::Scalar::all(1.0) - keep3);
+  out.convertTo(out, frame.type());
+  return out;
+}
+
 FirstFrameMaps forward_first_frame_maps(Backbone& net, const cv::Mat& frame, const Box& target,
                                         const IlnetParams& p) {
   // Half-cell shifts first, then the quarter-cell diagonals.
   static constexpr double kPhaseShifts[8][2] = {{0, 0},       {0.5, 0.5},   {0.5, 0},     {0, 0.5},
                                                 {0.25, 0.25}, {0.75, 0.75}, {0.25, 0.75}, {0.75, 0.25}};
   const int phases = std::clamp(p.init_phases, 1, 8);
-  const int copies = phases + std::clamp(p.init_blur_copies, 0, 4);
+  const int blurs = phases + std::clamp(p.init_blur_copies, 0, 4);
+  const int copies = blurs + std::clamp(p.init_context_copies, 0, 4);
   FirstFrameMaps maps;
-  cv::Mat blurred;
+  cv::Mat blurred, swapped;
   double jump = 16;  // network pixels between cells, known after the first forward
   for (int k = 0; k < copies; ++k) {
-    if (k == phases) blurred = blurred_around_target(frame, target, p);
-    const cv::Mat& source = k < phases ? frame : blurred;
+    if (k == phases && k < blurs) blurred = blurred_around_target(frame, target, p);
+    if (k >= blurs) swapped = context_swapped_frame(frame, target, k - blurs, p);
+    const cv::Mat& source = k < phases ? frame : k < blurs ? blurred : swapped;
     const double dx = kPhaseShifts[k % phases][0] * jump * target.w / kTargetPixels;
     const double dy = kPhaseShifts[k % phases][1] * jump * target.h / kTargetPixels;
     const cv::Point2d c(target.center_x() + dx, target.center_y() + dy);

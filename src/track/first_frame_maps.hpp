@@ -2,8 +2,9 @@
 // ILNET's first-frame feature maps (paper IV.B), from which every
 // first-frame training sample is interpolated: the 139x139 maps at the
 // init scales and the search-region map, forwarded once per alignment
-// (IlnetParams::init_phases) and once more per blurred copy
-// (IlnetParams::init_blur_copies).
+// (IlnetParams::init_phases), once more per blurred copy
+// (IlnetParams::init_blur_copies) and per copy with other surroundings
+// (IlnetParams::init_context_copies).
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -40,7 +41,17 @@ struct FirstFrameMaps {
 // (0, 0), (1/2, 1/2), (1/2, 0), (0, 1/2), (1/4, 1/4), (3/4, 3/4),
 // (1/4, 3/4), (3/4, 1/4) of a scale-1 cell; then
 // init_blur_copies (clamped to 0..4) copies of the frame blurred around the
-// target by init_blur_sigma network pixels, at the first alignments again.
+// target by init_blur_sigma network pixels, at the first alignments again;
+// then init_context_copies (clamped to 0..4) copies whose surroundings of
+// the target are another part of the frame, at the first alignments again.
+// The frame of copy `copy` (0..3) with other surroundings: the frame moved
+// by one search region (whole pixels) right, left, down or up, mirrored at
+// its borders, blended with the frame itself, which is kept whole over
+// `target` and gives way to the moved one from init_context_margin of the
+// target's size beyond it to twice that (no sharp seam outlines the
+// target). Requires a non-empty 8-bit frame; the result has its size and type.
+cv::Mat context_swapped_frame(const cv::Mat& frame, const Box& target, int copy, const IlnetParams& p);
+
 FirstFrameMaps forward_first_frame_maps(Backbone& net, const cv::Mat& frame, const Box& target,
                                         const IlnetParams& p);
 

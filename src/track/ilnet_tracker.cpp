@@ -123,23 +123,34 @@ class IlnetTracker : public OnlineTracker {
       return cv::Point2d(cells * box_.w, cells * box_.h);
     });
     ScaleSpace space(box_.w, box_.h);
-    auto [moved, coarse_margin] = coarse_candidates(frame, search, space, "coarse");
+    const int fallback = redetection_.lost() || !p_.fine_step ? 0 : p_.coarse_fallback;
+    auto [moved, coarse_margin] = coarse_candidates(frame, search, space, "coarse", fallback);
     if (p_.trusted_search && drift_.held_after_loss() && !redetection_.lost())
       search_trusted_place(frame, space, moved, coarse_margin);
     if (moved.empty()) return lost_frame(0.0, true);
+    const bool fell_back = probability_of(coarse_margin) <= online_.success_threshold;
     const auto [box, margin] = p_.fine_step ? fine_step(frame, coarse_location(moved), space)
                                             : std::pair{coarse_location(moved), double(coarse_margin)};
     const double score = probability_of(margin);
     const double reported_score = probability_of(p_.confidence_slope * margin + p_.confidence_offset);
+    // No coarse object candidate: only a fine step that finds one keeps the
+    // frame from starting a loss.
+    if (fell_back && score <= online_.success_threshold) return lost_frame(reported_score, true);
     // Lost, only a confident detection, confirmed, ends the loss (with
     // redetection off, any object candidate does, at once).
+    bool near_last = false;
     if (redetection_.lost()) {
       const bool confident = !p_.redetection || score > online_.success_threshold;
       if (!confident) return lost_frame(reported_score, true);
-      if (!redetection_.detect(box)) return lost_frame(reported_score, false);
+      const auto found = redetection_.detect(box, box_);
+      if (found == Redetection::Detection::kPending) return lost_frame(reported_score, false);
+      near_last = found == Redetection::Detection::kNearLast;
       drift_.reacquired();
     }
-    const bool trusted = drift_.trusts(box, box_);
+    // A detection accepted unconfirmed near the last box teaches nothing
+    // and leaves the trusted box where it was: a target half hidden by an
+    // occluder scores so, and the box may creep onto a neighbour.
+    const bool trusted = !near_last && drift_.trusts(box, box_);
     box_ = box;
     TrackResult result;
     result.box = box_;
@@ -193,7 +204,7 @@ class IlnetTracker : public OnlineTracker {
     RedetectionParams r;
     r.search_input = p.search_input;
     r.max_search_input = p.max_search_input;
-    if (p.redetection) r.confirm_frames = p.reacquire_frames;
+    if (p.redetection) r.confirm_frames = p.reacquire_frames, r.accept_near = p.reacquire_near;
     else r.confirm_frames = 1, r.scan = false;
     return r;
   }
@@ -233,9 +244,10 @@ class IlnetTracker : public OnlineTracker {
   // of the 13 x 13 fixed-spacing candidates (or gaussian_candidates drawn as
   // MDNet draws them, for the ablation), the best object ones (at most
   // coarse_top), each moved as the localisation head says; and the best
-  // candidate's margin.
+  // candidate's margin. Without object candidates, the `fallback` best
+  // candidates instead (IlnetParams::coarse_fallback; 0: none).
   std::pair<std::vector<Box>, float> coarse_candidates(const cv::Mat& frame, const Redetection::Search& search,
-                                                      ScaleSpace& space, const char* map_name) {
+                                                      ScaleSpace& space, const char* map_name, int fallback = 0) {
     StageTimer t(times_, stage::kCandidates);
     const cv::Point2d at = search.centre;
     Region region = forward_regions(*net_, frame, at, box_.w, box_.h, {1.0}, {search.input, search.input})[0];
@@ -274,7 +286,10 @@ class IlnetTracker : public OnlineTracker {
     object_candidates_.clear();
     for (std::size_t i = 0; i < grid.size(); ++i)
       if (probability_of(obj[i]) > online_.success_threshold) order.push_back(i), object_candidates_.push_back(grid[i]);
+    if (order.empty() && fallback > 0)
+      for (std::size_t i = 0; i < grid.size(); ++i) order.push_back(i);
     std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return obj[a] > obj[b]; });
+    if (object_candidates_.empty() && order.size() > std::size_t(fallback)) order.resize(std::size_t(fallback));
     if (p_.coarse_top > 0 && order.size() > std::size_t(p_.coarse_top)) order.resize(p_.coarse_top);
     std::vector<Box> moved;
     for (std::size_t i : order) {

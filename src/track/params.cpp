@@ -174,6 +174,12 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
                          &P::init_blur_copies, {0, 4}));
     f.push_back(field<P>("init_blur_sigma", "that blur's Gaussian sigma in network pixels (the target spans 75)",
                          &P::init_blur_sigma, {0.1, 20}));
+    f.push_back(field<P>("init_context_copies",
+                         "first-frame maps forwarded this many times more from frames whose surroundings of the "
+                         "target are another part of the frame",
+                         &P::init_context_copies, {0, 4}));
+    f.push_back(field<P>("init_context_margin", "the part kept around the target there, fraction of its size a side",
+                         &P::init_context_margin, {0, 2}));
     f.push_back(field<P>("context_negatives", "first-frame negatives from a larger map around the target",
                          &P::context_negatives));
     f.push_back(field<P>("context_input", "that map's input size", &P::context_input, {299, 1536}));
@@ -181,6 +187,9 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
                          &P::localisation_shift, {0, 1}));
     f.push_back(field<P>("grid_radius", "coarse grid radius in cells (6: 13 x 13)", &P::grid_radius, {0, 20}));
     f.push_back(field<P>("coarse_top", "object candidates voting for the coarse location (0: all)", &P::coarse_top));
+    f.push_back(field<P>("coarse_fallback", "tracking, a frame without coarse object candidates runs the fine step "
+                                            "around this many best ones and is lost only if it finds none (0: off)",
+                         &P::coarse_fallback, {0, 1000}));
     f.push_back(field<P>("fine_scale", "scale step of the fine maps and samples", &P::fine_scale, {1, 2}));
     f.push_back(field<P>("fine_grid", "fine samples per side", &P::fine_grid, {1, 100}));
     f.push_back(field<P>("fine_extent", "fine displacements span +- this many cells", &P::fine_extent, {0, 3}));
@@ -202,6 +211,9 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
                                         "detections", &P::redetection));
     f.push_back(field<P>("reacquire_frames", "confident detections in a row that end a loss", &P::reacquire_frames,
                          {1, 100}));
+    f.push_back(field<P>("reacquire_near", "a confident detection within this many widths (and heights) of the last "
+                                           "box before a loss ends it at once (0: off)",
+                         &P::reacquire_near, {0, 100}));
     f.push_back(field<P>("max_update_jump",
                          "no samples stored after the centre moved more than this many widths or heights from the "
                          "last (trusted) box (0: any jump)",

@@ -17,17 +17,31 @@ void Redetection::miss() {
   confirmed_ = 0;
 }
 
-bool Redetection::detect(const Box& b) {
-  const bool agrees = pending_ && std::hypot(b.center_x() - pending_->center_x(), b.center_y() - pending_->center_y()) <=
-                                      p_.confirm_distance * (b.w + b.h) / 2;
+namespace {
+// Whether the centres of a and b lie within `sizes` mean sizes of a.
+bool near(const Box& a, const Box& b, double sizes) {
+  return std::hypot(a.center_x() - b.center_x(), a.center_y() - b.center_y()) <= sizes * (a.w + a.h) / 2;
+}
+// Whether b's centre lies within `sizes` of a's width across and of its height down.
+bool near_per_axis(const Box& a, const Box& b, double sizes) {
+  return std::abs(a.center_x() - b.center_x()) <= sizes * a.w && std::abs(a.center_y() - b.center_y()) <= sizes * a.h;
+}
+}  // namespace
+
+Redetection::Detection Redetection::detect(const Box& b, const Box& last) {
+  if (p_.accept_near > 0 && near_per_axis(last, b, p_.accept_near)) {
+    reset();
+    return Detection::kNearLast;
+  }
+  const bool agrees = pending_ && near(b, *pending_, p_.confirm_distance);
   confirmed_ = agrees ? confirmed_ + 1 : 1;
   pending_ = b;
   if (confirmed_ < p_.confirm_frames) {
     ++lost_frames_;
-    return false;
+    return Detection::kPending;
   }
   reset();
-  return true;
+  return Detection::kConfirmed;
 }
 
 std::size_t Redetection::frames_to_max() const {

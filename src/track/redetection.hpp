@@ -26,6 +26,10 @@ struct RedetectionParams {
   int confirm_frames = 2;       // confident detections in a row that end the loss (1: the first)
   double confirm_distance = 1.0;  // between successive detections' centres, in mean sizes (w + h) / 2
   bool scan = true;             // widened to the most, scan the whole frame (else stay at the last position)
+  // A confident detection whose centre lies within this many widths across
+  // and heights down of the last box before the loss ends it at once (0: every detection waits
+  // for confirm_frames).
+  double accept_near = 0.0;
 };
 
 class Redetection {
@@ -64,9 +68,12 @@ class Redetection {
   // pending detection is dropped.
   void miss();
 
-  // A confident detection while lost. True when it ends the loss (then the
-  // state is back to tracking); false while it awaits confirmation.
-  bool detect(const Box& b);
+  // What a confident detection while lost did: it awaits confirmation, or
+  // it ended the loss (then the state is back to tracking), confirmed or as
+  // found near the last box before the loss (accept_near).
+  enum class Detection { kPending, kConfirmed, kNearLast };
+  // `last`: the last box before the loss.
+  Detection detect(const Box& b, const Box& last);
 
   // Centres of tiles covering the image, row by row, tiles 2 * half apart
   // at most (public for tests).
