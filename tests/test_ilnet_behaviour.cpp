@@ -207,7 +207,8 @@ TEST(CnnTrackers, IlnetSubCellAlignmentsTrackDeterministically) {
 
 // The measured options: copies of the first-frame maps from the frame
 // blurred around the target (init_blur_copies, on by default), and, off by
-// default, the fine step scoring on 139 px maps alone (fine_maps_alike), the
+// default, copies whose surroundings come from elsewhere in the frame
+// (init_context_copies), the fine step scoring on 139 px maps alone (fine_maps_alike), the
 // regressor trained on the search map at scale 1 (regression_like_search),
 // half the first-frame positives or localisation samples read from it
 // (init_positives_like_search, init_localisation_like_search), and larger
@@ -226,7 +227,7 @@ TEST(CnnTrackers, IlnetMeasuredOptionsTrackDeterministically) {
   const std::map<std::string, std::string> options = {
       {"init_blur_copies", "2"},           {"fine_maps_alike", "true"},
       {"regression_like_search", "true"},  {"init_positives_like_search", "true"},
-      {"map_input", "171"}};
+      {"map_input", "171"},                {"init_context_copies", "2"}};
   for (const auto& [name, value] : options) {
     auto params = plain_params;
     params[name] = value;
@@ -236,7 +237,9 @@ TEST(CnnTrackers, IlnetMeasuredOptionsTrackDeterministically) {
   auto localisation_like = plain_params;
   localisation_like["init_localisation_like_search"] = "true";
   tracked_deterministically(scene, localisation_like);
-  const std::map<std::string, std::string> out_of_range = {{"init_blur_copies", "5"}, {"map_input", "300"}};
+  const std::map<std::string, std::string> out_of_range = {
+      {"init_blur_copies", "5"}, {"map_input", "300"}, {"init_context_copies", "5"}, {"coarse_fallback", "-1"},
+      {"reacquire_near", "-0.5"}};
   for (const auto& [name, value] : out_of_range) {
     TrackerOptions o{3};
     o.params[name] = value;
@@ -287,4 +290,34 @@ TEST(CnnTrackers, IlnetSwapAblationOptionsTrackDeterministically) {
   ASSERT_EQ(interpolated.size(), forwarded.size());
   cv::patchNaNs(interpolated, -1), cv::patchNaNs(forwarded, -1);
   EXPECT_GT(cv::norm(interpolated, forwarded, cv::NORM_INF), 1e-4) << "forward_candidates=true scores the grid alike";
+}
+
+// coarse_fallback: a frame without coarse object candidates runs the fine
+// step before it starts a loss. While the target is in view the coarse grid
+// finds it, so the option changes nothing; on a frame the target has left,
+// the fine step runs too (its score map is there) and finds no object
+// either, so the frame is still lost.
+TEST(CnnTrackers, IlnetCoarseFallbackRunsTheFineStepOnlyWithoutObjectCandidates) {
+  ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
+  SyntheticScene scene = scene_for_cnn();
+  scene.frames = 3;
+  const auto plain = tracked_deterministically(scene, {});
+  const auto fallback = tracked_deterministically(scene, {{"coarse_fallback", "5"}});
+  ASSERT_EQ(plain.size(), fallback.size());
+  for (std::size_t i = 0; i < plain.size(); ++i) EXPECT_EQ(plain[i].box, fallback[i].box) << "frame " << i + 2;
+
+  const cv::Mat background = wide_background();
+  cv::Mat first = background.clone();
+  textured_object(cv::Scalar(250, 30, 30)).copyTo(first(cv::Rect(300, 150, 40, 48)));
+  for (const char* fallback_top : {"0", "5"}) {
+    TrackerOptions o{3};
+    o.params["coarse_fallback"] = fallback_top;
+    auto t = create_tracker("ilnet", o);
+    t->init(first, Box{300, 150, 40, 48});
+    const TrackResult r = t->update(background);
+    EXPECT_FALSE(r.located) << "coarse_fallback " << fallback_top << ": the target has gone";
+    bool fine_ran = false;
+    for (const ScoreMap& m : t->diagnostics()->score_maps()) fine_ran |= m.name == "fine";
+    EXPECT_EQ(fine_ran, std::string(fallback_top) != "0") << "coarse_fallback " << fallback_top;
+  }
 }
