@@ -49,6 +49,24 @@ TEST(Redetection, LostWidensThenAlternatesTheLastPlaceWithAScanOfTheFrame) {
   EXPECT_EQ(r.lost_frames(), 27u);
 }
 
+TEST(Redetection, ASmallerWideningStepTakesMoreFramesToTheMost) {
+  RedetectionParams p;
+  p.widen_step = 50;  // 299 + 50 a frame; the last step stops at 491
+  Redetection r(p);
+  std::vector<int> inputs;
+  std::vector<cv::Point2d> centres;
+  for (int i = 0; i < 6; ++i) {
+    r.miss();
+    const auto s = r.next(kLast, kImage, half_cover);
+    inputs.push_back(s.input), centres.push_back(s.centre);
+  }
+  EXPECT_EQ(inputs, (std::vector<int>{349, 399, 449, 491, 491, 491}));
+  // The scan's first tile the frame after the most is reached, then the last place again.
+  const cv::Point2d last(120, 124);
+  EXPECT_EQ(centres, (std::vector<cv::Point2d>{last, last, last, last,
+                                                Redetection::scan_tiles(kImage, half_cover(491))[0], last}));
+}
+
 TEST(Redetection, TilesCoverTheWholeImage) {
   for (cv::Size image : {cv::Size(640, 360), cv::Size(101, 1000), cv::Size(1, 1)})
     for (cv::Point2d half : {cv::Point2d(100, 80), cv::Point2d(7.5, 300), cv::Point2d(1000, 1000)}) {

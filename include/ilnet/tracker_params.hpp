@@ -140,7 +140,9 @@ struct IlnetParams : OnlineParams {
   // again. The cells' receptive fields see far
   // beyond a small target: trained on one view of its surroundings, the
   // object head may learn them (Bird1's wings, which the box leaves out)
-  // rather than the target. 0: none; at most 4.
+  // rather than the target. 0: none; at most 4. Development set, 3 seeds
+  // (README, Accuracy), 2 copies: AUC 0.675 -> 0.675, and Bird1's frame 2
+  // is lost all the same: off.
   int init_context_copies = 0;
   double init_context_margin = 0.25;
   int init_positives = 500;
@@ -188,7 +190,10 @@ struct IlnetParams : OnlineParams {
   // no object either (0: lost at once, the paper). The grid's candidates
   // have the last box's size and one cell's spacing; the fine step's
   // displaced and rescaled samples fit a target whose look or size moved
-  // better (Bird1 frame 3: best coarse 0.66, fine 0.999).
+  // better (Bird1 frame 3: best coarse 0.66, fine 0.999). Development set,
+  // 3 seeds (README, Accuracy), 5: AUC 0.675 -> 0.676, but frames kept at
+  // a low score are no longer flagged lost (0.81 -> 0.58 of the frames off
+  // the target): off.
   int coarse_fallback = 0;
   double fine_scale = 1.05;              // fine-step maps at 1.05 and 1/1.05 (scale 1: the search map)
   int fine_grid = 10;                    // 10 x 10 = 100 fine samples
@@ -220,7 +225,8 @@ struct IlnetParams : OnlineParams {
   // look-alike beside the target) join the frame's negatives: hard negatives
   // the uniform draw rarely hits.
   bool distractor_negatives = true;     // development set, seed 0: 0.592 -> 0.624 alone, 0.642 -> 0.661 with regression
-  int max_search_input = 491;            // the search widens by 64 px per lost frame up to this
+  int max_search_input = 491;            // the search widens by search_widen_step px per lost frame up to this
+  int search_widen_step = 64;
   // Re-detection (redetection.hpp): lost, the search also scans the whole
   // frame once widened to max_search_input, and only reacquire_frames
   // confident detections in a row, one mean size apart at most, end the
@@ -231,7 +237,10 @@ struct IlnetParams : OnlineParams {
   // A confident detection within this many widths (and heights) of the last box
   // before the loss ends it at once: confirmation guards against a
   // look-alike elsewhere, and one found where the target was last seen is
-  // no jump (MDNet moves on every frame, confident or not). 0: off.
+  // no jump (MDNet moves on every frame, confident or not). Such a frame
+  // teaches nothing and leaves the trusted box. Development set, 3 seeds
+  // (README, Accuracy), 1: AUC 0.675 -> 0.677 (Bird1 +0.09, Jogging-2
+  // -0.05), seq. std 0.020 -> 0.027: off (0).
   double reacquire_near = 0.0;
   // Drift control: a located frame's samples are stored (its fine score
   // passing success_threshold) only when its box's centre moved at most
@@ -259,6 +268,15 @@ struct IlnetParams : OnlineParams {
   // set, 6 seeds: AUC 0.650 -> 0.659, P@20 0.864 -> 0.880 (Jogging-1 seeds
   // 3-5 0.436 -> 0.667; Deer -0.015).
   bool trusted_search = true;
+  // The trusted place's candidates win whenever one of them is an object
+  // (above success_threshold), not only when the best scores higher than
+  // this frame's: the tracker held on a re-detection does not know whether
+  // it found the target or a look-alike, an object where the target was
+  // last trusted is by continuity the likelier target, and scores saturate
+  // (Jogging-2 frames 60-62: the other jogger and the target 1.000 each).
+  // Development set, 3 seeds (README, Accuracy): AUC 0.675 -> 0.672 (Deer
+  // -0.066: a fast target rightly re-detected away from its old place): off.
+  bool trusted_place_first = false;
   // Swap ablation (issue #9): each of ILNET's parts replaced by MDNet_N's.
   // All off (true for the two steps) is ILNET; none is meant for tracking.
   bool forward_candidates = false;       // the coarse grid candidates' features forwarded as patches, not interpolated

@@ -183,14 +183,14 @@ class IlnetTracker : public OnlineTracker {
   // Drift control (IlnetParams::trusted_search): while the box that a
   // re-detection found is held away from the last trusted box, the place of
   // that box is searched as well, and its candidates replace this frame's
-  // when they score higher.
+  // when they score higher (with trusted_place_first: whenever it has any).
   void search_trusted_place(const cv::Mat& frame, ScaleSpace& space, std::vector<Box>& moved, float& margin) {
     const std::vector<Box> here = object_candidates_;
     ScaleSpace there(box_.w, box_.h);
     const Box& trusted = drift_.trusted_box();
     const Redetection::Search at{{trusted.center_x(), trusted.center_y()}, p_.search_input};
     auto [back, back_margin] = coarse_candidates(frame, at, there, "trusted");
-    if (!back.empty() && (moved.empty() || back_margin > margin))
+    if (!back.empty() && (moved.empty() || p_.trusted_place_first || back_margin > margin))
       moved = std::move(back), margin = back_margin, space = std::move(there);
     else
       object_candidates_ = here;
@@ -204,6 +204,7 @@ class IlnetTracker : public OnlineTracker {
     RedetectionParams r;
     r.search_input = p.search_input;
     r.max_search_input = p.max_search_input;
+    r.widen_step = p.search_widen_step;
     if (p.redetection) r.confirm_frames = p.reacquire_frames, r.accept_near = p.reacquire_near;
     else r.confirm_frames = 1, r.scan = false;
     return r;

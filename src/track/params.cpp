@@ -207,6 +207,8 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
     f.push_back(field<P>("distractor_negatives", "coarse candidates scored as the object but away from the box "
                                                  "become negatives", &P::distractor_negatives));
     f.push_back(field<P>("max_search_input", "largest search input while the target is lost", &P::max_search_input, {299, 2048}));
+    f.push_back(field<P>("search_widen_step", "search input pixels added per lost frame", &P::search_widen_step,
+                         {1, 2048}));
     f.push_back(field<P>("redetection", "lost, scan the whole frame and re-acquire only on confirmed confident "
                                         "detections", &P::redetection));
     f.push_back(field<P>("reacquire_frames", "confident detections in a row that end a loss", &P::reacquire_frames,
@@ -225,6 +227,8 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
     f.push_back(field<P>("trusted_search",
                          "while held after a re-detection away from the last trusted box, that box's place is "
                          "searched too, the better candidates win", &P::trusted_search));
+    f.push_back(field<P>("trusted_place_first", "held after a re-detection, an object at the last trusted box wins "
+                                                "even when it scores lower", &P::trusted_place_first));
     f.push_back(field<P>("forward_candidates", "ablation: coarse candidates forwarded as patches (MDNet_N's way)",
                          &P::forward_candidates));
     f.push_back(field<P>("forward_fine_candidates", "ablation: the fine step's samples forwarded as patches",
