@@ -226,6 +226,9 @@ struct IlnetParams : OnlineParams {
   // the uniform draw rarely hits.
   bool distractor_negatives = true;     // development set, seed 0: 0.592 -> 0.624 alone, 0.642 -> 0.661 with regression
   int max_search_input = 491;            // the search widens by search_widen_step px per lost frame up to this
+  // Development set, 3 seeds (README, Accuracy): 32, MDNet's pace, keeps a
+  // short occlusion's search near the place, but Deer's fast target is then
+  // found late: AUC 0.675 -> 0.672.
   int search_widen_step = 64;
   // Re-detection (redetection.hpp): lost, the search also scans the whole
   // frame once widened to max_search_input, and only reacquire_frames
