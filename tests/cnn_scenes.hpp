@@ -1,6 +1,8 @@
 #pragma once
 // Synthetic scenes and helpers of the CNN trackers' end-to-end tests
 // (test_cnn_trackers.cpp, test_ilnet_behaviour.cpp).
+#include <map>
+#include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -53,6 +55,16 @@ inline MdnetParams light_mdnet_params() {
   p.init_positives = 100, p.init_negatives = 400, p.candidates = 64;
   p.update_positives = 20, p.update_negatives = 50;
   return p;
+}
+
+// ILNET parameters with fewer first-frame samples and one alignment: the
+// same code, faster tests (as TrackerOptions::params).
+inline std::map<std::string, std::string> light_ilnet_params() {
+  return {{"init_phases", "1"},           {"init_positives", "60"},
+          {"init_close_negatives", "240"}, {"init_far_negatives", "8"},
+          {"init_localisation_per_class", "20"}, {"box_regression_samples", "40"},
+          {"update_positives", "10"},     {"update_negatives", "20"},
+          {"update_localisation", "10"}};
 }
 
 }  // namespace ilnet::test

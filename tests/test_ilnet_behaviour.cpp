@@ -57,7 +57,8 @@ TEST(CnnTrackers, IlnetRedetectsATargetThatReturnsElsewhere) {
 // (its texture, another border) stands 2.1 widths away, beyond the normal
 // search's reach but within the widened one; ILNET, lost, re-acquires the
 // look-alike, a jump it does not trust. When the target comes back where
-// it was trusted, the search of that place finds it again; without it
+// it was trusted, the search of that place finds it again (as well when an
+// object there wins whatever it scores, trusted_place_first); without it
 // the tracker stays on the look-alike, the target out of its reach.
 TEST(CnnTrackers, IlnetHeldOnALookAlikeSearchesWhereTheTargetWasTrusted) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
@@ -72,9 +73,11 @@ TEST(CnnTrackers, IlnetHeldOnALookAlikeSearchesWhereTheTargetWasTrusted) {
     if (i >= 4) look_alike.copyTo(f(cv::Rect(int(other.x), int(other.y), 40, 48)));
     return f;
   };
-  for (bool trusted_search : {false, true}) {
+  for (const char* trusted : {"off", "on", "first"}) {
+    const bool trusted_search = std::string(trusted) != "off";
     TrackerOptions options{4};
     options.params["trusted_search"] = trusted_search ? "true" : "false";
+    options.params["trusted_place_first"] = std::string(trusted) == "first" ? "true" : "false";
     auto t = create_tracker("ilnet", options);
     t->init(frame_at(0), target);
     bool on_other_while_hidden = false;
@@ -85,13 +88,13 @@ TEST(CnnTrackers, IlnetHeldOnALookAlikeSearchesWhereTheTargetWasTrusted) {
       if (i <= 9) on_other_while_hidden |= r.located && iou(r.box, other) > 0.5;
       if (i >= 10 && on_target && !back_at) back_at = i;
       if (back_at && i > back_at) {
-        EXPECT_TRUE(on_target) << "trusted_search " << trusted_search << " frame " << i + 1 << ": back, then off again";
+        EXPECT_TRUE(on_target) << "trusted search " << trusted << " frame " << i + 1 << ": back, then off again";
       }
     }
-    EXPECT_TRUE(on_other_while_hidden) << "trusted_search " << trusted_search << ": the look-alike was never taken";
+    EXPECT_TRUE(on_other_while_hidden) << "trusted search " << trusted << ": the look-alike was never taken";
     if (trusted_search) {
-      EXPECT_GE(back_at, 10) << "the target's return was never found";
-      EXPECT_LE(back_at, 12) << "found late, at frame " << back_at + 1;
+      EXPECT_GE(back_at, 10) << trusted << ": the target's return was never found";
+      EXPECT_LE(back_at, 12) << trusted << ": found late, at frame " << back_at + 1;
     } else {
       EXPECT_EQ(back_at, 0) << "without the trusted place's search the target is out of reach";
     }
@@ -208,8 +211,9 @@ TEST(CnnTrackers, IlnetSubCellAlignmentsTrackDeterministically) {
 // The measured options: copies of the first-frame maps from the frame
 // blurred around the target (init_blur_copies, on by default), and, off by
 // default, copies whose surroundings come from elsewhere in the frame
-// (init_context_copies), the fine step scoring on 139 px maps alone (fine_maps_alike), the
-// regressor trained on the search map at scale 1 (regression_like_search),
+// (init_context_copies), the fine step scoring on 139 px maps alone
+// (fine_maps_alike), the regressor trained on the search map at scale 1
+// (regression_like_search),
 // half the first-frame positives or localisation samples read from it
 // (init_positives_like_search, init_localisation_like_search), and larger
 // maps than 139 px (map_input). Against a plain run without any of them,
@@ -269,12 +273,7 @@ TEST(CnnTrackers, IlnetSwapAblationOptionsTrackDeterministically) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
   SyntheticScene scene = scene_for_cnn();
   scene.frames = 4;
-  const std::map<std::string, std::string> light = {
-      {"init_phases", "1"},         {"init_positives", "60"},
-      {"init_close_negatives", "240"}, {"init_far_negatives", "8"},
-      {"init_localisation_per_class", "20"}, {"box_regression_samples", "40"},
-      {"update_positives", "10"},   {"update_negatives", "20"},
-      {"update_localisation", "10"}};
+  const auto light = light_ilnet_params();
   const auto plain = tracked_deterministically(scene, light);
   auto with = [&](const char* option) {
     auto params = light;
@@ -301,8 +300,11 @@ TEST(CnnTrackers, IlnetCoarseFallbackRunsTheFineStepOnlyWithoutObjectCandidates)
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
   SyntheticScene scene = scene_for_cnn();
   scene.frames = 3;
-  const auto plain = tracked_deterministically(scene, {});
-  const auto fallback = tracked_deterministically(scene, {{"coarse_fallback", "5"}});
+  const auto light = light_ilnet_params();
+  auto with_fallback = light;
+  with_fallback["coarse_fallback"] = "5";
+  const auto plain = tracked_deterministically(scene, light);
+  const auto fallback = tracked_deterministically(scene, with_fallback);
   ASSERT_EQ(plain.size(), fallback.size());
   for (std::size_t i = 0; i < plain.size(); ++i) EXPECT_EQ(plain[i].box, fallback[i].box) << "frame " << i + 2;
 
@@ -311,6 +313,7 @@ TEST(CnnTrackers, IlnetCoarseFallbackRunsTheFineStepOnlyWithoutObjectCandidates)
   textured_object(cv::Scalar(250, 30, 30)).copyTo(first(cv::Rect(300, 150, 40, 48)));
   for (const char* fallback_top : {"0", "5"}) {
     TrackerOptions o{3};
+    o.params = light;
     o.params["coarse_fallback"] = fallback_top;
     auto t = create_tracker("ilnet", o);
     t->init(first, Box{300, 150, 40, 48});

@@ -1,5 +1,6 @@
 // The ILNET tracker's parts: samplers, the sample store, drift control,
-// feature interpolation, the first frame's copies and the candidate geometry (the heads: test_heads.cpp).
+// feature interpolation, the first frame's copies and the candidate
+// geometry (the heads: test_heads.cpp).
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -300,8 +301,8 @@ static_assert(!std::is_copy_constructible_v<nn::GraphBackbone> && !std::is_move_
                   !std::is_move_assignable_v<nn::GraphBackbone>,
               "GraphBackbone must stay where it was built");
 
-// IlnetParams::init_context_copies: the target and its margin are the
-// frame's own, the far surroundings the frame moved by a search region.
+// IlnetParams::init_context_copies: the target box is the frame's own, the
+// surroundings beyond two margins the frame moved by a search region.
 TEST(FirstFrameCopies, ContextSwappedKeepsTheTargetAndMovesTheRest) {
   cv::Mat frame(240, 320, CV_8UC3);
   cv::randu(frame, 0, 256);

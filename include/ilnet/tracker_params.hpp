@@ -137,12 +137,11 @@ struct IlnetParams : OnlineParams {
   // target are another part of the same frame (moved by one search region
   // right, left, down, up; blended in from init_context_margin of the
   // target's size beyond the box to twice that), at the first alignments
-  // again. The cells' receptive fields see far
-  // beyond a small target: trained on one view of its surroundings, the
-  // object head may learn them (Bird1's wings, which the box leaves out)
-  // rather than the target. 0: none; at most 4. Development set, 3 seeds
-  // (README, Accuracy), 2 copies: AUC 0.675 -> 0.675, and Bird1's frame 2
-  // is lost all the same: off.
+  // again. The cells' receptive fields see far beyond a small target:
+  // trained on one view of its surroundings, the object head may learn them
+  // (Bird1's wings, which the box leaves out) rather than the target. 0:
+  // none; at most 4. Development set, 3 seeds (README, Accuracy), 2 copies:
+  // AUC 0.675 -> 0.675, and Bird1's frame 2 is lost all the same: off.
   int init_context_copies = 0;
   double init_context_margin = 0.25;
   int init_positives = 500;
@@ -237,8 +236,8 @@ struct IlnetParams : OnlineParams {
   // ends it.
   bool redetection = true;               // development set, 3 seeds: AUC 0.633 -> 0.637, seq. std 0.069 -> 0.050
   int reacquire_frames = 2;
-  // A confident detection within this many widths (and heights) of the last box
-  // before the loss ends it at once: confirmation guards against a
+  // A confident detection within this many widths (and heights) of the
+  // last box before the loss ends it at once: confirmation guards against a
   // look-alike elsewhere, and one found where the target was last seen is
   // no jump (MDNet moves on every frame, confident or not). Such a frame
   // teaches nothing and leaves the trusted box. Development set, 3 seeds

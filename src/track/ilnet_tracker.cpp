@@ -287,10 +287,11 @@ class IlnetTracker : public OnlineTracker {
     object_candidates_.clear();
     for (std::size_t i = 0; i < grid.size(); ++i)
       if (probability_of(obj[i]) > online_.success_threshold) order.push_back(i), object_candidates_.push_back(grid[i]);
-    if (order.empty() && fallback > 0)
+    const bool fall_back = order.empty() && fallback > 0;
+    if (fall_back)
       for (std::size_t i = 0; i < grid.size(); ++i) order.push_back(i);
     std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return obj[a] > obj[b]; });
-    if (object_candidates_.empty() && order.size() > std::size_t(fallback)) order.resize(std::size_t(fallback));
+    if (fall_back) order.resize(std::min(order.size(), std::size_t(fallback)));
     if (p_.coarse_top > 0 && order.size() > std::size_t(p_.coarse_top)) order.resize(p_.coarse_top);
     std::vector<Box> moved;
     for (std::size_t i : order) {

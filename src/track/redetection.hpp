@@ -27,8 +27,8 @@ struct RedetectionParams {
   double confirm_distance = 1.0;  // between successive detections' centres, in mean sizes (w + h) / 2
   bool scan = true;             // widened to the most, scan the whole frame (else stay at the last position)
   // A confident detection whose centre lies within this many widths across
-  // and heights down of the last box before the loss ends it at once (0: every detection waits
-  // for confirm_frames).
+  // and heights down of the last box before the loss ends it at once (0:
+  // every detection waits for confirm_frames).
   double accept_near = 0.0;
 };
 
