@@ -57,9 +57,10 @@ TEST(CnnTrackers, IlnetRedetectsATargetThatReturnsElsewhere) {
 // (its texture, another border) stands 2.1 widths away, beyond the normal
 // search's reach but within the widened one; ILNET, lost, re-acquires the
 // look-alike, a jump it does not trust. When the target comes back where
-// it was trusted, the search of that place finds it again (as well when an
-// object there wins whatever it scores, trusted_place_first); without it
-// the tracker stays on the look-alike, the target out of its reach.
+// it was trusted, the search of that place finds it again (with
+// trusted_place_first too, which must not lose it: this scene does not
+// tell the two rules apart); without it the tracker stays on the
+// look-alike, the target out of its reach.
 TEST(CnnTrackers, IlnetHeldOnALookAlikeSearchesWhereTheTargetWasTrusted) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
   const cv::Mat background = wide_background();
@@ -243,7 +244,7 @@ TEST(CnnTrackers, IlnetMeasuredOptionsTrackDeterministically) {
   tracked_deterministically(scene, localisation_like);
   const std::map<std::string, std::string> out_of_range = {
       {"init_blur_copies", "5"}, {"map_input", "300"}, {"init_context_copies", "5"}, {"coarse_fallback", "-1"},
-      {"reacquire_near", "-0.5"}};
+      {"reacquire_near", "-0.5"}, {"search_widen_step", "0"}, {"init_context_margin", "3"}};
   for (const auto& [name, value] : out_of_range) {
     TrackerOptions o{3};
     o.params[name] = value;

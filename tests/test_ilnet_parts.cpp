@@ -111,6 +111,7 @@ TEST(DriftControl, HoldsJumpsFromTheTrustedBoxAndAcceptsAfterHoldFrames) {
   any.reacquired();
   EXPECT_TRUE(any.trusts(at(400, 0), start));
   EXPECT_FALSE(any.held_after_loss());
+  EXPECT_EQ(any.trusted_box(), at(400, 0)) << "every trusted box is the trusted place";
 }
 
 // A memory keeping part of a set ordered by class keeps every class.
@@ -326,6 +327,10 @@ TEST(FirstFrameCopies, ContextSwappedKeepsTheTargetAndMovesTheRest) {
   // Copy 0 just beyond two margins of the box's right edge (160 + 10): moved.
   const cv::Mat out = context_swapped_frame(frame, target, 0, p);
   EXPECT_EQ(out.at<cv::Vec3b>(115, 171), frame.at<cv::Vec3b>(115, 91));
+  // A box touching the frame's corner is kept whole too.
+  const Box corner{0, 0, 20, 30};
+  const cv::Mat at_corner = context_swapped_frame(frame, corner, 1, p);
+  EXPECT_EQ(cv::norm(at_corner(cv::Rect(0, 0, 20, 30)), frame(cv::Rect(0, 0, 20, 30)), cv::NORM_INF), 0.0);
   p.init_context_margin = 0.0;  // no margin: the box still kept
   const cv::Mat bare = context_swapped_frame(frame, target, 0, p);
   EXPECT_EQ(cv::norm(bare(cv::Rect(141, 101, 18, 28)), frame(cv::Rect(141, 101, 18, 28)), cv::NORM_INF), 0.0);

@@ -135,9 +135,9 @@ struct IlnetParams : OnlineParams {
   double init_blur_sigma = 2.0;
   // And this many more from copies of the frame whose surroundings of the
   // target are another part of the same frame (moved by one search region
-  // right, left, down, up; blended in from init_context_margin of the
-  // target's size beyond the box to twice that), at the first alignments
-  // again. The cells' receptive fields see far beyond a small target:
+  // right, left, down, up; blended in over two init_context_margin of the
+  // target's size beyond the box), at the alignments that follow the
+  // blurred copies' (copy k at alignment k modulo init_phases). The cells' receptive fields see far beyond a small target:
   // trained on one view of its surroundings, the object head may learn them
   // (Bird1's wings, which the box leaves out) rather than the target. 0:
   // none; at most 4. Development set, 3 seeds (README, Accuracy), 2 copies:
@@ -189,7 +189,8 @@ struct IlnetParams : OnlineParams {
   // no object either (0: lost at once, the paper). The grid's candidates
   // have the last box's size and one cell's spacing; the fine step's
   // displaced and rescaled samples fit a target whose look or size moved
-  // better (Bird1 frame 3: best coarse 0.66, fine 0.999). Development set,
+  // better (Bird1 frame 3: best coarse 0.66, fine 0.999). At most
+  // coarse_top of them vote, as object candidates do. Development set,
   // 3 seeds (README, Accuracy), 5: AUC 0.675 -> 0.676, but frames kept at
   // a low score are no longer flagged lost (0.81 -> 0.58 of the frames off
   // the target): off.
@@ -240,7 +241,8 @@ struct IlnetParams : OnlineParams {
   // last box before the loss ends it at once: confirmation guards against a
   // look-alike elsewhere, and one found where the target was last seen is
   // no jump (MDNet moves on every frame, confident or not). Such a frame
-  // teaches nothing and leaves the trusted box. Development set, 3 seeds
+  // teaches nothing and leaves the trusted box, even when it would have
+  // confirmed a pending detection as well. Only with redetection. Development set, 3 seeds
   // (README, Accuracy), 1: AUC 0.675 -> 0.677 (Bird1 +0.09, Jogging-2
   // -0.05), seq. std 0.020 -> 0.027: off (0).
   double reacquire_near = 0.0;

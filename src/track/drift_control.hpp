@@ -27,7 +27,7 @@ class DriftControl {
   // frame's). After hold frames away from the trusted box the new place is
   // accepted: trusted from then on.
   bool trusts(const Box& box, const Box& last) {
-    if (max_jump_ <= 0) return after_loss_ = false, true;
+    if (max_jump_ <= 0) return trusted_ = box, after_loss_ = false, true;
     const Box& from = hold_ > 0 ? trusted_ : last;
     const double jump = std::max(std::abs(box.center_x() - from.center_x()) / from.w,
                                  std::abs(box.center_y() - from.center_y()) / from.h);

@@ -43,8 +43,10 @@ cv::Mat context_swapped_frame(const cv::Mat& frame, const Box& target, int copy,
                          cv::Rect(0, 0, frame.cols, frame.rows);
   keep(inner).setTo(1.0);
   // The edge spreads +-3 sigma = one margin around `inner`: the box kept
-  // whole, the frame moved from two margins beyond it.
-  cv::GaussianBlur(keep, keep, cv::Size(0, 0), std::max(mx, 0.5) / 3, std::max(my, 0.5) / 3, cv::BORDER_CONSTANT);
+  // whole, half and half one margin beyond it, the frame moved from two
+  // margins beyond it. Replicated at the image's borders, so that a box
+  // touching one is kept whole too.
+  cv::GaussianBlur(keep, keep, cv::Size(0, 0), std::max(mx, 0.5) / 3, std::max(my, 0.5) / 3, cv::BORDER_REPLICATE);
   cv::Mat a, b, out;
   frame.convertTo(a, CV_32F);
   other.convertTo(b, CV_32F);

@@ -43,13 +43,15 @@ struct FirstFrameMaps {
 // init_blur_copies (clamped to 0..4) copies of the frame blurred around the
 // target by init_blur_sigma network pixels, at the first alignments again;
 // then init_context_copies (clamped to 0..4) copies whose surroundings of
-// the target are another part of the frame, at the first alignments again.
+// the target are another part of the frame, copy k at alignment k modulo
+// init_phases (continuing the blurred copies' turn).
 // The frame of copy `copy` (0..3) with other surroundings: the frame moved
 // by one search region (whole pixels) right, left, down or up, mirrored at
 // its borders, blended with the frame itself, which is kept whole over
-// `target` and gives way to the moved one from init_context_margin of the
-// target's size beyond it to twice that (no sharp seam outlines the
-// target). Requires a non-empty 8-bit frame; the result has its size and type.
+// `target` and gives way to the moved one over the next two
+// init_context_margin of the target's size (half and half at one; no sharp
+// seam outlines the target). A target near a border may see its own mirror
+// image in the moved part. Requires a non-empty 8-bit frame; the result has its size and type.
 cv::Mat context_swapped_frame(const cv::Mat& frame, const Box& target, int copy, const IlnetParams& p);
 
 FirstFrameMaps forward_first_frame_maps(Backbone& net, const cv::Mat& frame, const Box& target,

@@ -136,8 +136,9 @@ class IlnetTracker : public OnlineTracker {
     // No coarse object candidate: only a fine step that finds one keeps the
     // frame from starting a loss.
     if (fell_back && score <= online_.success_threshold) return lost_frame(reported_score, true);
-    // Lost, only a confident detection, confirmed, ends the loss (with
-    // redetection off, any object candidate does, at once).
+    // Lost, only a confident detection, confirmed or near the last box
+    // (reacquire_near), ends the loss (with redetection off, any object
+    // candidate does, at once).
     bool near_last = false;
     if (redetection_.lost()) {
       const bool confident = !p_.redetection || score > online_.success_threshold;

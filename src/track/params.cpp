@@ -188,7 +188,8 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
     f.push_back(field<P>("grid_radius", "coarse grid radius in cells (6: 13 x 13)", &P::grid_radius, {0, 20}));
     f.push_back(field<P>("coarse_top", "object candidates voting for the coarse location (0: all)", &P::coarse_top));
     f.push_back(field<P>("coarse_fallback", "tracking, a frame without coarse object candidates runs the fine step "
-                                            "around this many best ones and is lost only if it finds none (0: off)",
+                                            "around this many best ones (at most coarse_top) and is lost only if it "
+                                            "finds none (0: off)",
                          &P::coarse_fallback, {0, 1000}));
     f.push_back(field<P>("fine_scale", "scale step of the fine maps and samples", &P::fine_scale, {1, 2}));
     f.push_back(field<P>("fine_grid", "fine samples per side", &P::fine_grid, {1, 100}));
@@ -213,8 +214,8 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
                                         "detections", &P::redetection));
     f.push_back(field<P>("reacquire_frames", "confident detections in a row that end a loss", &P::reacquire_frames,
                          {1, 100}));
-    f.push_back(field<P>("reacquire_near", "a confident detection within this many widths (and heights) of the last "
-                                           "box before a loss ends it at once (0: off)",
+    f.push_back(field<P>("reacquire_near", "with redetection, a confident detection within this many widths (and "
+                                           "heights) of the last box before a loss ends it at once (0: off)",
                          &P::reacquire_near, {0, 100}));
     f.push_back(field<P>("max_update_jump",
                          "no samples stored after the centre moved more than this many widths or heights from the "

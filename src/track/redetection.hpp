@@ -8,7 +8,8 @@
 // position again (a target that was hidden mostly comes back where it left).
 // A confident detection is only believed when confirm_frames of them in a
 // row agree (each centre within confirm_distance mean sizes of the last); the
-// search stays on the pending detection meanwhile.
+// search stays on the pending detection meanwhile. With accept_near, one
+// near the last box before the loss is believed at once.
 #include <cstddef>
 #include <optional>
 #include <vector>
