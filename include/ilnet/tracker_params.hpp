@@ -137,11 +137,12 @@ struct IlnetParams : OnlineParams {
   // target are another part of the same frame (moved by one search region
   // right, left, down, up; blended in over two init_context_margin of the
   // target's size beyond the box), at the alignments that follow the
-  // blurred copies' (copy k at alignment k modulo init_phases). The cells' receptive fields see far beyond a small target:
-  // trained on one view of its surroundings, the object head may learn them
-  // (Bird1's wings, which the box leaves out) rather than the target. 0:
-  // none; at most 4. Development set, 3 seeds (README, Accuracy), 2 copies:
-  // AUC 0.675 -> 0.675, and Bird1's frame 2 is lost all the same: off.
+  // blurred copies' (copy k at alignment k modulo init_phases). The cells'
+  // receptive fields see far beyond a small target: trained on one view of
+  // its surroundings, the object head may learn them (Bird1's wings, which
+  // the box leaves out) rather than the target. 0: none; at most 4.
+  // Development set, 3 seeds (README, Accuracy), 2 copies: AUC 0.675 ->
+  // 0.675, and Bird1's frame 2 is lost all the same: off.
   int init_context_copies = 0;
   double init_context_margin = 0.25;
   int init_positives = 500;
@@ -242,9 +243,9 @@ struct IlnetParams : OnlineParams {
   // look-alike elsewhere, and one found where the target was last seen is
   // no jump (MDNet moves on every frame, confident or not). Such a frame
   // teaches nothing and leaves the trusted box, even when it would have
-  // confirmed a pending detection as well. Only with redetection. Development set, 3 seeds
-  // (README, Accuracy), 1: AUC 0.675 -> 0.677 (Bird1 +0.09, Jogging-2
-  // -0.05), seq. std 0.020 -> 0.027: off (0).
+  // confirmed a pending detection as well. Only with redetection.
+  // Development set, 3 seeds (README, Accuracy), 1: AUC 0.675 -> 0.677
+  // (Bird1 +0.09, Jogging-2 -0.05), seq. std 0.020 -> 0.027: off (0).
   double reacquire_near = 0.0;
   // Drift control: a located frame's samples are stored (its fine score
   // passing success_threshold) only when its box's centre moved at most

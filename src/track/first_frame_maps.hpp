@@ -51,7 +51,8 @@ struct FirstFrameMaps {
 // `target` and gives way to the moved one over the next two
 // init_context_margin of the target's size (half and half at one; no sharp
 // seam outlines the target). A target near a border may see its own mirror
-// image in the moved part. Requires a non-empty 8-bit frame; the result has its size and type.
+// image in the moved part. Requires a non-empty 8-bit frame; the result has
+// its size and type.
 cv::Mat context_swapped_frame(const cv::Mat& frame, const Box& target, int copy, const IlnetParams& p);
 
 FirstFrameMaps forward_first_frame_maps(Backbone& net, const cv::Mat& frame, const Box& target,
