@@ -21,6 +21,11 @@ bool inside_image(const Box& b, cv::Size image) {
   return b.x >= -sx && b.y >= -sy && b.x + b.w <= image.width + sx && b.y + b.h <= image.height + sy;
 }
 
+double jump_in_sizes(const Box& from, const Box& to) {
+  return std::max(std::abs(to.center_x() - from.center_x()) / from.w,
+                  std::abs(to.center_y() - from.center_y()) / from.h);
+}
+
 Box keep_inside(Box b, cv::Size image) {
   b = clamp_box(b, image);
   const double cx = std::clamp(b.center_x(), b.w / 2, image.width - b.w / 2);

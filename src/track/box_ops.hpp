@@ -19,6 +19,10 @@ Box clamp_box(Box b, cv::Size image);
 bool inside_image(const Box& b, cv::Size image);
 Box keep_inside(Box b, cv::Size image);
 
+// How far `to`'s centre lies from `from`'s, in `from`'s widths across or
+// heights down, whichever is more (ILNET's drift control and re-detection).
+double jump_in_sizes(const Box& from, const Box& to);
+
 // The logistic of a logit margin: the two-class softmax probability.
 double probability_of(double margin);
 

@@ -3,9 +3,7 @@
 // trusted_search): which located frames may teach the heads, judged by the
 // box's jump from the last box judged trusted, and whether the tracker is
 // held on a box that a re-detection found away from that box.
-#include <algorithm>
-#include <cmath>
-
+#include "box_ops.hpp"
 #include "ilnet/box.hpp"
 
 namespace ilnet::track {
@@ -29,8 +27,7 @@ class DriftControl {
   bool trusts(const Box& box, const Box& last) {
     if (max_jump_ <= 0) return trusted_ = box, after_loss_ = false, true;
     const Box& from = hold_ > 0 ? trusted_ : last;
-    const double jump = std::max(std::abs(box.center_x() - from.center_x()) / from.w,
-                                 std::abs(box.center_y() - from.center_y()) / from.h);
+    const double jump = jump_in_sizes(from, box);
     if (jump > max_jump_ && (hold_ <= 0 || held_frames_++ < hold_)) return false;
     trusted_ = box, held_frames_ = 0, after_loss_ = false;
     return true;

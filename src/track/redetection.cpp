@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "box_ops.hpp"
+
 namespace ilnet::track {
 
 void Redetection::reset() {
@@ -22,14 +24,10 @@ namespace {
 bool near(const Box& a, const Box& b, double sizes) {
   return std::hypot(a.center_x() - b.center_x(), a.center_y() - b.center_y()) <= sizes * (a.w + a.h) / 2;
 }
-// Whether b's centre lies within `sizes` of a's width across and of its height down.
-bool near_per_axis(const Box& a, const Box& b, double sizes) {
-  return std::abs(a.center_x() - b.center_x()) <= sizes * a.w && std::abs(a.center_y() - b.center_y()) <= sizes * a.h;
-}
 }  // namespace
 
 Redetection::Detection Redetection::detect(const Box& b, const Box& last) {
-  if (p_.accept_near > 0 && near_per_axis(last, b, p_.accept_near)) {
+  if (p_.accept_near > 0 && jump_in_sizes(last, b) <= p_.accept_near) {
     reset();
     return Detection::kNearLast;
   }
