@@ -212,7 +212,8 @@ TEST(CnnTrackers, IlnetSubCellAlignmentsTrackDeterministically) {
 // The measured options: copies of the first-frame maps from the frame
 // blurred around the target (init_blur_copies, on by default), and, off by
 // default, copies whose surroundings come from elsewhere in the frame
-// (init_context_copies), the fine step scoring on 139 px maps alone
+// (init_context_copies), copies turned or mirrored about the target
+// (init_rotation_copies, init_mirror_copies), the fine step scoring on 139 px maps alone
 // (fine_maps_alike), the regressor trained on the search map at scale 1
 // (regression_like_search),
 // half the first-frame positives or localisation samples read from it
@@ -232,7 +233,8 @@ TEST(CnnTrackers, IlnetMeasuredOptionsTrackDeterministically) {
   const std::map<std::string, std::string> options = {
       {"init_blur_copies", "2"},           {"fine_maps_alike", "true"},
       {"regression_like_search", "true"},  {"init_positives_like_search", "true"},
-      {"map_input", "171"},                {"init_context_copies", "2"}};
+      {"map_input", "171"},                {"init_context_copies", "2"},
+      {"init_rotation_copies", "2"},       {"init_mirror_copies", "1"}};
   for (const auto& [name, value] : options) {
     auto params = plain_params;
     params[name] = value;
@@ -244,7 +246,8 @@ TEST(CnnTrackers, IlnetMeasuredOptionsTrackDeterministically) {
   tracked_deterministically(scene, localisation_like);
   const std::map<std::string, std::string> out_of_range = {
       {"init_blur_copies", "5"}, {"map_input", "300"}, {"init_context_copies", "5"}, {"coarse_fallback", "-1"},
-      {"reacquire_near", "-0.5"}, {"search_widen_step", "0"}, {"init_context_margin", "3"}};
+      {"reacquire_near", "-0.5"}, {"search_widen_step", "0"}, {"init_context_margin", "3"},
+      {"init_rotation_copies", "5"}, {"init_mirror_copies", "2"}, {"init_rotation_degrees", "0"}};
   for (const auto& [name, value] : out_of_range) {
     TrackerOptions o{3};
     o.params[name] = value;

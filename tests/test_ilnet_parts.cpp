@@ -335,3 +335,26 @@ TEST(FirstFrameCopies, ContextSwappedKeepsTheTargetAndMovesTheRest) {
   const cv::Mat bare = context_swapped_frame(frame, target, 0, p);
   EXPECT_EQ(cv::norm(bare(cv::Rect(141, 101, 18, 28)), frame(cv::Rect(141, 101, 18, 28)), cv::NORM_INF), 0.0);
 }
+
+// IlnetParams::init_rotation_copies, init_mirror_copies: the frame turned
+// about the target's centre (counter-clockwise as shown), then mirrored
+// about it. Quarter turns and the mirror map pixels to pixels exactly.
+TEST(FirstFrameCopies, TurnedAndMirroredAboutTheTargetsCentre) {
+  cv::Mat frame(240, 320, CV_8UC3);
+  cv::randu(frame, 0, 256);
+  const Box target{140, 100, 20, 30};  // centre (150, 115)
+  const cv::Mat same = turned_frame(frame, target, 0.0, false);
+  ASSERT_EQ(same.size(), frame.size());
+  ASSERT_EQ(same.type(), frame.type());
+  EXPECT_EQ(cv::norm(same, frame, cv::NORM_INF), 0.0);
+  const cv::Mat mirrored = turned_frame(frame, target, 0.0, true);
+  EXPECT_EQ(mirrored.at<cv::Vec3b>(115, 150), frame.at<cv::Vec3b>(115, 150));
+  EXPECT_EQ(mirrored.at<cv::Vec3b>(20, 160), frame.at<cv::Vec3b>(20, 140));  // x -> 300 - x
+  EXPECT_EQ(mirrored.at<cv::Vec3b>(200, 10), frame.at<cv::Vec3b>(200, 290));
+  const cv::Mat turned = turned_frame(frame, target, 90.0, false);
+  EXPECT_EQ(turned.at<cv::Vec3b>(105, 150), frame.at<cv::Vec3b>(115, 160));  // right of the centre -> above it
+  EXPECT_EQ(turned.at<cv::Vec3b>(115, 170), frame.at<cv::Vec3b>(135, 150));  // below -> right
+  const cv::Mat both = turned_frame(frame, target, 90.0, true);
+  EXPECT_EQ(both.at<cv::Vec3b>(115, 130), frame.at<cv::Vec3b>(135, 150));  // below -> right -> left
+  EXPECT_GT(cv::norm(turned_frame(frame, target, 10.0, false), frame, cv::NORM_L1), 0.0);
+}

@@ -145,6 +145,17 @@ struct IlnetParams : OnlineParams {
   // 0.675, and Bird1's frame 2 is lost all the same: off.
   int init_context_copies = 0;
   double init_context_margin = 0.25;
+  // And this many more from copies of the frame turned about the target's
+  // centre by +d, -d, +2d, -2d degrees (d = init_rotation_degrees), and
+  // init_mirror_copies (0 or 1) more mirrored left to right about it, at the
+  // alignments that follow. The first frame shows one pose; later frames
+  // show it turned (in-plane rotation is OTB's most frequent attribute) and
+  // deformed, and online trackers that learn from their first frame (ATOM,
+  // DiMP) augment it with rotations and a flip for this. The box stays the
+  // frame's own. 0: none; at most 4 (mirrored: 1).
+  int init_rotation_copies = 0;
+  double init_rotation_degrees = 10.0;
+  int init_mirror_copies = 0;
   int init_positives = 500;
   // Half the first frame's positives are read as every later frame reads
   // its candidates (scale 1 from the search-region map, other scales from

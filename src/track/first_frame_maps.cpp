@@ -25,6 +25,11 @@ cv::Mat blurred_around_target(const cv::Mat& frame, const Box& target, const Iln
   return out;
 }
 
+// Rotation copy `copy`: +d, -d, +2d, -2d degrees (d = init_rotation_degrees).
+double rotation_of(int copy, const IlnetParams& p) {
+  return (copy % 2 == 0 ? 1 : -1) * (copy / 2 + 1) * p.init_rotation_degrees;
+}
+
 }  // namespace
 
 cv::Mat context_swapped_frame(const cv::Mat& frame, const Box& target, int copy, const IlnetParams& p) {
@@ -57,6 +62,18 @@ cv::Mat context_swapped_frame(const cv::Mat& frame, const Box& target, int copy,
   return out;
 }
 
+cv::Mat turned_frame(const cv::Mat& frame, const Box& target, double degrees, bool mirrored) {
+  const cv::Point2f centre(float(target.center_x()), float(target.center_y()));
+  cv::Matx23d move = cv::getRotationMatrix2D(centre, degrees, 1.0);
+  if (mirrored) {  // then x -> 2 cx - x: the turned frame mirrored about the target's centre
+    for (int j = 0; j < 3; ++j) move(0, j) = -move(0, j);
+    move(0, 2) += 2 * double(centre.x);
+  }
+  cv::Mat out;
+  cv::warpAffine(frame, out, move, frame.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT_101);
+  return out;
+}
+
 FirstFrameMaps forward_first_frame_maps(Backbone& net, const cv::Mat& frame, const Box& target,
                                         const IlnetParams& p) {
   // Half-cell shifts first, then the quarter-cell diagonals.
@@ -64,14 +81,18 @@ FirstFrameMaps forward_first_frame_maps(Backbone& net, const cv::Mat& frame, con
                                                 {0.25, 0.25}, {0.75, 0.75}, {0.25, 0.75}, {0.75, 0.25}};
   const int phases = std::clamp(p.init_phases, 1, 8);
   const int blurs = phases + std::clamp(p.init_blur_copies, 0, 4);
-  const int copies = blurs + std::clamp(p.init_context_copies, 0, 4);
+  const int contexts = blurs + std::clamp(p.init_context_copies, 0, 4);
+  const int rotations = contexts + std::clamp(p.init_rotation_copies, 0, 4);
+  const int copies = rotations + std::clamp(p.init_mirror_copies, 0, 1);
   FirstFrameMaps maps;
-  cv::Mat blurred, swapped;
+  cv::Mat blurred, other;
   double jump = 16;  // network pixels between cells, known after the first forward
   for (int k = 0; k < copies; ++k) {
     if (k == phases && k < blurs) blurred = blurred_around_target(frame, target, p);
-    if (k >= blurs) swapped = context_swapped_frame(frame, target, k - blurs, p);
-    const cv::Mat& source = k < phases ? frame : k < blurs ? blurred : swapped;
+    if (k >= blurs && k < contexts) other = context_swapped_frame(frame, target, k - blurs, p);
+    if (k >= contexts && k < rotations) other = turned_frame(frame, target, rotation_of(k - contexts, p), false);
+    if (k >= rotations) other = turned_frame(frame, target, 0.0, true);
+    const cv::Mat& source = k < phases ? frame : k < blurs ? blurred : other;
     const double dx = kPhaseShifts[k % phases][0] * jump * target.w / kTargetPixels;
     const double dy = kPhaseShifts[k % phases][1] * jump * target.h / kTargetPixels;
     const cv::Point2d c(target.center_x() + dx, target.center_y() + dy);

@@ -3,8 +3,9 @@
 // first-frame training sample is interpolated: the 139x139 maps at the
 // init scales and the search-region map, forwarded once per alignment
 // (IlnetParams::init_phases), once more per blurred copy
-// (IlnetParams::init_blur_copies) and per copy with other surroundings
-// (IlnetParams::init_context_copies).
+// (IlnetParams::init_blur_copies), per copy with other surroundings
+// (IlnetParams::init_context_copies) and per turned or mirrored copy
+// (init_rotation_copies, init_mirror_copies).
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -44,7 +45,11 @@ struct FirstFrameMaps {
 // target by init_blur_sigma network pixels, at the first alignments again;
 // then init_context_copies (clamped to 0..4) copies whose surroundings of
 // the target are another part of the frame, copy k at alignment k modulo
-// init_phases (continuing the blurred copies' turn).
+// init_phases (continuing the blurred copies' turn); then
+// init_rotation_copies (clamped to 0..4) copies turned about the target's
+// centre by +d, -d, +2d, -2d degrees (d = init_rotation_degrees) and
+// init_mirror_copies (clamped to 0..1) mirrored about it, at the alignments
+// that follow.
 // The frame of copy `copy` (0..3) with other surroundings: the frame moved
 // by one search region (whole pixels) right, left, down or up, mirrored at
 // its borders, blended with the frame itself, which is kept whole over
@@ -54,6 +59,14 @@ struct FirstFrameMaps {
 // image in the moved part. Requires a non-empty 8-bit frame; the result has
 // its size and type.
 cv::Mat context_swapped_frame(const cv::Mat& frame, const Box& target, int copy, const IlnetParams& p);
+
+// The frame turned by `degrees` (counter-clockwise, as the image shows it)
+// about the target's centre, then, if `mirrored`, mirrored left to right
+// about that centre; what comes from beyond the frame is its mirror image
+// (BORDER_REFLECT_101). The target box stays where it was: the turned
+// target's corners leave it as a rotated object's do. Requires a non-empty
+// frame; the result has its size and type.
+cv::Mat turned_frame(const cv::Mat& frame, const Box& target, double degrees, bool mirrored);
 
 FirstFrameMaps forward_first_frame_maps(Backbone& net, const cv::Mat& frame, const Box& target,
                                         const IlnetParams& p);
