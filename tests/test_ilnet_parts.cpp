@@ -358,3 +358,24 @@ TEST(FirstFrameCopies, TurnedAndMirroredAboutTheTargetsCentre) {
   EXPECT_EQ(both.at<cv::Vec3b>(115, 130), frame.at<cv::Vec3b>(135, 150));  // below -> right -> left
   EXPECT_GT(cv::norm(turned_frame(frame, target, 10.0, false), frame, cv::NORM_L1), 0.0);
 }
+
+// The copies in their order (alignments, blurred, other surroundings,
+// turned, mirrored), and the box regressor's phases without the turned
+// ones, whose target no longer fits the box.
+TEST(FirstFrameCopies, CopiesInOrderAndTheTurnedOnesMarked) {
+  VggmRegions v;
+  IlnetParams p;
+  p.init_phases = 2, p.init_blur_copies = 1, p.init_context_copies = 1;
+  p.init_rotation_copies = 2, p.init_mirror_copies = 1;
+  p.init_scales = {1.0};
+  const FirstFrameMaps maps = forward_first_frame_maps(*v.net, v.frame, Box{130, 90, 50, 60}, p);
+  ASSERT_EQ(maps.near.size(), 7u);
+  ASSERT_EQ(maps.wide.size(), 7u);
+  EXPECT_EQ(maps.turned, (std::vector<bool>{false, false, false, false, true, true, false}));
+  const Phases nears = maps.nears(), kept = maps.unturned(nears);
+  EXPECT_EQ(kept, (Phases{nears[0], nears[1], nears[2], nears[3], nears[6]}));
+  p.init_rotation_copies = 0, p.init_mirror_copies = 0;
+  const FirstFrameMaps plain = forward_first_frame_maps(*v.net, v.frame, Box{130, 90, 50, 60}, p);
+  EXPECT_EQ(plain.near.size(), 4u);
+  EXPECT_EQ(plain.unturned(plain.nears()), plain.nears());
+}

@@ -96,6 +96,7 @@ FirstFrameMaps forward_first_frame_maps(Backbone& net, const cv::Mat& frame, con
     const double dx = kPhaseShifts[k % phases][0] * jump * target.w / kTargetPixels;
     const double dy = kPhaseShifts[k % phases][1] * jump * target.h / kTargetPixels;
     const cv::Point2d c(target.center_x() + dx, target.center_y() + dy);
+    maps.turned.push_back(k >= contexts && k < rotations);
     maps.near.emplace_back(target.w, target.h);
     for (auto& r : forward_regions(net, source, c, target.w, target.h, p.init_scales, {p.map_input, p.map_input}))
       jump = r.jump, maps.near.back().add(std::move(r));
@@ -113,6 +114,13 @@ std::vector<ScaleSpace> FirstFrameMaps::like_search() const {
     for (const Region& r : near[k].regions())
       if (r.scale != 1.0) out.back().add(r);
   }
+  return out;
+}
+
+Phases FirstFrameMaps::unturned(const Phases& phases) const {
+  Phases out;
+  for (std::size_t k = 0; k < phases.size(); ++k)
+    if (!turned.at(k)) out.push_back(phases[k]);
   return out;
 }
 

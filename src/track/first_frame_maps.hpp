@@ -24,8 +24,13 @@ using Phases = std::vector<const ScaleSpace*>;
 struct FirstFrameMaps {
   std::vector<ScaleSpace> near;  // per copy: the 139x139 maps at every init scale
   std::vector<ScaleSpace> wide;  // per copy: the search-region map (scale 1)
+  // Per copy: turned (init_rotation_copies), so that the box no longer fits
+  // the target's extent; the box regressor learns from the others only.
+  std::vector<bool> turned;
   Phases nears() const { return phases_of(near); }
   Phases wides() const { return phases_of(wide); }
+  // `phases` (one per copy, as nears() gives them) without the turned copies.
+  Phases unturned(const Phases& phases) const;
   // Each copy's maps as a later frame's space holds them: scale 1 from the
   // search-region map, the other scales from the 139 px maps
   // (IlnetParams::init_positives_like_search, regression_like_search).

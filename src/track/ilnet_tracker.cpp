@@ -97,7 +97,7 @@ class IlnetTracker : public OnlineTracker {
     learner_->train_localisation(loc_rows, p_.init_iterations, online_.init_sgd, rng_);
     if (online_.box_regression) {
       part.next(stage::kFirstFrameBoxRegression);
-      const Phases& from = p_.regression_like_search ? likes : nears;
+      const Phases from = maps.unturned(p_.regression_like_search ? likes : nears);
       const auto boxes = draw_samples(box_, online_.box_regression_samples, online_.box_regression_rule, image_,
                                       rng_, [&](const Box& b) { return from[0]->covers(b); });
       Samples feats(dim_);
