@@ -152,10 +152,16 @@ struct IlnetParams : OnlineParams {
   // show it turned (in-plane rotation is OTB's most frequent attribute) and
   // deformed, and online trackers that learn from their first frame (ATOM,
   // DiMP) augment it with rotations and a flip for this. The box stays the
-  // frame's own. 0: none; at most 4 (mirrored: 1).
-  int init_rotation_copies = 0;
+  // frame's own; the box regressor learns from the unturned copies only
+  // (the turned target no longer fits the box). 0: none; at most 4
+  // (mirrored: 1). Development set, 3 seeds (README, Accuracy): both (2
+  // turned and the mirror) 0.675 -> 0.688, P@20 0.903 -> 0.917, seeds 3-5
+  // 0.673 -> 0.683, 12 of 18 sequences up (Bird1 0.101 -> 0.217); the
+  // turned copies alone 0.670, the mirror alone 0.681, 4 turned copies
+  // (+-10, +-20 degrees) and the mirror 0.677. The first frame ~0.05 s longer.
+  int init_rotation_copies = 2;
   double init_rotation_degrees = 10.0;
-  int init_mirror_copies = 0;
+  int init_mirror_copies = 1;
   int init_positives = 500;
   // Half the first frame's positives are read as every later frame reads
   // its candidates (scale 1 from the search-region map, other scales from
