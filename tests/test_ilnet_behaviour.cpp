@@ -210,10 +210,10 @@ TEST(CnnTrackers, IlnetSubCellAlignmentsTrackDeterministically) {
 }
 
 // The measured options: copies of the first-frame maps from the frame
-// blurred around the target (init_blur_copies, on by default), and, off by
+// blurred around the target (init_blur_copies) and turned or mirrored about
+// it (init_rotation_copies, init_mirror_copies), on by default, and, off by
 // default, copies whose surroundings come from elsewhere in the frame
-// (init_context_copies), copies turned or mirrored about the target
-// (init_rotation_copies, init_mirror_copies), the fine step scoring on 139 px maps alone
+// (init_context_copies), the fine step scoring on 139 px maps alone
 // (fine_maps_alike), the regressor trained on the search map at scale 1
 // (regression_like_search),
 // half the first-frame positives or localisation samples read from it
@@ -228,7 +228,8 @@ TEST(CnnTrackers, IlnetSubCellAlignmentsTrackDeterministically) {
 TEST(CnnTrackers, IlnetMeasuredOptionsTrackDeterministically) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
   const SyntheticScene scene = scene_for_cnn();
-  const std::map<std::string, std::string> plain_params = {{"init_phases", "2"}, {"init_blur_copies", "0"}};
+  const std::map<std::string, std::string> plain_params = {
+      {"init_phases", "2"}, {"init_blur_copies", "0"}, {"init_rotation_copies", "0"}, {"init_mirror_copies", "0"}};
   const auto plain = tracked_deterministically(scene, plain_params);
   const std::map<std::string, std::string> options = {
       {"init_blur_copies", "2"},           {"fine_maps_alike", "true"},
