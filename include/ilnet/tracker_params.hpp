@@ -158,7 +158,8 @@ struct IlnetParams : OnlineParams {
   // turned and the mirror) 0.675 -> 0.688, P@20 0.903 -> 0.917, seeds 3-5
   // 0.673 -> 0.683, 12 of 18 sequences up (Bird1 0.101 -> 0.217); the
   // turned copies alone 0.670, the mirror alone 0.681, 4 turned copies
-  // (+-10, +-20 degrees) and the mirror 0.677. The first frame ~0.05 s longer.
+  // (+-10, +-20 degrees) and the mirror 0.677. Six seeds: 0.674 -> 0.686.
+  // The first frame ~0.02 s longer.
   int init_rotation_copies = 2;
   double init_rotation_degrees = 10.0;
   int init_mirror_copies = 1;
