@@ -342,20 +342,21 @@ TEST(FirstFrameCopies, ContextSwappedKeepsTheTargetAndMovesTheRest) {
 TEST(FirstFrameCopies, TurnedAndMirroredAboutTheTargetsCentre) {
   cv::Mat frame(240, 320, CV_8UC3);
   cv::randu(frame, 0, 256);
-  const Box target{140, 100, 20, 30};  // centre (150, 115)
+  const Box target{140, 100, 20, 30};  // columns 140..159, rows 100..129: centre (149.5, 114.5)
   const cv::Mat same = turned_frame(frame, target, 0.0, false);
   ASSERT_EQ(same.size(), frame.size());
   ASSERT_EQ(same.type(), frame.type());
   EXPECT_EQ(cv::norm(same, frame, cv::NORM_INF), 0.0);
-  const cv::Mat mirrored = turned_frame(frame, target, 0.0, true);
-  EXPECT_EQ(mirrored.at<cv::Vec3b>(115, 150), frame.at<cv::Vec3b>(115, 150));
-  EXPECT_EQ(mirrored.at<cv::Vec3b>(20, 160), frame.at<cv::Vec3b>(20, 140));  // x -> 300 - x
-  EXPECT_EQ(mirrored.at<cv::Vec3b>(200, 10), frame.at<cv::Vec3b>(200, 290));
+  const cv::Mat mirrored = turned_frame(frame, target, 0.0, true);  // x -> 299 - x: the box onto itself
+  EXPECT_EQ(mirrored.at<cv::Vec3b>(115, 149), frame.at<cv::Vec3b>(115, 150));
+  EXPECT_EQ(mirrored.at<cv::Vec3b>(20, 159), frame.at<cv::Vec3b>(20, 140));
+  EXPECT_EQ(mirrored.at<cv::Vec3b>(200, 9), frame.at<cv::Vec3b>(200, 290));
   const cv::Mat turned = turned_frame(frame, target, 90.0, false);
-  EXPECT_EQ(turned.at<cv::Vec3b>(105, 150), frame.at<cv::Vec3b>(115, 160));  // right of the centre -> above it
-  EXPECT_EQ(turned.at<cv::Vec3b>(115, 170), frame.at<cv::Vec3b>(135, 150));  // below -> right
+  EXPECT_EQ(turned.at<cv::Vec3b>(104, 150), frame.at<cv::Vec3b>(115, 160));  // right of the centre -> above it
+  EXPECT_EQ(turned.at<cv::Vec3b>(114, 170), frame.at<cv::Vec3b>(135, 150));  // below -> right
+  EXPECT_EQ(turned.at<cv::Vec3b>(115, 0), frame.at<cv::Vec3b>(35, 149));     // from row -35: mirrored at the border
   const cv::Mat both = turned_frame(frame, target, 90.0, true);
-  EXPECT_EQ(both.at<cv::Vec3b>(115, 130), frame.at<cv::Vec3b>(135, 150));  // below -> right -> left
+  EXPECT_EQ(both.at<cv::Vec3b>(114, 129), frame.at<cv::Vec3b>(135, 150));  // below -> right -> left
   EXPECT_GT(cv::norm(turned_frame(frame, target, 10.0, false), frame, cv::NORM_L1), 0.0);
 }
 

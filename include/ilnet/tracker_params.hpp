@@ -154,7 +154,7 @@ struct IlnetParams : OnlineParams {
   // DiMP) augment it with rotations and a flip for this. The box stays the
   // frame's own; the box regressor learns from the unturned copies only
   // (the turned target no longer fits the box). 0: none; at most 4
-  // (mirrored: 1). Development set, 3 seeds (README, Accuracy): both (2
+  // (mirrored: 1); d at most 22.5 (4 copies: +-45 degrees). Development set, 3 seeds (README, Accuracy): both (2
   // turned and the mirror) 0.675 -> 0.688, P@20 0.903 -> 0.917, seeds 3-5
   // 0.673 -> 0.683, 12 of 18 sequences up (Bird1 0.101 -> 0.217); the
   // turned copies alone 0.670, the mirror alone 0.681, 4 turned copies

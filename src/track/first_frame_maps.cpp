@@ -63,7 +63,9 @@ cv::Mat context_swapped_frame(const cv::Mat& frame, const Box& target, int copy,
 }
 
 cv::Mat turned_frame(const cv::Mat& frame, const Box& target, double degrees, bool mirrored) {
-  const cv::Point2f centre(float(target.center_x()), float(target.center_y()));
+  // The box's centre in OpenCV's pixel coordinates (pixel i's centre at i):
+  // the box covers columns x .. x + w - 1, so the mirror keeps it in place.
+  const cv::Point2f centre(float(target.center_x() - 0.5), float(target.center_y() - 0.5));
   cv::Matx23d move = cv::getRotationMatrix2D(centre, degrees, 1.0);
   if (mirrored) {  // then x -> 2 cx - x: the turned frame mirrored about the target's centre
     for (int j = 0; j < 3; ++j) move(0, j) = -move(0, j);

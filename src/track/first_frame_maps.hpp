@@ -42,7 +42,8 @@ struct FirstFrameMaps {
 };
 
 // Requires a target box inside `frame` (OnlineTracker::begin checks it).
-// Guarantees near.size() == wide.size() >= 1: copy k < init_phases (clamped
+// Guarantees near.size() == wide.size() == turned.size() >= 1, copy 0 the
+// frame itself: copy k < init_phases (clamped
 // to 1..8) is the frame at the k-th alignment, its crops shifted by
 // (0, 0), (1/2, 1/2), (1/2, 0), (0, 1/2), (1/4, 1/4), (3/4, 3/4),
 // (1/4, 3/4), (3/4, 1/4) of a scale-1 cell; then

@@ -184,7 +184,7 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
                          "first-frame maps forwarded this many times more from the frame turned about the target by "
                          "+d, -d, +2d, -2d degrees",
                          &P::init_rotation_copies, {0, 4}));
-    f.push_back(field<P>("init_rotation_degrees", "that turn d, degrees", &P::init_rotation_degrees, {0.5, 45}));
+    f.push_back(field<P>("init_rotation_degrees", "that turn d, degrees", &P::init_rotation_degrees, {0.5, 22.5}));
     f.push_back(field<P>("init_mirror_copies", "and this many (0 or 1) from the frame mirrored about the target",
                          &P::init_mirror_copies, {0, 1}));
     f.push_back(field<P>("context_negatives", "first-frame negatives from a larger map around the target",
