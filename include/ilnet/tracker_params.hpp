@@ -154,12 +154,13 @@ struct IlnetParams : OnlineParams {
   // DiMP) augment it with rotations and a flip for this. The box stays the
   // frame's own; the box regressor learns from the unturned copies only
   // (the turned target no longer fits the box). 0: none; at most 4
-  // (mirrored: 1); d at most 22.5 (4 copies: +-45 degrees). Development set, 3 seeds (README, Accuracy): both (2
-  // turned and the mirror) 0.675 -> 0.688, P@20 0.903 -> 0.917, seeds 3-5
-  // 0.673 -> 0.683, 12 of 18 sequences up (Bird1 0.101 -> 0.217); the
-  // turned copies alone 0.670, the mirror alone 0.681, 4 turned copies
-  // (+-10, +-20 degrees) and the mirror 0.677. Six seeds: 0.674 -> 0.686.
-  // The first frame ~0.02 s longer.
+  // (mirrored: 1); d at most 22.5 (4 copies: +-45 degrees). Development
+  // set, 6 seeds (README, Accuracy): 0.674 -> 0.677, P@20 0.899 -> 0.900,
+  // seq. std 0.022 -> 0.017; without Bird1 0.708 -> 0.712. With the
+  // mirror's pivot half a pixel off, Bird1 was kept in four seeds (0.686);
+  // 3 seeds of that: the turned copies alone 0.670, the mirror alone
+  // 0.681, 4 turned copies (+-10, +-20 degrees) and the mirror 0.677,
+  // both 0.688. The first frame ~0.02 s longer.
   int init_rotation_copies = 2;
   double init_rotation_degrees = 10.0;
   int init_mirror_copies = 1;
