@@ -91,14 +91,15 @@ FirstFrameMaps forward_first_frame_maps(Backbone& net, const cv::Mat& frame, con
   double jump = 16;  // network pixels between cells, known after the first forward
   for (int k = 0; k < copies; ++k) {
     if (k == phases && k < blurs) blurred = blurred_around_target(frame, target, p);
+    const bool turned = k >= contexts && k < rotations;
     if (k >= blurs && k < contexts) other = context_swapped_frame(frame, target, k - blurs, p);
-    if (k >= contexts && k < rotations) other = turned_frame(frame, target, rotation_of(k - contexts, p), false);
+    if (turned) other = turned_frame(frame, target, rotation_of(k - contexts, p), false);
     if (k >= rotations) other = turned_frame(frame, target, 0.0, true);
     const cv::Mat& source = k < phases ? frame : k < blurs ? blurred : other;
     const double dx = kPhaseShifts[k % phases][0] * jump * target.w / kTargetPixels;
     const double dy = kPhaseShifts[k % phases][1] * jump * target.h / kTargetPixels;
     const cv::Point2d c(target.center_x() + dx, target.center_y() + dy);
-    maps.turned.push_back(k >= contexts && k < rotations);
+    maps.turned.push_back(turned);
     maps.near.emplace_back(target.w, target.h);
     for (auto& r : forward_regions(net, source, c, target.w, target.h, p.init_scales, {p.map_input, p.map_input}))
       jump = r.jump, maps.near.back().add(std::move(r));
