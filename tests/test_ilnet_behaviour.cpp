@@ -2,10 +2,13 @@
 // (jumps, jump_hold, the trusted place's search), and its options and swap
 // ablation tracking deterministically.
 #include <algorithm>
+#include <cmath>
 #include <map>
 
 #include "cnn_scenes.hpp"
+#include "ilnet/data.hpp"
 #include "ilnet/tracker.hpp"
+#include "ilnet/tracker_params.hpp"
 #include "model_util.hpp"
 #include "track/cnn_trackers.hpp"
 
@@ -327,5 +330,62 @@ TEST(CnnTrackers, IlnetCoarseFallbackRunsTheFineStepOnlyWithoutObjectCandidates)
     bool fine_ran = false;
     for (const ScoreMap& m : t->diagnostics()->score_maps()) fine_ran |= m.name == "fine";
     EXPECT_EQ(fine_ran, std::string(fallback_top) != "0") << "coarse_fallback " << fallback_top;
+  }
+}
+
+// coarse_fallback_doubted, on Bird1 (skipped without ../shared): the
+// flapping bird's first frames leave the coarse grid without an object
+// candidate while the fine step finds the bird. Such a frame, kept by the
+// fallback, moves the box either way; doubted, it is flagged lost and
+// scored below every located frame (at most the score of a zero margin),
+// else it is located.
+TEST(CnnTrackers, IlnetFallbackFramesDoubtedAreFlaggedLostYetMoveTheBox) {
+  ILNET_REQUIRE_SHARED();
+  ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
+  const fs::path dir = shared_dir() / "data" / "dev" / "Bird1";
+  if (!fs::is_directory(dir)) GTEST_SKIP() << dir << " is absent";
+  const Sequence seq = load_otb_sequence(dir);
+  const IlnetParams defaults;
+  const double zero_margin_score = 1 / (1 + std::exp(-defaults.confidence_offset));
+  for (const char* doubted : {"true", "false"}) {
+    TrackerOptions o{0};
+    o.params = {{"coarse_fallback", "5"}, {"coarse_fallback_doubted", doubted}};
+    auto t = create_tracker("ilnet", o);
+    auto frames = open_frames(seq);
+    cv::Mat frame;
+    frames->next(frame);
+    t->init(frame, seq.groundtruth[0]);
+    Box last = seq.groundtruth[0];
+    int kept = 0;
+    double lowest_located = 1, highest_kept = 0;
+    for (int i = 2; i <= 14 && frames->next(frame); ++i) {
+      const TrackResult r = t->update(frame);
+      float best_coarse = 0;
+      bool fine_ran = false;
+      for (const ScoreMap& m : t->diagnostics()->score_maps()) {
+        if (m.name == "coarse") {
+          cv::Mat p = m.probability.clone();
+          cv::patchNaNs(p, 0);
+          double most = 0;
+          cv::minMaxLoc(p, nullptr, &most);
+          best_coarse = float(most);
+        }
+        fine_ran |= m.name == "fine";
+      }
+      const bool fell_back = fine_ran && best_coarse <= 0.5f;
+      if (fell_back && !(r.box == last)) {
+        ++kept;
+        highest_kept = std::max(highest_kept, r.score.value_or(1.0));
+        EXPECT_EQ(r.located, std::string(doubted) == "false") << "frame " << i << ", doubted " << doubted;
+      } else if (r.located) {
+        lowest_located = std::min(lowest_located, r.score.value_or(0.0));
+      }
+      last = r.box;
+    }
+    ASSERT_GT(kept, 0) << "no frame of Bird1 2-14 kept by the fallback (doubted " << doubted << ")";
+    if (std::string(doubted) == "true") {
+      EXPECT_LE(highest_kept, zero_margin_score + 1e-9);
+      EXPECT_LT(highest_kept, lowest_located);
+    }
   }
 }

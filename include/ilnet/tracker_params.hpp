@@ -209,12 +209,24 @@ struct IlnetParams : OnlineParams {
   // no object either (0: lost at once, the paper). The grid's candidates
   // have the last box's size and one cell's spacing; the fine step's
   // displaced and rescaled samples fit a target whose look or size moved
-  // better (Bird1 frame 3: best coarse 0.66, fine 0.999). At most
-  // coarse_top of them vote, as object candidates do. Development set,
-  // 3 seeds (README, Accuracy), 5: AUC 0.675 -> 0.676, but frames kept at
-  // a low score are no longer flagged lost (0.81 -> 0.58 of the frames off
-  // the target): off.
-  int coarse_fallback = 0;
+  // better (Bird1 frame 2: best coarse 0.0005, while the bird, 7 px away,
+  // flaps its wings). Lost at once, each such frame starts a loss whose
+  // next detections wait for confirmation, and a target that misses every
+  // other frame is never confirmed while the box stays put. At most
+  // coarse_top of them vote, as object candidates do. MDNet moves on
+  // every frame; ILNET moves when the fine step agrees.
+  // Development set, 6 seeds (README, Accuracy), 5: AUC 0.677 -> 0.684,
+  // P@20 0.900 -> 0.914, Bird1 0.078 -> 0.199 (the other 17 level); frames
+  // on the target flagged lost 622 -> 407, frames off it 2063 -> 1483, of
+  // which reported located 850 -> 1045 (Bird1's, after it loses the bird).
+  int coarse_fallback = 5;
+  // A frame the fallback kept is flagged lost (located false), reported at
+  // its coarse margin's confidence, teaches nothing and runs the short-term
+  // update as a miss does; its box still follows the fine step and no loss
+  // begins. Development set, 6 seeds, with coarse_fallback 5: AUC 0.684 ->
+  // 0.683, confidence ROC AUC 0.885 -> 0.806, Jogging-2 0.678 -> 0.573,
+  // and no more frames off the target flagged lost (410 of 1424): off.
+  bool coarse_fallback_doubted = false;
   double fine_scale = 1.05;              // fine-step maps at 1.05 and 1/1.05 (scale 1: the search map)
   int fine_grid = 10;                    // 10 x 10 = 100 fine samples
   double fine_extent = 0.6;              // fine displacements span +-0.6 cell

@@ -151,7 +151,12 @@ class IlnetTracker : public OnlineTracker {
     // A detection accepted unconfirmed near the last box teaches nothing
     // and leaves the trusted box where it was: a target half hidden by an
     // occluder scores so, and the box may creep onto a neighbour.
-    const bool trusted = !near_last && drift_.trusts(box, box_);
+    // A frame kept by the fallback (coarse_fallback_doubted): the box
+    // follows the fine step, but the grid and the fine step disagree, so
+    // the frame is flagged lost, scored by its coarse margin and teaches
+    // nothing.
+    const bool doubted = fell_back && p_.coarse_fallback_doubted;
+    const bool trusted = !near_last && !doubted && drift_.trusts(box, box_);
     box_ = box;
     TrackResult result;
     result.box = box_;
@@ -161,10 +166,10 @@ class IlnetTracker : public OnlineTracker {
       result.box = regressed(box_, scratch_.row(0));
     }
     reported_ = result.box;
-    result.score = reported_score;
-    result.located = true;
+    result.score = doubted ? probability_of(p_.confidence_slope * coarse_margin + p_.confidence_offset) : reported_score;
+    result.located = !doubted;
     if (score > online_.success_threshold && trusted) collect(space);
-    schedule_update(score);
+    schedule_update(doubted ? probability_of(coarse_margin) : score);
     return result;
   }
 
