@@ -11,7 +11,7 @@ ground truth" (IoU > 0) on m, over the frames that had a candidate (score >
 fraction on the target under the old and the new scaling).
 
     python3 bench/fit_confidence.py EVAL_OUT DATASET [--tracker ilnet]
-        [--slope 0.0955 --offset 1.025]  # the scaling the run used (the default's; older builds: 0.105, 1.29 or 0.0675, 0.99)
+        [--slope 0.0985 --offset 0.347]  # the scaling the run used (the default's; older builds: 0.0955, 1.025, 0.105, 1.29 or 0.0675, 0.99)
 
 Only the Python standard library; the dataset is an OTB-layout folder (a
 sequence may be a file holding the relative path of its folder, as in
@@ -116,8 +116,8 @@ def main():
     ap.add_argument("out")
     ap.add_argument("dataset")
     ap.add_argument("--tracker", default="ilnet")
-    ap.add_argument("--slope", type=float, default=0.0955)
-    ap.add_argument("--offset", type=float, default=1.025)
+    ap.add_argument("--slope", type=float, default=0.0985)
+    ap.add_argument("--offset", type=float, default=0.347)
     args = ap.parse_args()
     pairs = samples(args.out, args.dataset, args.tracker, args.slope, args.offset)
     if len(pairs) < 10 or all(y for _, y in pairs) or not any(y for _, y in pairs):

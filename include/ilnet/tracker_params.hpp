@@ -227,6 +227,9 @@ struct IlnetParams : OnlineParams {
   // 0.683, confidence ROC AUC 0.885 -> 0.806, Jogging-2 0.678 -> 0.573,
   // and no more frames off the target flagged lost (410 of 1424): off.
   bool coarse_fallback_doubted = false;
+  // The fallback runs while lost too: a detection that only the fine step
+  // finds may then begin a re-acquisition (it still needs confirming).
+  bool coarse_fallback_lost = false;
   double fine_scale = 1.05;              // fine-step maps at 1.05 and 1/1.05 (scale 1: the search map)
   int fine_grid = 10;                    // 10 x 10 = 100 fine samples
   double fine_extent = 0.6;              // fine displacements span +-0.6 cell
@@ -325,10 +328,11 @@ struct IlnetParams : OnlineParams {
   // The reported confidence: sigmoid(confidence_slope * m + confidence_offset)
   // of the final box's margin m (the fine step's best three), Platt-scaled so
   // that it is the frequency of frames on the target (overlap > 0) at that
-  // score: fitted on the development set (6 seeds of this default, 36,280
-  // frames with a candidate; bench/fit_confidence.py). Monotone in m: the
-  // ranking and `located` do not depend on it.
-  double confidence_slope = 0.0955, confidence_offset = 1.025;
+  // score: fitted on the development set (6 seeds of this default, 37,620
+  // frames with a candidate, those the fallback kept or lost included;
+  // bench/fit_confidence.py). Monotone in m: the ranking and `located` do
+  // not depend on it.
+  double confidence_slope = 0.0985, confidence_offset = 0.347;
 };
 
 // MDNet without offline training and bounding-box regression (MDNet_N; the

@@ -123,7 +123,7 @@ class IlnetTracker : public OnlineTracker {
       return cv::Point2d(cells * box_.w, cells * box_.h);
     });
     ScaleSpace space(box_.w, box_.h);
-    const int fallback = redetection_.lost() || !p_.fine_step ? 0 : p_.coarse_fallback;
+    const int fallback = (redetection_.lost() && !p_.coarse_fallback_lost) || !p_.fine_step ? 0 : p_.coarse_fallback;
     auto [moved, coarse_margin] = coarse_candidates(frame, search, space, "coarse", fallback);
     if (p_.trusted_search && drift_.held_after_loss() && !redetection_.lost())
       search_trusted_place(frame, space, moved, coarse_margin);

@@ -201,6 +201,7 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
     f.push_back(field<P>("coarse_fallback_doubted", "a frame the fallback kept moves the box but is flagged lost, "
                                                     "scored at its coarse margin and teaches nothing",
                          &P::coarse_fallback_doubted));
+    f.push_back(field<P>("coarse_fallback_lost", "the fallback runs while lost too", &P::coarse_fallback_lost));
     f.push_back(field<P>("fine_scale", "scale step of the fine maps and samples", &P::fine_scale, {1, 2}));
     f.push_back(field<P>("fine_grid", "fine samples per side", &P::fine_grid, {1, 100}));
     f.push_back(field<P>("fine_extent", "fine displacements span +- this many cells", &P::fine_extent, {0, 3}));
