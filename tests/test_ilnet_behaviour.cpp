@@ -1,14 +1,13 @@
-// ILNET's behaviours on synthetic scenes: re-detection, drift control
-// (jumps, jump_hold, the trusted place's search), and its options and swap
-// ablation tracking deterministically.
+// ILNET's behaviours on synthetic scenes (and Bird1's first frames):
+// re-detection, drift control (jumps, jump_hold, the trusted place's
+// search), the coarse fallback, and its options and swap ablation tracking
+// deterministically.
 #include <algorithm>
-#include <cmath>
 #include <map>
 
 #include "cnn_scenes.hpp"
 #include "ilnet/data.hpp"
 #include "ilnet/tracker.hpp"
-#include "ilnet/tracker_params.hpp"
 #include "model_util.hpp"
 #include "track/cnn_trackers.hpp"
 
@@ -333,59 +332,49 @@ TEST(CnnTrackers, IlnetCoarseFallbackRunsTheFineStepOnlyWithoutObjectCandidates)
   }
 }
 
-// coarse_fallback_doubted, on Bird1 (skipped without ../shared): the
-// flapping bird's first frames leave the coarse grid without an object
-// candidate while the fine step finds the bird. Such a frame, kept by the
-// fallback, moves the box either way; doubted, it is flagged lost and
-// scored below every located frame (at most the score of a zero margin),
-// else it is located.
-TEST(CnnTrackers, IlnetFallbackFramesDoubtedAreFlaggedLostYetMoveTheBox) {
+// coarse_fallback, on Bird1 (skipped without ../shared): the flapping
+// bird's frames 2 and 3 leave every coarse grid candidate below 0.5 while
+// the fine step finds the bird. With the fallback (the default, 5) both
+// frames are located and move the box, so the first starts no loss (else
+// the second would run without the fallback and be lost); without it (0)
+// frame 2 is lost and keeps the first frame's box.
+TEST(CnnTrackers, IlnetFallbackKeepsBird1sFramesWithoutCoarseCandidates) {
   ILNET_REQUIRE_SHARED();
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
   const fs::path dir = shared_dir() / "data" / "dev" / "Bird1";
   if (!fs::is_directory(dir)) GTEST_SKIP() << dir << " is absent";
   const Sequence seq = load_otb_sequence(dir);
-  const IlnetParams defaults;
-  const double zero_margin_score = 1 / (1 + std::exp(-defaults.confidence_offset));
-  for (const char* doubted : {"true", "false"}) {
+  auto best_of = [](const std::vector<ScoreMap>& maps, const std::string& name) {
+    double most = -1;
+    for (const ScoreMap& m : maps)
+      if (m.name == name) {
+        cv::Mat p = m.probability.clone();
+        cv::patchNaNs(p, 0);
+        cv::minMaxLoc(p, nullptr, &most);
+      }
+    return most;  // -1: no such map this frame
+  };
+  for (const char* fallback : {"5", "0"}) {
+    const bool on = std::string(fallback) != "0";
     TrackerOptions o{0};
-    o.params = {{"coarse_fallback", "5"}, {"coarse_fallback_doubted", doubted}};
+    o.params = {{"coarse_fallback", fallback}};
     auto t = create_tracker("ilnet", o);
     auto frames = open_frames(seq);
     cv::Mat frame;
     frames->next(frame);
     t->init(frame, seq.groundtruth[0]);
     Box last = seq.groundtruth[0];
-    int kept = 0;
-    double lowest_located = 1, highest_kept = 0;
-    for (int i = 2; i <= 14 && frames->next(frame); ++i) {
+    for (int i = 2; i <= (on ? 3 : 2); ++i) {
+      ASSERT_TRUE(frames->next(frame));
       const TrackResult r = t->update(frame);
-      float best_coarse = 0;
-      bool fine_ran = false;
-      for (const ScoreMap& m : t->diagnostics()->score_maps()) {
-        if (m.name == "coarse") {
-          cv::Mat p = m.probability.clone();
-          cv::patchNaNs(p, 0);
-          double most = 0;
-          cv::minMaxLoc(p, nullptr, &most);
-          best_coarse = float(most);
-        }
-        fine_ran |= m.name == "fine";
-      }
-      const bool fell_back = fine_ran && best_coarse <= 0.5f;
-      if (fell_back && !(r.box == last)) {
-        ++kept;
-        highest_kept = std::max(highest_kept, r.score.value_or(1.0));
-        EXPECT_EQ(r.located, std::string(doubted) == "false") << "frame " << i << ", doubted " << doubted;
-      } else if (r.located) {
-        lowest_located = std::min(lowest_located, r.score.value_or(0.0));
-      }
+      const auto maps = t->diagnostics()->score_maps();
+      ASSERT_GE(best_of(maps, "coarse"), 0) << "frame " << i << ": no coarse map";
+      ASSERT_LE(best_of(maps, "coarse"), 0.5) << "frame " << i << " has a coarse object candidate: nothing to test";
+      EXPECT_EQ(r.located, on) << "frame " << i << ", coarse_fallback " << fallback;
+      EXPECT_EQ(best_of(maps, "fine") > 0.5, on) << "frame " << i << ", coarse_fallback " << fallback;
+      if (on) EXPECT_FALSE(r.box == last) << "frame " << i << ": the box did not follow the fine step";
+      else EXPECT_EQ(r.box, last) << "frame " << i << ": a lost frame keeps the box";
       last = r.box;
-    }
-    ASSERT_GT(kept, 0) << "no frame of Bird1 2-14 kept by the fallback (doubted " << doubted << ")";
-    if (std::string(doubted) == "true") {
-      EXPECT_LE(highest_kept, zero_margin_score + 1e-9);
-      EXPECT_LT(highest_kept, lowest_located);
     }
   }
 }

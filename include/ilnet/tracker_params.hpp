@@ -219,17 +219,10 @@ struct IlnetParams : OnlineParams {
   // P@20 0.900 -> 0.914, Bird1 0.078 -> 0.199 (the other 17 level); frames
   // on the target flagged lost 622 -> 407, frames off it 2063 -> 1483, of
   // which reported located 850 -> 1045 (Bird1's, after it loses the bird).
+  // Tried and removed: such a frame flagged lost, scored at its coarse
+  // margin and untaught (AUC 0.683, ROC AUC 0.885 -> 0.806), and the
+  // fallback while lost too (AUC 0.682, ROC AUC 0.849; README).
   int coarse_fallback = 5;
-  // A frame the fallback kept is flagged lost (located false), reported at
-  // its coarse margin's confidence, teaches nothing and runs the short-term
-  // update as a miss does; its box still follows the fine step and no loss
-  // begins. Development set, 6 seeds, with coarse_fallback 5: AUC 0.684 ->
-  // 0.683, confidence ROC AUC 0.885 -> 0.806, Jogging-2 0.678 -> 0.573,
-  // and no more frames off the target flagged lost (410 of 1424): off.
-  bool coarse_fallback_doubted = false;
-  // The fallback runs while lost too: a detection that only the fine step
-  // finds may then begin a re-acquisition (it still needs confirming).
-  bool coarse_fallback_lost = false;
   double fine_scale = 1.05;              // fine-step maps at 1.05 and 1/1.05 (scale 1: the search map)
   int fine_grid = 10;                    // 10 x 10 = 100 fine samples
   double fine_extent = 0.6;              // fine displacements span +-0.6 cell

@@ -123,7 +123,7 @@ class IlnetTracker : public OnlineTracker {
       return cv::Point2d(cells * box_.w, cells * box_.h);
     });
     ScaleSpace space(box_.w, box_.h);
-    const int fallback = (redetection_.lost() && !p_.coarse_fallback_lost) || !p_.fine_step ? 0 : p_.coarse_fallback;
+    const int fallback = redetection_.lost() || !p_.fine_step ? 0 : p_.coarse_fallback;
     auto [moved, coarse_margin] = coarse_candidates(frame, search, space, "coarse", fallback);
     if (p_.trusted_search && drift_.held_after_loss() && !redetection_.lost())
       search_trusted_place(frame, space, moved, coarse_margin);
@@ -151,12 +151,7 @@ class IlnetTracker : public OnlineTracker {
     // A detection accepted unconfirmed near the last box teaches nothing
     // and leaves the trusted box where it was: a target half hidden by an
     // occluder scores so, and the box may creep onto a neighbour.
-    // A frame kept by the fallback (coarse_fallback_doubted): the box
-    // follows the fine step, but the grid and the fine step disagree, so
-    // the frame is flagged lost, scored by its coarse margin and teaches
-    // nothing.
-    const bool doubted = fell_back && p_.coarse_fallback_doubted;
-    const bool trusted = !near_last && !doubted && drift_.trusts(box, box_);
+    const bool trusted = !near_last && drift_.trusts(box, box_);
     box_ = box;
     TrackResult result;
     result.box = box_;
@@ -166,10 +161,10 @@ class IlnetTracker : public OnlineTracker {
       result.box = regressed(box_, scratch_.row(0));
     }
     reported_ = result.box;
-    result.score = doubted ? probability_of(p_.confidence_slope * coarse_margin + p_.confidence_offset) : reported_score;
-    result.located = !doubted;
+    result.score = reported_score;
+    result.located = true;
     if (score > online_.success_threshold && trusted) collect(space);
-    schedule_update(doubted ? probability_of(coarse_margin) : score);
+    schedule_update(score);
     return result;
   }
 

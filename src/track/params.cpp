@@ -198,10 +198,6 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
                                             "around this many best ones (at most coarse_top) and is lost only if it "
                                             "finds none (0: off)",
                          &P::coarse_fallback, {0, 1000}));
-    f.push_back(field<P>("coarse_fallback_doubted", "a frame the fallback kept moves the box but is flagged lost, "
-                                                    "scored at its coarse margin and teaches nothing",
-                         &P::coarse_fallback_doubted));
-    f.push_back(field<P>("coarse_fallback_lost", "the fallback runs while lost too", &P::coarse_fallback_lost));
     f.push_back(field<P>("fine_scale", "scale step of the fine maps and samples", &P::fine_scale, {1, 2}));
     f.push_back(field<P>("fine_grid", "fine samples per side", &P::fine_grid, {1, 100}));
     f.push_back(field<P>("fine_extent", "fine displacements span +- this many cells", &P::fine_extent, {0, 3}));
