@@ -218,7 +218,8 @@ struct IlnetParams : OnlineParams {
   // Development set, 6 seeds (README, Accuracy), 5: AUC 0.677 -> 0.684,
   // P@20 0.900 -> 0.914, Bird1 0.078 -> 0.199 (the other 17 level); frames
   // on the target flagged lost 622 -> 407, frames off it 2063 -> 1483, of
-  // which reported located 850 -> 1045 (Bird1's, after it loses the bird).
+  // which reported located 850 -> 1045 (183 of the 195 more on Bird1,
+  // after it loses the bird).
   // Tried and removed: such a frame flagged lost, scored at its coarse
   // margin and untaught (AUC 0.683, ROC AUC 0.885 -> 0.806), and the
   // fallback while lost too (AUC 0.682, ROC AUC 0.849; README).
