@@ -4,12 +4,14 @@
 // deterministically.
 #include <algorithm>
 #include <map>
+#include <optional>
 
 #include "cnn_scenes.hpp"
 #include "ilnet/data.hpp"
 #include "ilnet/tracker.hpp"
 #include "model_util.hpp"
 #include "track/cnn_trackers.hpp"
+#include "track/score_map_image.hpp"
 
 using namespace ilnet;
 using namespace ilnet::test;
@@ -344,15 +346,12 @@ TEST(CnnTrackers, IlnetFallbackKeepsBird1sFramesWithoutCoarseCandidates) {
   const fs::path dir = shared_dir() / "data" / "dev" / "Bird1";
   if (!fs::is_directory(dir)) GTEST_SKIP() << dir << " is absent";
   const Sequence seq = load_otb_sequence(dir);
-  auto best_of = [](const std::vector<ScoreMap>& maps, const std::string& name) {
-    double most = -1;
+  // The named map's highest candidate probability; empty without one.
+  auto best_of = [](const std::vector<ScoreMap>& maps, const std::string& name) -> std::optional<double> {
     for (const ScoreMap& m : maps)
-      if (m.name == name) {
-        cv::Mat p = m.probability.clone();
-        cv::patchNaNs(p, 0);
-        cv::minMaxLoc(p, nullptr, &most);
-      }
-    return most;  // -1: no such map this frame
+      if (m.name == name)
+        if (const auto range = probability_range(m)) return range->second;
+    return std::nullopt;
   };
   for (const char* fallback : {"5", "0"}) {
     const bool on = std::string(fallback) != "0";
@@ -368,10 +367,11 @@ TEST(CnnTrackers, IlnetFallbackKeepsBird1sFramesWithoutCoarseCandidates) {
       ASSERT_TRUE(frames->next(frame));
       const TrackResult r = t->update(frame);
       const auto maps = t->diagnostics()->score_maps();
-      ASSERT_GE(best_of(maps, "coarse"), 0) << "frame " << i << ": no coarse map";
-      ASSERT_LE(best_of(maps, "coarse"), 0.5) << "frame " << i << " has a coarse object candidate: nothing to test";
+      const auto coarse = best_of(maps, "coarse");
+      ASSERT_TRUE(coarse) << "frame " << i << ": no coarse map";
+      ASSERT_LE(*coarse, 0.5) << "frame " << i << " has a coarse object candidate: nothing to test";
       EXPECT_EQ(r.located, on) << "frame " << i << ", coarse_fallback " << fallback;
-      EXPECT_EQ(best_of(maps, "fine") > 0.5, on) << "frame " << i << ", coarse_fallback " << fallback;
+      EXPECT_EQ(best_of(maps, "fine").value_or(0.0) > 0.5, on) << "frame " << i << ", coarse_fallback " << fallback;
       if (on) EXPECT_FALSE(r.box == last) << "frame " << i << ": the box did not follow the fine step";
       else EXPECT_EQ(r.box, last) << "frame " << i << ": a lost frame keeps the box";
       last = r.box;
