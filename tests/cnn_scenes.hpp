@@ -49,20 +49,25 @@ inline cv::Mat textured_object(const cv::Scalar& border) {
   return object;
 }
 
-// MDNet_N with fewer samples than the paper's: the same code, faster tests.
+// MDNet_N with fewer samples and iterations than the paper's: the same code,
+// faster tests (every sample and candidate is a forward).
 inline MdnetParams light_mdnet_params() {
   MdnetParams p;
-  p.init_positives = 100, p.init_negatives = 400, p.candidates = 64;
+  p.init_positives = 50, p.init_negatives = 200, p.candidates = 32, p.init_iterations = 15;
   p.update_positives = 20, p.update_negatives = 50;
   return p;
 }
 
-// ILNET parameters with fewer first-frame samples and one alignment: the
-// same code, faster tests (as TrackerOptions::params).
+// ILNET parameters with fewer first-frame samples, iterations and maps (one
+// alignment, no blurred, turned or mirrored copies): the same code, a first
+// frame several times cheaper, for tests whose point is not the defaults'
+// tracking (as TrackerOptions::params).
 inline std::map<std::string, std::string> light_ilnet_params() {
   return {{"init_phases", "1"},           {"init_positives", "60"},
           {"init_close_negatives", "240"}, {"init_far_negatives", "8"},
           {"init_localisation_per_class", "20"}, {"box_regression_samples", "40"},
+          {"init_iterations", "30"},      {"init_blur_copies", "0"},
+          {"init_rotation_copies", "0"},  {"init_mirror_copies", "0"},
           {"update_positives", "10"},     {"update_negatives", "20"},
           {"update_localisation", "10"}};
 }

@@ -15,17 +15,23 @@
 using namespace ilnet;
 using namespace ilnet::test;
 
+// Both CNN trackers with light parameters: a seed fixes the boxes, another
+// seed changes them. At ILNET's defaults, IlnetFollowsASyntheticTarget-
+// AndReinitialises and Threads.IlnetGivesTheSameResultsWithOneTwoAndThree-
+// Threads check that the same seed gives the same boxes.
 TEST(CnnTrackers, SameSeedSameBoxesAndScoresInRange) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
   const SyntheticScene scene = scene_for_cnn();
   const MdnetParams light = light_mdnet_params();
   auto make = [&](const std::string& name, std::uint64_t seed) {
-    return name == "mdnet" ? create_mdnet(light, seed) : create_tracker(name, TrackerOptions{seed});
+    TrackerOptions o{seed};
+    o.params = light_ilnet_params();
+    return name == "mdnet" ? create_mdnet(light, seed) : create_tracker(name, o);
   };
   for (const std::string name : {"ilnet", "mdnet"}) {
     auto a = make(name, 5);
     auto b = make(name, 5);
-    const int frames = name == "mdnet" ? 5 : scene.frames;
+    const int frames = name == "mdnet" ? 3 : 8;
     const auto ra = run(*a, scene, frames), rb = run(*b, scene, frames);
     ASSERT_EQ(ra.size(), rb.size());
     for (std::size_t i = 0; i < ra.size(); ++i) {
@@ -125,8 +131,10 @@ TEST(CnnTrackers, LostTargetKeepsTheBoxAndSaysSo) {
 TEST(CnnTrackers, FirstFrameStagesAddUpToTheFirstFrame) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
   const SyntheticScene scene = scene_for_cnn();
-  IlnetParams without_regression;
-  without_regression.box_regression = false;
+  TrackerOptions ilnet{1};
+  ilnet.params = light_ilnet_params();
+  TrackerOptions without_regression = ilnet;
+  without_regression.params["box_regression"] = "false";
   MdnetParams mdnet = light_mdnet_params();
   mdnet.box_regression = true, mdnet.box_regression_samples = 100;
   struct Case {
@@ -134,9 +142,9 @@ TEST(CnnTrackers, FirstFrameStagesAddUpToTheFirstFrame) {
     std::vector<const char*> parts;
   };
   Case cases[3];
-  cases[0] = {create_ilnet({}, 1), {stage::kFirstFrameTrainingData, stage::kFirstFrameObjectHead,
+  cases[0] = {create_tracker("ilnet", ilnet), {stage::kFirstFrameTrainingData, stage::kFirstFrameObjectHead,
                                     stage::kFirstFrameLocalisationHead, stage::kFirstFrameBoxRegression}};
-  cases[1] = {create_ilnet(without_regression, 1),
+  cases[1] = {create_tracker("ilnet", without_regression),
               {stage::kFirstFrameTrainingData, stage::kFirstFrameObjectHead, stage::kFirstFrameLocalisationHead}};
   cases[2] = {create_mdnet(mdnet, 1),
               {stage::kFirstFrameTrainingData, stage::kFirstFrameObjectHead, stage::kFirstFrameBoxRegression}};
@@ -176,7 +184,9 @@ TEST(CnnTrackers, IlnetBoxesStayInsideTheImageWhenTheTargetLeaves) {
     if (r.area() > 0) object(cv::Rect(r.x - x, 0, r.width, r.height)).copyTo(f(r));
     return f;
   };
-  auto t = create_tracker("ilnet", TrackerOptions{3});
+  TrackerOptions options{3};
+  options.params = light_ilnet_params();
+  auto t = create_tracker("ilnet", options);
   t->init(frame_with_object_at(150), Box{150, 60, 40, 48});
   bool lost_after_exit = false;
   for (int i = 1; i <= 20; ++i) {

@@ -1,7 +1,9 @@
 // ILNET's behaviours on synthetic scenes (and Bird1's first frames):
 // re-detection, drift control (jumps, jump_hold, the trusted place's
 // search), the coarse fallback, and its options and swap ablation tracking
-// deterministically.
+// deterministically. The synthetic scenes' trackers use light_ilnet_params()
+// (cnn_scenes.hpp): these are tests of the rules, not of the defaults'
+// accuracy, and a first frame at the defaults costs several times more.
 #include <algorithm>
 #include <map>
 #include <optional>
@@ -34,6 +36,7 @@ TEST(CnnTrackers, IlnetRedetectsATargetThatReturnsElsewhere) {
   auto where = [](int i) { return i <= 5 ? cv::Point(500 + 6 * i, 150) : i <= 13 ? cv::Point(-1000, 150) : cv::Point(40, 170); };
   for (bool redetection : {true, false}) {
     TrackerOptions options{4};
+    options.params = light_ilnet_params();
     options.params["redetection"] = redetection ? "true" : "false";
     auto t = create_tracker("ilnet", options);
     t->init(frame_with_object_at(500, 150), Box{500, 150, 40, 48});
@@ -81,6 +84,7 @@ TEST(CnnTrackers, IlnetHeldOnALookAlikeSearchesWhereTheTargetWasTrusted) {
   for (const char* trusted : {"off", "on", "first"}) {
     const bool trusted_search = std::string(trusted) != "off";
     TrackerOptions options{4};
+    options.params = light_ilnet_params();
     options.params["trusted_search"] = trusted_search ? "true" : "false";
     options.params["trusted_place_first"] = std::string(trusted) == "first" ? "true" : "false";
     auto t = create_tracker("ilnet", options);
@@ -117,6 +121,7 @@ TEST(CnnTrackers, IlnetStoresNoSamplesFromFramesThatJumpedTooFar) {
   const SyntheticScene scene = scene_for_cnn();
   auto training_time = [&](const std::string& bound) {
     TrackerOptions o{1};
+    o.params = light_ilnet_params();
     if (!bound.empty()) o.params["max_update_jump"] = bound;
     auto t = create_tracker("ilnet", o);
     run(*t, scene, 6);
@@ -144,6 +149,7 @@ TEST(CnnTrackers, IlnetAfterAJumpStoresNoSamplesForJumpHoldFrames) {
   // whether every frame was located on the target.
   auto stored = [&](int hold) {
     TrackerOptions o{1};
+    o.params = light_ilnet_params();
     o.params["jump_hold"] = std::to_string(hold);
     auto t = create_tracker("ilnet", o);
     std::vector<bool> stored_at(before.frames, false);
@@ -195,17 +201,21 @@ bool any_box_differs(const std::vector<TrackResult>& a, const std::vector<TrackR
   return false;
 }
 
-// The first-frame maps at fewer alignments than the default 4 (init_phases;
-// 1: the paper's single forward), at 3 (the only count that shifts across
-// but not down), and at 8 (the quarter-cell diagonals too): the same seeded,
-// deterministic tracking of the synthetic target, and boxes that depend on
-// the count.
+// With light_ilnet_params(), the first-frame maps at fewer alignments than
+// the default 4 (init_phases; 1: the paper's single forward), at 3 (the only
+// count that shifts across but not down), and at 8 (the quarter-cell
+// diagonals too): the same seeded, deterministic tracking of the synthetic
+// target, and boxes that depend on the count.
 TEST(CnnTrackers, IlnetSubCellAlignmentsTrackDeterministically) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
-  const SyntheticScene scene = scene_for_cnn();
+  SyntheticScene scene = scene_for_cnn();
+  scene.frames = 6;
   std::map<std::string, std::vector<TrackResult>> runs;
-  for (const std::string phases : {"1", "2", "3", "4", "8"})
-    runs[phases] = tracked_deterministically(scene, {{"init_phases", phases}});
+  for (const std::string phases : {"1", "2", "3", "4", "8"}) {
+    auto params = light_ilnet_params();
+    params["init_phases"] = phases;
+    runs[phases] = tracked_deterministically(scene, params);
+  }
   EXPECT_TRUE(any_box_differs(runs["1"], runs["4"])) << "the four alignments train the heads on other samples than one";
   EXPECT_TRUE(any_box_differs(runs["4"], runs["8"])) << "the quarter-cell alignments add no other samples";
   TrackerOptions o{3};
@@ -222,18 +232,20 @@ TEST(CnnTrackers, IlnetSubCellAlignmentsTrackDeterministically) {
 // (regression_like_search),
 // half the first-frame positives or localisation samples read from it
 // (init_positives_like_search, init_localisation_like_search), and larger
-// maps than 139 px (map_input). Against a plain run without any of them,
-// each tracks the synthetic target deterministically, its boxes differ, and
-// the counts' and sizes' ranges are checked. init_localisation_like_search
+// maps than 139 px (map_input). Against a plain run without any of them
+// (light_ilnet_params() at two alignments), each tracks the synthetic target
+// deterministically, its boxes differ, and the counts' and sizes' ranges are
+// checked. init_localisation_like_search
 // trains the localisation head alone, on other samples; with the two-tap
 // trunk that head moves this easy target's candidates the same way either
 // way (tried too: the target moving 5 and 3 px a frame instead of 3 and
 // 1.5, and 4 alignments instead of 2), so only its determinism is checked.
 TEST(CnnTrackers, IlnetMeasuredOptionsTrackDeterministically) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
-  const SyntheticScene scene = scene_for_cnn();
-  const std::map<std::string, std::string> plain_params = {
-      {"init_phases", "2"}, {"init_blur_copies", "0"}, {"init_rotation_copies", "0"}, {"init_mirror_copies", "0"}};
+  SyntheticScene scene = scene_for_cnn();
+  scene.frames = 6;
+  auto plain_params = light_ilnet_params();  // without blurred, turned or mirrored copies
+  plain_params["init_phases"] = "2";
   const auto plain = tracked_deterministically(scene, plain_params);
   const std::map<std::string, std::string> options = {
       {"init_blur_copies", "2"},           {"fine_maps_alike", "true"},
@@ -281,7 +293,7 @@ cv::Mat coarse_map_of_frame_2(const SyntheticScene& scene, const std::map<std::s
 TEST(CnnTrackers, IlnetSwapAblationOptionsTrackDeterministically) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
   SyntheticScene scene = scene_for_cnn();
-  scene.frames = 4;
+  scene.frames = 3;
   const auto light = light_ilnet_params();
   const auto plain = tracked_deterministically(scene, light);
   auto with = [&](const char* option) {

@@ -14,6 +14,17 @@ from ilnet.toolkits import GOT10kTracker
 
 CLI = os.environ.get("ILNET_CLI", "ilnet")
 SHARED_COUPLE = os.path.join(os.environ.get("ILNET_SOURCE_DIR", "."), "..", "shared", "data", "otb", "Couple")
+# Fewer first-frame samples, iterations and maps than the defaults (the C++
+# suite's light_ilnet_params()): the same code through the binding, a first
+# frame several times cheaper. The CLI gets them as --param.
+LIGHT = {"init_phases": 1, "init_positives": 60, "init_close_negatives": 240, "init_far_negatives": 8,
+         "init_localisation_per_class": 20, "box_regression_samples": 40, "init_iterations": 30,
+         "init_blur_copies": 0, "init_rotation_copies": 0, "init_mirror_copies": 0}
+LIGHT_CLI = [a for k, v in LIGHT.items() for a in ("--param", "%s=%s" % (k, v))]
+
+
+def light_tracker(**options):
+    return ilnet.create_tracker("ilnet", params=LIGHT, **options)
 
 
 def synthetic_frames(n=12, size=(240, 320)):
@@ -45,7 +56,7 @@ class TrackerTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.frames, cls.box = synthetic_frames()
-        cls.alone = track_all(ilnet.create_tracker("ilnet", seed=3), cls.frames, cls.box)
+        cls.alone = track_all(light_tracker(seed=3), cls.frames, cls.box)
 
     def test_follows_the_target(self):
         last = self.alone[-1]
@@ -53,7 +64,7 @@ class TrackerTest(unittest.TestCase):
         self.assertLess(abs(last[1] - (81 + 2 * 11)), 8)
 
     def test_result_fields(self):
-        t = ilnet.create_tracker("ilnet", seed=3)
+        t = light_tracker(seed=3)
         t.init(self.frames[0], self.box)
         r = t.update(self.frames[1])
         self.assertEqual(len(r.box), 4)
@@ -63,22 +74,22 @@ class TrackerTest(unittest.TestCase):
         self.assertIn("first_frame_training", t.stage_times())
 
     def test_same_seed_same_boxes_and_rgb_is_the_same_image(self):
-        again = track_all(ilnet.create_tracker("ilnet", seed=3), self.frames, self.box)
+        again = track_all(light_tracker(seed=3), self.frames, self.box)
         self.assertEqual(again, self.alone)
         rgb = [np.ascontiguousarray(f[:, :, ::-1]) for f in self.frames]
-        self.assertEqual(track_all(ilnet.create_tracker("ilnet", seed=3), rgb, self.box, rgb=True), self.alone)
+        self.assertEqual(track_all(light_tracker(seed=3), rgb, self.box, rgb=True), self.alone)
 
     def test_strided_views_are_read_as_their_pixels(self):
         padded = [np.pad(f, ((0, 0), (0, 0), (0, 1)))[:, :, :3] for f in self.frames]
         self.assertFalse(padded[0].flags["C_CONTIGUOUS"])
-        self.assertEqual(track_all(ilnet.create_tracker("ilnet", seed=3), padded, self.box), self.alone)
+        self.assertEqual(track_all(light_tracker(seed=3), padded, self.box), self.alone)
 
     def test_same_boxes_as_the_cli(self):
         with tempfile.TemporaryDirectory() as d:
             write_sequence(os.path.join(d, "seq"), self.frames)
             out = os.path.join(d, "boxes.txt")
             subprocess.run([CLI, "track", os.path.join(d, "seq"), "--init", ",".join("%g" % v for v in self.box),
-                            "--seed", "3", "-o", out, "--no-progress"], check=True, capture_output=True)
+                            "--seed", "3", "-o", out, "--no-progress"] + LIGHT_CLI, check=True, capture_output=True)
             with open(out) as f:
                 cli = [line.strip() for line in f if line.strip()]
         self.assertEqual(cli, [ilnet.format_box(b) for b in self.alone])
@@ -91,12 +102,12 @@ class TrackerTest(unittest.TestCase):
         # One thread in both: where oneDNN's kernels are not thread-invariant
         # (AVX2), another team size rounds differently and 15 real frames
         # can amplify that into other boxes.
-        boxes, times = ilnet.track(frames, gt[0], seed=1, threads=1)
+        boxes, times = ilnet.track(frames, gt[0], seed=1, threads=1, params=LIGHT)
         self.assertEqual(len(times), len(frames))
         with tempfile.TemporaryDirectory() as d:
             out = os.path.join(d, "boxes.txt")
             subprocess.run([CLI, "track", SHARED_COUPLE, "--seed", "1", "--max-frames", "15", "-o", out,
-                            "--threads", "1", "--no-progress"], check=True, capture_output=True)
+                            "--threads", "1", "--no-progress"] + LIGHT_CLI, check=True, capture_output=True)
             with open(out) as f:
                 cli = [line.strip() for line in f if line.strip()]
         self.assertEqual(cli, [ilnet.format_box(b) for b in boxes])
@@ -107,7 +118,7 @@ class TrackerTest(unittest.TestCase):
         results = [None, None]
 
         def run(k):
-            results[k] = track_all(ilnet.create_tracker("ilnet", seed=3, threads=1, model=model), self.frames,
+            results[k] = track_all(light_tracker(seed=3, threads=1, model=model), self.frames,
                                    self.box)
         threads = [threading.Thread(target=run, args=(k,)) for k in range(2)]
         for t in threads:
@@ -118,7 +129,7 @@ class TrackerTest(unittest.TestCase):
 
     def test_got10k_adapter(self):
         from PIL import Image
-        t = GOT10kTracker("ilnet", seed=3)
+        t = GOT10kTracker("ilnet", seed=3, params=LIGHT)
         self.assertEqual(t.name, "ilnet")
         self.assertTrue(t.is_deterministic)
         t.init(Image.fromarray(self.frames[0][:, :, ::-1].copy()), self.box)
@@ -127,7 +138,7 @@ class TrackerTest(unittest.TestCase):
         with tempfile.TemporaryDirectory() as d:
             write_sequence(d, self.frames[:4])
             files = [os.path.join(d, "img", f) for f in sorted(os.listdir(os.path.join(d, "img")))]
-            boxes, times = GOT10kTracker("ilnet", seed=3).track(files, self.box)
+            boxes, times = GOT10kTracker("ilnet", seed=3, params=LIGHT).track(files, self.box)
         self.assertEqual([tuple(b) for b in boxes], self.alone[:4])
         self.assertEqual(len(times), 4)
 
