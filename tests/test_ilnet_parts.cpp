@@ -1,14 +1,16 @@
 // The ILNET tracker's parts: samplers, the sample store, drift control,
 // feature interpolation, the first frame's copies and the candidate
-// geometry (the heads: test_heads.cpp).
+// geometry, and the choice of the best boxes (the heads: test_heads.cpp).
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <random>
 
 #include "ilnet/backbone.hpp"
 #include "ilnet/error.hpp"
 #include "model_util.hpp"
 #include "nn/models.hpp"
+#include "track/box_ops.hpp"
 #include "track/drift_control.hpp"
 #include "track/feature_region.hpp"
 #include "track/first_frame_maps.hpp"
@@ -379,4 +381,26 @@ TEST(FirstFrameCopies, CopiesInOrderAndTheTurnedOnesMarked) {
   const FirstFrameMaps plain = forward_first_frame_maps(*v.net, v.frame, Box{130, 90, 50, 60}, p);
   EXPECT_EQ(plain.near.size(), 4u);
   EXPECT_EQ(plain.unturned(plain.nears()), plain.nears());
+}
+
+// The fine step's (and MDNet_N's) box: the mean of the k best by margin,
+// against a plain full sort, on seeded random margins with ties.
+TEST(BoxOps, MeanOfBestMatchesAFullSort) {
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> level(0, 9);  // few levels: ties happen
+  for (std::size_t n : {1u, 2u, 5u, 100u})
+    for (std::size_t k : {1u, 3u, 5u, 200u}) {
+      std::vector<float> margin(n);
+      std::vector<ilnet::Box> boxes(n);
+      for (std::size_t i = 0; i < n; ++i)  // a box's size tells its margin's level
+        margin[i] = float(level(rng)), boxes[i] = {double(level(rng)), 0.0, 1.0 + margin[i], 1.0};
+      std::vector<float> sorted = margin;
+      std::sort(sorted.begin(), sorted.end(), std::greater<float>());
+      const std::size_t used = std::min(n, k);
+      double sum_w = 0, sum_margin = 0;
+      for (std::size_t r = 0; r < used; ++r) sum_w += 1.0 + sorted[r], sum_margin += sorted[r];
+      const auto [mean, m] = ilnet::track::mean_of_best(boxes, margin, k);
+      EXPECT_NEAR(mean.w, sum_w / used, 1e-12) << "n " << n << " k " << k;
+      EXPECT_NEAR(m, sum_margin / used, 1e-6) << "n " << n << " k " << k;
+    }
 }
