@@ -84,7 +84,9 @@ struct OnlineParams {
   int first_frame_negatives_kept = 200;
   // The first frame's positives (the one frame known to be right) stay in
   // the memory for good and join every update, short-term ones included,
-  // instead of leaving it after long_term_frames (MDNet).
+  // instead of leaving it after long_term_frames (MDNet). ILNET,
+  // development set, 6 seeds (README, Accuracy): AUC 0.684 -> 0.687, level,
+  // and the confidence's ROC AUC 0.885 -> 0.844: off.
   bool keep_first_frame = false;
   // Bounding-box regression (MDNet's): a ridge regressor from the feature
   // of the final box to the offsets onto the target, trained on the first
