@@ -1,6 +1,7 @@
 #pragma once
 // Synthetic scenes and helpers of the CNN trackers' end-to-end tests
 // (test_cnn_trackers.cpp, test_ilnet_behaviour.cpp).
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -70,6 +71,13 @@ inline std::map<std::string, std::string> light_ilnet_params() {
           {"init_rotation_copies", "0"},  {"init_mirror_copies", "0"},
           {"update_positives", "10"},     {"update_negatives", "20"},
           {"update_localisation", "10"}};
+}
+
+// TrackerOptions for ILNET with light_ilnet_params() and this seed.
+inline TrackerOptions light_ilnet_options(std::uint64_t seed) {
+  TrackerOptions o{seed};
+  o.params = light_ilnet_params();
+  return o;
 }
 
 }  // namespace ilnet::test

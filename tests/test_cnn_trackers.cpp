@@ -24,9 +24,7 @@ TEST(CnnTrackers, SameSeedSameBoxesAndScoresInRange) {
   const SyntheticScene scene = scene_for_cnn();
   const MdnetParams light = light_mdnet_params();
   auto make = [&](const std::string& name, std::uint64_t seed) {
-    TrackerOptions o{seed};
-    o.params = light_ilnet_params();
-    return name == "mdnet" ? create_mdnet(light, seed) : create_tracker(name, o);
+    return name == "mdnet" ? create_mdnet(light, seed) : create_tracker(name, light_ilnet_options(seed));
   };
   for (const std::string name : {"ilnet", "mdnet"}) {
     auto a = make(name, 5);
@@ -131,9 +129,8 @@ TEST(CnnTrackers, LostTargetKeepsTheBoxAndSaysSo) {
 TEST(CnnTrackers, FirstFrameStagesAddUpToTheFirstFrame) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
   const SyntheticScene scene = scene_for_cnn();
-  TrackerOptions ilnet{1};
-  ilnet.params = light_ilnet_params();
-  TrackerOptions without_regression = ilnet;
+  const TrackerOptions ilnet_options = light_ilnet_options(1);
+  TrackerOptions without_regression = ilnet_options;
   without_regression.params["box_regression"] = "false";
   MdnetParams mdnet = light_mdnet_params();
   mdnet.box_regression = true, mdnet.box_regression_samples = 100;
@@ -142,8 +139,9 @@ TEST(CnnTrackers, FirstFrameStagesAddUpToTheFirstFrame) {
     std::vector<const char*> parts;
   };
   Case cases[3];
-  cases[0] = {create_tracker("ilnet", ilnet), {stage::kFirstFrameTrainingData, stage::kFirstFrameObjectHead,
-                                    stage::kFirstFrameLocalisationHead, stage::kFirstFrameBoxRegression}};
+  cases[0] = {create_tracker("ilnet", ilnet_options),
+              {stage::kFirstFrameTrainingData, stage::kFirstFrameObjectHead, stage::kFirstFrameLocalisationHead,
+               stage::kFirstFrameBoxRegression}};
   cases[1] = {create_tracker("ilnet", without_regression),
               {stage::kFirstFrameTrainingData, stage::kFirstFrameObjectHead, stage::kFirstFrameLocalisationHead}};
   cases[2] = {create_mdnet(mdnet, 1),
@@ -184,9 +182,7 @@ TEST(CnnTrackers, IlnetBoxesStayInsideTheImageWhenTheTargetLeaves) {
     if (r.area() > 0) object(cv::Rect(r.x - x, 0, r.width, r.height)).copyTo(f(r));
     return f;
   };
-  TrackerOptions options{3};
-  options.params = light_ilnet_params();
-  auto t = create_tracker("ilnet", options);
+  auto t = create_tracker("ilnet", light_ilnet_options(3));
   t->init(frame_with_object_at(150), Box{150, 60, 40, 48});
   bool lost_after_exit = false;
   for (int i = 1; i <= 20; ++i) {

@@ -35,8 +35,7 @@ TEST(CnnTrackers, IlnetRedetectsATargetThatReturnsElsewhere) {
   // Frames 2-6 at x = 506..530 moving right, 7-14 away, 15-36 at x = 40.
   auto where = [](int i) { return i <= 5 ? cv::Point(500 + 6 * i, 150) : i <= 13 ? cv::Point(-1000, 150) : cv::Point(40, 170); };
   for (bool redetection : {true, false}) {
-    TrackerOptions options{4};
-    options.params = light_ilnet_params();
+    TrackerOptions options = light_ilnet_options(4);
     options.params["redetection"] = redetection ? "true" : "false";
     auto t = create_tracker("ilnet", options);
     t->init(frame_with_object_at(500, 150), Box{500, 150, 40, 48});
@@ -83,8 +82,7 @@ TEST(CnnTrackers, IlnetHeldOnALookAlikeSearchesWhereTheTargetWasTrusted) {
   };
   for (const char* trusted : {"off", "on", "first"}) {
     const bool trusted_search = std::string(trusted) != "off";
-    TrackerOptions options{4};
-    options.params = light_ilnet_params();
+    TrackerOptions options = light_ilnet_options(4);
     options.params["trusted_search"] = trusted_search ? "true" : "false";
     options.params["trusted_place_first"] = std::string(trusted) == "first" ? "true" : "false";
     auto t = create_tracker("ilnet", options);
@@ -120,8 +118,7 @@ TEST(CnnTrackers, IlnetStoresNoSamplesFromFramesThatJumpedTooFar) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
   const SyntheticScene scene = scene_for_cnn();
   auto training_time = [&](const std::string& bound) {
-    TrackerOptions o{1};
-    o.params = light_ilnet_params();
+    TrackerOptions o = light_ilnet_options(1);
     if (!bound.empty()) o.params["max_update_jump"] = bound;
     auto t = create_tracker("ilnet", o);
     run(*t, scene, 6);
@@ -148,8 +145,7 @@ TEST(CnnTrackers, IlnetAfterAJumpStoresNoSamplesForJumpHoldFrames) {
   // Per frame: whether it stored samples (the training-data stage ran), and
   // whether every frame was located on the target.
   auto stored = [&](int hold) {
-    TrackerOptions o{1};
-    o.params = light_ilnet_params();
+    TrackerOptions o = light_ilnet_options(1);
     o.params["jump_hold"] = std::to_string(hold);
     auto t = create_tracker("ilnet", o);
     std::vector<bool> stored_at(before.frames, false);
