@@ -83,6 +83,7 @@ add_library(ilnet SHARED
   src/track/redetection.cpp
   src/track/first_frame_maps.cpp
   src/track/ilnet_tracker.cpp
+  src/track/ilnet_candidates.cpp
   src/track/mdnet_tracker.cpp
   src/track/params.cpp
   src/track/box_regressor.cpp
