@@ -149,6 +149,7 @@ struct TrackArgs {
   std::string groundtruth;
   std::string out, stats, video_out;
   std::string score_maps, score_map_frames;
+  std::string size_profile;
   std::uint64_t seed = 0;
   std::size_t max_frames = 0;
   bool no_progress = false;
@@ -169,6 +170,9 @@ void add_common_options(CLI::App& app, TrackArgs& a) {
                  "frame_NNNNNN_<map>.png");
   app.add_option("--score-map-frames", a.score_map_frames,
                  "Frames whose score maps --score-maps writes, e.g. 2,40-60 (default: all)");
+  app.add_option("--size-profile", a.size_profile,
+                 "CSV of the object head's margins at each frame's ground-truth centre for sizes 1.05^-6..1.05^6 "
+                 "times the truth (CNN trackers; needs ground truth)");
   app.add_option("--seed", a.seed, "Seed of every random choice")->capture_default_str()->check(non_negative_integer());
   app.add_option("--max-frames", a.max_frames, "Stop after this many frames (0: all)")->check(non_negative_integer());
   app.add_flag("--no-progress", a.no_progress, "No progress bar");
@@ -186,7 +190,7 @@ int run_track(const TrackArgs& a, const std::string& default_out) {
   if (!a.score_map_frames.empty() && a.score_maps.empty()) throw Error("--score-map-frames needs --score-maps");
   const auto score_map_frames = parse_frame_list(a.score_map_frames, "--score-map-frames");
   check_output_paths({{"--out", boxes_out}, {"--stats", a.stats}, {"--video-out", a.video_out},
-                      {"--score-maps", a.score_maps, true}},
+                      {"--score-maps", a.score_maps, true}, {"--size-profile", a.size_profile}},
                      {{"INPUT", a.input}, {"--groundtruth", a.groundtruth}, {"--backbone-model", a.backbone_model}});
   if (!a.video_out.empty()) check_video_output(a.video_out);
   if (a.camera >= 0) {
@@ -210,11 +214,15 @@ int run_track(const TrackArgs& a, const std::string& default_out) {
   else throw Error(input + ": no ground truth to start from; give --init x,y,w,h");
   const std::string what = a.init.empty() ? seq.groundtruth_file.string() + ":1" : std::string("--init");
   if (!init.valid()) check_init_box(init, 1, 1, what, BoxShown::kAsInFile);  // throws with the box and where it came from
+  if (!a.size_profile.empty() && seq.groundtruth.empty())
+    throw Error("--size-profile needs ground truth: an OTB sequence or --groundtruth");
 
   TrackerOptions tracker_options{a.seed, a.backbone, a.backbone_model, threads.threads, threads.adaptive};
   tracker_options.params = parse_params(a.params);
   tracker_options.models_dir = a.models_dir;
   auto tracker = create_tracker(a.tracker, tracker_options);
+  if (!a.size_profile.empty() && (!tracker->diagnostics() || !tracker->provides_score()))
+    throw Error("--size-profile: " + tracker->name() + " has no object head to profile (ilnet and mdnet have)");
   RunOptions options;
   options.boxes_out = boxes_out;
   options.init_source = what;
@@ -223,6 +231,7 @@ int run_track(const TrackArgs& a, const std::string& default_out) {
   options.video_out = a.video_out;
   options.score_map_dir = a.score_maps;
   options.score_map_frames = score_map_frames;
+  options.size_profile_out = a.size_profile;
   options.groundtruth = seq.groundtruth;
   options.max_frames = a.max_frames;
   options.seed = a.seed;

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include <set>
+#include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -341,4 +342,41 @@ TEST(CliOutputs, ScoreMapsOfChosenFrames) {
   write_file(dir / "taken", "a file");
   expect_clean_error(run_ilnet("track " + q(seq) + " -o " + q(dir / "c.txt") + " --score-maps " + q(dir / "taken")),
                      {"taken"});
+}
+
+// --size-profile: a CSV of the object head's margins over 13 sizes at each
+// frame's ground truth (frames 2..N); refused with a one-line error where
+// there is no ground truth or no object head, before any output is written.
+TEST(CliOutputs, SizeProfileAtTheGroundTruth) {
+  ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
+  TempDir dir;
+  SyntheticScene scene;
+  scene.frames = 4;
+  const fs::path seq = dir / "S";
+  scene.write_otb(seq);
+  const auto r = run_ilnet("track " + q(seq) + " --no-progress --param init_phases=1 -o " + q(dir / "b.txt") +
+                           " --size-profile " + q(dir / "sizes.csv"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::istringstream csv(read_file(dir / "sizes.csv"));
+  std::string line;
+  ASSERT_TRUE(std::getline(csv, line));
+  EXPECT_EQ(line,
+            "frame,0.7462,0.7835,0.8227,0.8638,0.9070,0.9524,1.0000,1.0500,1.1025,1.1576,1.2155,1.2763,1.3401");
+  for (int frame = 2; frame <= scene.frames; ++frame) {
+    ASSERT_TRUE(std::getline(csv, line)) << "no line for frame " << frame;
+    EXPECT_EQ(line.substr(0, line.find(',')), std::to_string(frame));
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 13) << line;
+  }
+  EXPECT_FALSE(std::getline(csv, line)) << "an extra line: " << line;
+  const std::string init = " --init " + format_file_box(scene.box(0));
+  expect_clean_error(run_ilnet("track " + q(seq / "img") + init + " -o " + q(dir / "c.txt") + " --size-profile " +
+                               q(dir / "none.csv")),
+                     {"--size-profile needs ground truth"});
+  expect_clean_error(run_ilnet("track " + q(seq) + " -t kcf -o " + q(dir / "c.txt") + " --size-profile " +
+                               q(dir / "kcf.csv")),
+                     {"--size-profile", "kcf has no object head"});
+  EXPECT_FALSE(fs::exists(dir / "none.csv"));
+  EXPECT_FALSE(fs::exists(dir / "kcf.csv"));
+  expect_clean_error(run_ilnet("track " + q(seq) + " -o " + q(dir / "d.txt") + " --size-profile " + q(dir / "d.txt")),
+                     {"d.txt"});
 }

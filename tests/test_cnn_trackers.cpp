@@ -2,6 +2,7 @@
 // re-initialisation, the lost flag, boxes inside the image, parameter
 // checks, and a regression run on a real OTB sequence (ILNET's re-detection,
 // drift control and options: test_ilnet_behaviour.cpp).
+#include <cmath>
 #include <thread>
 
 #include "cnn_scenes.hpp"
@@ -14,6 +15,46 @@
 
 using namespace ilnet;
 using namespace ilnet::test;
+
+// TrackerDiagnostics::size_profile (how the object head ranks sizes, issue
+// #9): nothing before init(); then 13 sizes 1.05^-6..1.05^6 of the box given
+// with finite margins, the object above the background; and asking for it
+// each frame leaves the tracker's boxes and scores as they were.
+TEST(CnnTrackers, SizeProfileScoresSizesAndLeavesTheTrack) {
+  ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
+  const SyntheticScene scene = scene_for_cnn();
+  auto make = [&](const std::string& name) {
+    return name == "mdnet" ? create_mdnet(light_mdnet_params(), 4) : create_tracker(name, light_ilnet_options(4));
+  };
+  const Box background{170, 110, 40, 48};  // a corner the object never reaches
+  for (const std::string name : {"ilnet", "mdnet"}) {
+    const int frames = name == "mdnet" ? 3 : 6;
+    auto plain = make(name);
+    const auto expected = run(*plain, scene, frames);
+    auto profiled = make(name);
+    EXPECT_TRUE(profiled->diagnostics()->size_profile(scene.frame(0), scene.box(0)).empty()) << name << ": before init";
+    profiled->init(scene.frame(0), scene.box(0));
+    EXPECT_TRUE(profiled->diagnostics()->size_profile(scene.frame(0), Box{10, 10, 0, 5}).empty()) << name;
+    for (int i = 1; i < frames; ++i) {
+      const TrackResult r = profiled->update(scene.frame(i));
+      EXPECT_EQ(r.box, expected[i - 1].box) << name << " frame " << i + 1;
+      EXPECT_EQ(r.score, expected[i - 1].score) << name << " frame " << i + 1;
+      const auto at_object = profiled->diagnostics()->size_profile(scene.frame(i), scene.box(i));
+      const auto at_background = profiled->diagnostics()->size_profile(scene.frame(i), background);
+      ASSERT_EQ(at_object.size(), 13u) << name;
+      ASSERT_EQ(at_background.size(), 13u) << name;
+      for (int k = -6; k <= 6; ++k) {
+        EXPECT_NEAR(at_object[k + 6].factor, std::pow(1.05, k), 1e-12);
+        EXPECT_TRUE(std::isfinite(at_object[k + 6].margin)) << name << " k " << k;
+      }
+      // The true size scores as the object; the background's best size does not.
+      EXPECT_GT(at_object[6].margin, 0) << name << " frame " << i + 1;
+      double background_best = -1e30;
+      for (const SizeScore& s : at_background) background_best = std::max(background_best, s.margin);
+      EXPECT_LT(background_best, at_object[6].margin) << name << " frame " << i + 1;
+    }
+  }
+}
 
 // Both CNN trackers with light parameters: a seed fixes the boxes, another
 // seed changes them. At ILNET's defaults, IlnetFollowsASyntheticTarget-

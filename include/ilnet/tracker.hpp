@@ -34,6 +34,16 @@ struct ScoreMap {
   Box area;             // 0-based image area the grid covers, cell (0, 0) at its top left
 };
 
+// The object head's verdict on one size of a box (TrackerDiagnostics::size_profile).
+struct SizeScore {
+  double factor = 1;  // the scored box's size over the size of the box given
+  double margin = 0;  // the object head's logit margin there (probability 1 / (1 + e^-margin))
+};
+
+// The sizes a size profile scores: 1.05^k times the box given, k = -6..6
+// (0.746 .. 1.340), smallest first.
+std::vector<double> size_profile_factors();
+
 // Accumulated per-stage wall time of one tracker instance, seconds, keyed by
 // stage name (the constants of `stage`). A name that starts with
 // "first_frame" is timed once a sequence (init() or a part of it), any other
@@ -72,6 +82,20 @@ class TrackerDiagnostics {
   // The candidate score maps of the last init() / update(); empty for
   // trackers that have none.
   virtual std::vector<ScoreMap> score_maps() const { return {}; }
+  // How the object head ranks sizes about one place: its margins for the
+  // boxes of `at`'s centre and size_profile_factors() times its size in
+  // `frame` (for instance at the ground truth, to see where the tracker's
+  // size estimate is drawn). ILNET reads them from 139 px maps at five
+  // scales forwarded around `at`, MDNet_N from forwarded patches, as each
+  // scores its candidates. Requires init() before and a valid `at`;
+  // guarantees the tracker's state and random stream are as they were (its
+  // boxes do not change), but uses its network, so not concurrently with
+  // its other calls. Empty for trackers without an object head, before
+  // init(), or where `at` is not a valid box.
+  virtual std::vector<SizeScore> size_profile(const cv::Mat& frame, const Box& at) const {
+    (void)frame, (void)at;
+    return {};
+  }
 };
 
 class Tracker {

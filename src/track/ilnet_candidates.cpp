@@ -135,4 +135,20 @@ void IlnetTracker::add_map(const std::string& name, int rows, int cols, const st
   maps_.push_back(std::move(m));
 }
 
+std::vector<SizeScore> IlnetTracker::size_profile(const cv::Mat& frame, const Box& at) const {
+  if (!initialised_ || !at.valid()) return {};
+  // Maps bracketing the profile's sizes (0.746 .. 1.340), about 15% apart,
+  // each a 139 px region as the fine step's.
+  ScaleSpace sizes(at.w, at.h);
+  for (auto& r : forward_regions(*net_, frame, {at.center_x(), at.center_y()}, at.w, at.h,
+                                 {0.74, 0.86, 1.0, 1.16, 1.35}, {p_.map_input, p_.map_input}))
+    sizes.add(std::move(r));
+  const auto boxes = size_profile_boxes(at);
+  for (const Box& b : boxes)
+    if (!sizes.covers(b)) return {};
+  Samples features(dim_);
+  features_->interpolate(sizes, boxes, features);
+  return size_scores(features);
+}
+
 }  // namespace ilnet::track

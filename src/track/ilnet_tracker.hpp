@@ -22,6 +22,7 @@ class IlnetTracker : public OnlineTracker {
   IlnetTracker(const IlnetParams& p, std::uint64_t seed, std::shared_ptr<const Model> model);
   std::string name() const override { return "ilnet"; }
   std::vector<ScoreMap> score_maps() const override { return maps_; }
+  std::vector<SizeScore> size_profile(const cv::Mat& frame, const Box& at) const override;
 
   void init(const cv::Mat& frame, const Box& box) override;
   TrackResult update(const cv::Mat& frame) override;

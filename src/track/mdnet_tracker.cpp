@@ -17,6 +17,12 @@ class MdnetTracker : public OnlineTracker {
     learner_->reserve_negatives(p_.init_negatives);
   }
   std::string name() const override { return "mdnet"; }
+  std::vector<SizeScore> size_profile(const cv::Mat& frame, const Box& at) const override {
+    if (!initialised_ || !at.valid()) return {};
+    Samples features(dim_);
+    features_->forward(frame, size_profile_boxes(at), p_.batch_forward, features);
+    return size_scores(features);
+  }
 
   void init(const cv::Mat& frame, const Box& box) override {
     times_.clear();

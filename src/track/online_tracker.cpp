@@ -4,6 +4,16 @@
 
 #include "box_ops.hpp"
 
+namespace ilnet {
+
+std::vector<double> size_profile_factors() {
+  std::vector<double> factors;
+  for (int k = -6; k <= 6; ++k) factors.push_back(std::pow(1.05, k));
+  return factors;
+}
+
+}  // namespace ilnet
+
 namespace ilnet::track {
 
 OnlineTracker::OnlineTracker(const OnlineParams& p, std::uint64_t seed, bool localisation,
@@ -31,6 +41,20 @@ void OnlineTracker::begin(const cv::Mat& frame, const Box& box) {
   learner_->reset(seed_);
   regressor_.reset();
   initialised_ = true;
+}
+
+std::vector<Box> OnlineTracker::size_profile_boxes(const Box& at) {
+  std::vector<Box> boxes;
+  for (double f : size_profile_factors()) boxes.push_back(box_at_centre(at.center_x(), at.center_y(), at.w * f, at.h * f));
+  return boxes;
+}
+
+std::vector<SizeScore> OnlineTracker::size_scores(const Samples& features) const {
+  const auto margins = learner_->object_margin(features);
+  const auto factors = size_profile_factors();
+  std::vector<SizeScore> scores;
+  for (std::size_t i = 0; i < margins.size() && i < factors.size(); ++i) scores.push_back({factors[i], margins[i]});
+  return scores;
 }
 
 Box OnlineTracker::regressed(const Box& box, const float* feature) const {

@@ -48,6 +48,11 @@ class OnlineTracker : public Tracker, public TrackerDiagnostics {
   // and a trained regressor), else `box` itself; kept inside the image.
   Box regressed(const Box& box, const float* feature) const;
 
+  // TrackerDiagnostics::size_profile's boxes about `at`, and the object
+  // head's scores of their features (in that order).
+  static std::vector<Box> size_profile_boxes(const Box& at);
+  std::vector<SizeScore> size_scores(const Samples& features) const;
+
   OnlineParams online_;
   std::uint64_t seed_;
   std::unique_ptr<Backbone> net_;

@@ -213,6 +213,19 @@ std::string describe(const std::exception& e) {
   return last_line(e.what());
 }
 
+// One line of RunOptions::size_profile_out: the profile at frame `index`'s
+// ground truth, if there is one.
+void write_size_profile(LineWriter& out, const Tracker& tracker, const cv::Mat& frame, std::size_t index,
+                        const std::vector<Box>& groundtruth) {
+  const TrackerDiagnostics* d = tracker.diagnostics();
+  if (!d || index > groundtruth.size() || !groundtruth[index - 1].valid()) return;
+  const auto profile = d->size_profile(frame, groundtruth[index - 1]);
+  if (profile.empty()) return;
+  std::string line = std::to_string(index);
+  for (const SizeScore& s : profile) line += cv::format(",%.4f", s.margin);
+  out.write_line(line);
+}
+
 void finish_summary(RunSummary& s) {
   const std::size_t n = s.frames.size();
   s.fps = (n > 1 && s.tracking_s > 0) ? std::optional<double>(double(n - 1) / s.tracking_s) : std::nullopt;
@@ -231,6 +244,13 @@ RunSummary run_tracker(Tracker& tracker, FrameSource& frames, const Box& initial
   if (!options.video_out.empty()) check_video_output(options.video_out);
   LineWriter boxes_out;
   if (!options.boxes_out.empty()) boxes_out = LineWriter(options.boxes_out);
+  LineWriter sizes_out;
+  if (!options.size_profile_out.empty()) {
+    sizes_out = LineWriter(options.size_profile_out);
+    std::string header = "frame";
+    for (double f : size_profile_factors()) header += cv::format(",%.4f", f);
+    sizes_out.write_line(header);
+  }
   std::optional<VideoOutput> video;
   if (!options.video_out.empty()) video.emplace(options.video_out);
   const auto total = options.max_frames ? std::optional<std::size_t>(frames.size() ? std::min(*frames.size(), options.max_frames) : options.max_frames)
@@ -296,6 +316,7 @@ RunSummary run_tracker(Tracker& tracker, FrameSource& frames, const Box& initial
         stat.located = r.located;
         box = r.box;
         if (const TrackerDiagnostics* d = tracker.diagnostics()) stat.best_candidate = best_candidates(d->score_maps());
+        if (sizes_out.is_open()) write_size_profile(sizes_out, tracker, frame, index, options.groundtruth);
       }
       const auto& ranges = options.score_map_frames;
       if (!options.score_map_dir.empty() &&
