@@ -80,6 +80,8 @@ def main(argv):
     parser.add_argument("files", nargs="+")
     parser.add_argument("--frames", type=int, default=30, help="the first frames summarised apart (default 30)")
     args = parser.parse_args(argv)
+    if args.frames < 1:
+        raise ProfileError(f"--frames must be 1 or more, got {args.frames}")
     print("| sequence | frames | best k (first) | peak k (first) | sharpness (first) | best k (all) | peak k (all) |")
     print("|---|---|---|---|---|---|---|")
     first_ks, all_ks = [], []

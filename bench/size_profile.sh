@@ -27,14 +27,22 @@ profile() {  # NAME FOLDER
     "${extra[@]+"${extra[@]}"}" > "$OUT/$1.log" 2>&1 || { cat "$OUT/$1.log" >&2; return 1; }
 }
 extra=("$@")
+rm -f "$OUT"/*.csv  # the table is of this run's sequences only
+trap 'kill $(jobs -p) 2> /dev/null || true' EXIT
 pids=()
 for entry in "$DEV"/*; do
   name=$(basename "$entry")
   # A sequence may be a file holding its folder's path relative to DEV.
-  if [[ -f $entry && $name != *.* ]]; then entry="$DEV/$(head -n1 "$entry")"; fi
-  [[ -d $entry ]] || continue
-  while (( $(jobs -rp | wc -l) >= JOBS )); do wait -n || exit 1; done
+  if [[ -f $entry && $name != *.* ]]; then entry="$DEV/$(head -n1 "$entry" | tr -d '\r')"; fi
+  if [[ ! -d $entry ]]; then
+    [[ $name == *.* ]] || echo "size_profile: $DEV/$name: no sequence folder at $entry; skipped" >&2
+    continue
+  fi
+  while (( $(jobs -rp | wc -l) >= JOBS )); do sleep 0.2; done
   profile "$name" "$entry" &
+  pids+=($!)
 done
-while (( $(jobs -rp | wc -l) > 0 )); do wait -n || exit 1; done
+failed=0
+for pid in "${pids[@]}"; do wait "$pid" || failed=1; done
+(( failed == 0 )) || { echo "size_profile: a sequence failed (its log is above)" >&2; exit 1; }
 python3 bench/size_profile.py "$OUT"/*.csv | tee "$OUT/size_profile.md"

@@ -375,6 +375,8 @@ TEST(CliOutputs, SizeProfileAtTheGroundTruth) {
   expect_clean_error(run_ilnet("track " + q(seq) + " -t kcf -o " + q(dir / "c.txt") + " --size-profile " +
                                q(dir / "kcf.csv")),
                      {"--size-profile", "kcf has no object head"});
+  expect_clean_error(run_ilnet("track " + q(seq) + " -o " + q(dir / "c.txt") + " --size-profile -"),
+                     {"--size-profile needs a file name"});
   EXPECT_FALSE(fs::exists(dir / "none.csv"));
   EXPECT_FALSE(fs::exists(dir / "kcf.csv"));
   expect_clean_error(run_ilnet("track " + q(seq) + " -o " + q(dir / "d.txt") + " --size-profile " + q(dir / "d.txt")),

@@ -56,6 +56,26 @@ TEST(CnnTrackers, SizeProfileScoresSizesAndLeavesTheTrack) {
   }
 }
 
+// Built with a thread count (the wrapper that runs each call, and the size
+// profile, in its own team), the tracker's diagnostics are forwarded: the
+// stage times, and the size profile the same as without the wrapper.
+TEST(CnnTrackers, SizeProfileThroughTheThreadCountWrapper) {
+  ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
+  const SyntheticScene scene = scene_for_cnn();
+  TrackerOptions wrapped = light_ilnet_options(4);
+  wrapped.threads = 1;
+  auto a = create_tracker("ilnet", light_ilnet_options(4));
+  auto b = create_tracker("ilnet", wrapped);
+  for (auto* t : {a.get(), b.get()}) t->init(scene.frame(0), scene.box(0));
+  ASSERT_NE(b->diagnostics(), nullptr);
+  const auto pa = a->diagnostics()->size_profile(scene.frame(1), scene.box(1));
+  const auto pb = b->diagnostics()->size_profile(scene.frame(1), scene.box(1));
+  ASSERT_EQ(pb.size(), 13u);
+  ASSERT_EQ(pa.size(), pb.size());
+  for (std::size_t i = 0; i < pa.size(); ++i) EXPECT_NEAR(pa[i].margin, pb[i].margin, 1e-3 * (1 + std::abs(pa[i].margin)));
+  EXPECT_FALSE(b->diagnostics()->stage_times().empty());
+}
+
 // Both CNN trackers with light parameters: a seed fixes the boxes, another
 // seed changes them. At ILNET's defaults, IlnetFollowsASyntheticTarget-
 // AndReinitialises and Threads.IlnetGivesTheSameResultsWithOneTwoAndThree-

@@ -55,8 +55,9 @@ struct RunOptions {
   std::vector<std::pair<std::size_t, std::size_t>> score_map_frames;
   // The tracker's size profile (TrackerDiagnostics::size_profile) at each
   // frame's box in `groundtruth` (frames 2.., where the truth is a valid
-  // box and the tracker has one) as CSV: a header `frame,<factors>`, then
-  // the frame and the object head's margins, one line a frame, flushed.
+  // box and the tracker has one), taken after the frame's update(), as CSV:
+  // a header `frame,<factors>`, then the frame and the object head's
+  // margins, one line a frame, flushed.
   std::filesystem::path size_profile_out;
   std::size_t max_frames = 0;        // 0: all
   std::uint64_t seed = 0;            // recorded in the stats

@@ -84,10 +84,13 @@ class TrackerDiagnostics {
   virtual std::vector<ScoreMap> score_maps() const { return {}; }
   // How the object head ranks sizes about one place: its margins for the
   // boxes of `at`'s centre and size_profile_factors() times its size in
-  // `frame` (for instance at the ground truth, to see where the tracker's
-  // size estimate is drawn). ILNET reads them from 139 px maps at five
-  // scales forwarded around `at`, MDNet_N from forwarded patches, as each
-  // scores its candidates. Requires init() before and a valid `at`;
+  // `frame` (for instance at the ground truth, to see which size the head
+  // draws the tracker's estimate toward), with the head as it is now (after
+  // the last update()'s training). ILNET reads the features from 139 px
+  // maps at five scales 15% apart forwarded around `at` (its fine step
+  // reads sizes within 1.05 from the search map and two maps at 1.05^+-1,
+  // so near the true size the two may differ a little), MDNet_N from
+  // forwarded patches, as it scores its candidates. Requires init() before and a valid `at`;
   // guarantees the tracker's state and random stream are as they were (its
   // boxes do not change), but uses its network, so not concurrently with
   // its other calls. Empty for trackers without an object head, before

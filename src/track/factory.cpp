@@ -101,14 +101,34 @@ class ThreadCountTracker : public Tracker {
   }
   std::string name() const override { return inner_->name(); }
   bool provides_score() const override { return inner_->provides_score(); }
-  const TrackerDiagnostics* diagnostics() const override { return inner_->diagnostics(); }
+  const TrackerDiagnostics* diagnostics() const override { return inner_->diagnostics() ? &diagnostics_ : nullptr; }
+  ThreadCountTracker(const ThreadCountTracker&) = delete;
+  ThreadCountTracker& operator=(const ThreadCountTracker&) = delete;
 
  private:
+  // The inner tracker's diagnostics; its size profile, which forwards the
+  // network, runs with the tracker's thread count (the most, when adaptive).
+  class Diagnostics : public TrackerDiagnostics {
+   public:
+    explicit Diagnostics(const ThreadCountTracker& t) : t_(t) {}
+    StageTimes stage_times() const override { return inner().stage_times(); }
+    std::vector<ScoreMap> score_maps() const override { return inner().score_maps(); }
+    std::vector<SizeScore> size_profile(const cv::Mat& frame, const Box& at) const override {
+      OmpThreadScope scope(t_.threads_);
+      return inner().size_profile(frame, at);
+    }
+
+   private:
+    const TrackerDiagnostics& inner() const { return *t_.inner_->diagnostics(); }
+    const ThreadCountTracker& t_;
+  };
+
   int team() { return adaptive_ ? team_.next() : threads_; }
   std::unique_ptr<Tracker> inner_;
   int threads_;
   bool adaptive_;
   AdaptiveTeam team_;
+  Diagnostics diagnostics_{*this};
 };
 
 std::mutex& registry_mutex() {

@@ -1,6 +1,7 @@
 // ILNET's candidates (paper IV.C): the coarse grid scored on the search
 // region's map and moved by the localisation head, and the fine step's
-// displaced and rescaled samples around the coarse location.
+// displaced and rescaled samples around the coarse location; and the size
+// profile (TrackerDiagnostics::size_profile), scored as they are.
 #include <algorithm>
 #include <cmath>
 #include <random>

@@ -4,7 +4,7 @@
 // and every training sample by feature-map interpolation. The tracker's
 // first frame, per-frame control and training samples are in
 // ilnet_tracker.cpp; its candidates (IV.C: the coarse grid, the fine step)
-// in ilnet_candidates.cpp.
+// and the size profile in ilnet_candidates.cpp.
 #include <string>
 #include <utility>
 #include <vector>

@@ -59,6 +59,12 @@ class SizeProfileTest(unittest.TestCase):
         self.assertIn("| B | 40 | +0.0 | +0 |", out)
         self.assertIn("mean |best k| over 2 sequence(s): first 30 frames 1.00, all frames 1.00", out)
 
+    def test_frames_below_one_is_an_error(self):
+        a = self.write("A.csv", [HEADER] + profile_peaking_at(0))
+        r = subprocess.run([sys.executable, SCRIPT, a, "--frames", "0"], capture_output=True, text=True)
+        self.assertEqual(r.returncode, 1)
+        self.assertEqual(r.stderr.strip(), "size_profile: error: --frames must be 1 or more, got 0")
+
     def test_malformed_files_are_named_errors(self):
         cases = {
             "empty": [],
