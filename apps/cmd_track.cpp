@@ -214,10 +214,10 @@ int run_track(const TrackArgs& a, const std::string& default_out) {
   else throw Error(input + ": no ground truth to start from; give --init x,y,w,h");
   const std::string what = a.init.empty() ? seq.groundtruth_file.string() + ":1" : std::string("--init");
   if (!init.valid()) check_init_box(init, 1, 1, what, BoxShown::kAsInFile);  // throws with the box and where it came from
-  if (!a.size_profile.empty() && is_standard_output(a.size_profile))
-    throw Error("--size-profile needs a file name, not standard output");
-  if (!a.size_profile.empty() && seq.groundtruth.empty())
-    throw Error("--size-profile needs ground truth: an OTB sequence or --groundtruth");
+  if (!a.size_profile.empty()) {
+    if (is_standard_output(a.size_profile)) throw Error("--size-profile needs a file name, not standard output");
+    if (seq.groundtruth.empty()) throw Error("--size-profile needs ground truth: an OTB sequence or --groundtruth");
+  }
 
   TrackerOptions tracker_options{a.seed, a.backbone, a.backbone_model, threads.threads, threads.adaptive};
   tracker_options.params = parse_params(a.params);
