@@ -223,7 +223,7 @@ int run_track(const TrackArgs& a, const std::string& default_out) {
   tracker_options.params = parse_params(a.params);
   tracker_options.models_dir = a.models_dir;
   auto tracker = create_tracker(a.tracker, tracker_options);
-  if (!a.size_profile.empty() && (!tracker->diagnostics() || !tracker->provides_score()))
+  if (!a.size_profile.empty() && (!tracker->diagnostics() || !tracker->diagnostics()->has_size_profile()))
     throw Error("--size-profile: " + tracker->name() + " has no object head to profile (ilnet and mdnet have)");
   RunOptions options;
   options.boxes_out = boxes_out;

@@ -74,6 +74,9 @@ TEST(CnnTrackers, SizeProfileThroughTheThreadCountWrapper) {
   ASSERT_EQ(pa.size(), pb.size());
   for (std::size_t i = 0; i < pa.size(); ++i) EXPECT_NEAR(pa[i].margin, pb[i].margin, 1e-3 * (1 + std::abs(pa[i].margin)));
   EXPECT_FALSE(b->diagnostics()->stage_times().empty());
+  EXPECT_TRUE(b->diagnostics()->has_size_profile());
+  auto csrt = create_tracker("csrt");
+  EXPECT_TRUE(!csrt->diagnostics() || !csrt->diagnostics()->has_size_profile());
 }
 
 // Both CNN trackers with light parameters: a seed fixes the boxes, another

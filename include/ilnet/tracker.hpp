@@ -99,6 +99,9 @@ class TrackerDiagnostics {
     (void)frame, (void)at;
     return {};
   }
+  // Whether size_profile() profiles at all (the trackers with an object
+  // head: ilnet, mdnet); false: it is always empty.
+  virtual bool has_size_profile() const { return false; }
 };
 
 class Tracker {

@@ -117,6 +117,7 @@ class ThreadCountTracker : public Tracker {
       OmpThreadScope scope(t_.threads_);
       return inner().size_profile(frame, at);
     }
+    bool has_size_profile() const override { return inner().has_size_profile(); }
 
    private:
     const TrackerDiagnostics& inner() const { return *t_.inner_->diagnostics(); }

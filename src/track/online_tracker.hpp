@@ -29,6 +29,7 @@ class OnlineTracker : public Tracker, public TrackerDiagnostics {
   bool provides_score() const override { return true; }
   const TrackerDiagnostics* diagnostics() const override { return this; }
   StageTimes stage_times() const override { return times_; }
+  bool has_size_profile() const override { return true; }
 
  protected:
   // Checks the box and resets everything but the backbone and the stage
