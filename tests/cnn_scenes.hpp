@@ -2,7 +2,9 @@
 // Synthetic scenes and helpers of the CNN trackers' end-to-end tests
 // (test_cnn_trackers.cpp, test_ilnet_behaviour.cpp).
 #include <cstdint>
+#include <fstream>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -59,18 +61,25 @@ inline MdnetParams light_mdnet_params() {
   return p;
 }
 
-// ILNET parameters with fewer first-frame samples, iterations and maps (one
-// alignment, no blurred, turned or mirrored copies): the same code, a first
-// frame several times cheaper, for tests whose point is not the defaults'
-// tracking (as TrackerOptions::params).
+// ILNET parameters with fewer first-frame samples, iterations and maps, for
+// tests whose point is not the defaults' tracking (as
+// TrackerOptions::params): tests/light_ilnet.params, which the Python tests
+// read too. Throws if the file is missing or a line is not name=value.
 inline std::map<std::string, std::string> light_ilnet_params() {
-  return {{"init_phases", "1"},           {"init_positives", "60"},
-          {"init_close_negatives", "240"}, {"init_far_negatives", "8"},
-          {"init_localisation_per_class", "20"}, {"box_regression_samples", "40"},
-          {"init_iterations", "30"},      {"init_blur_copies", "0"},
-          {"init_rotation_copies", "0"},  {"init_mirror_copies", "0"},
-          {"update_positives", "10"},     {"update_negatives", "20"},
-          {"update_localisation", "10"}};
+  static const std::map<std::string, std::string> params = [] {
+    const std::string path = std::string(ILNET_SOURCE_DIR) + "/tests/light_ilnet.params";
+    std::ifstream in(path);
+    if (!in) throw std::runtime_error(path + ": cannot read");
+    std::map<std::string, std::string> p;
+    for (std::string line; std::getline(in, line);) {
+      if (line.empty() || line[0] == '#') continue;
+      const auto eq = line.find('=');
+      if (eq == std::string::npos || eq == 0) throw std::runtime_error(path + ": expected name=value, got '" + line + "'");
+      p[line.substr(0, eq)] = line.substr(eq + 1);
+    }
+    return p;
+  }();
+  return params;
 }
 
 // TrackerOptions for ILNET with light_ilnet_params() and this seed.

@@ -15,13 +15,17 @@ from ilnet.toolkits import GOT10kTracker
 CLI = os.environ.get("ILNET_CLI", "ilnet")
 SHARED_COUPLE = os.path.join(os.environ.get("ILNET_SOURCE_DIR", "."), "..", "shared", "data", "otb", "Couple")
 # Fewer first-frame samples, iterations and maps than the defaults, and
-# smaller updates (the same values as the C++ suite's light_ilnet_params(),
-# tests/cnn_scenes.hpp): the same code through the binding, a first frame
+# smaller updates (tests/light_ilnet.params, as the C++ suite's
+# light_ilnet_params()): the same code through the binding, a first frame
 # several times cheaper. The CLI gets them as --param.
-LIGHT = {"init_phases": 1, "init_positives": 60, "init_close_negatives": 240, "init_far_negatives": 8,
-         "init_localisation_per_class": 20, "box_regression_samples": 40, "init_iterations": 30,
-         "init_blur_copies": 0, "init_rotation_copies": 0, "init_mirror_copies": 0,
-         "update_positives": 10, "update_negatives": 20, "update_localisation": 10}
+def _light_params():
+    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "light_ilnet.params")
+    with open(path) as f:
+        lines = [line.strip() for line in f if line.strip() and not line.startswith("#")]
+    return dict(line.split("=", 1) for line in lines)
+
+
+LIGHT = _light_params()
 LIGHT_CLI = [a for k, v in LIGHT.items() for a in ("--param", "%s=%s" % (k, v))]
 
 
