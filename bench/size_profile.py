@@ -66,9 +66,12 @@ def summarise(factors, rows):
     """Median best k, the mean curve's peak k and the sharpness of `rows`, or None."""
     if not rows:
         return None
-    best = [step_of(factors[max(range(len(factors)), key=lambda i: m[i])]) for _, m in rows]
+    def step_of_highest(margins):
+        return step_of(factors[max(range(len(factors)), key=lambda i: margins[i])])
+
+    best = [step_of_highest(m) for _, m in rows]
     mean = [statistics.mean(m[i] for _, m in rows) for i in range(len(factors))]
-    peak = step_of(factors[max(range(len(factors)), key=lambda i: mean[i])])
+    peak = step_of_highest(mean)
     centre = min(range(len(factors)), key=lambda i: abs(factors[i] - 1))
     sides = [i for i in range(len(factors)) if abs(abs(step_of(factors[i])) - 4) < 0.01]
     sharpness = mean[centre] - statistics.mean(mean[i] for i in sides) if sides else float("nan")
