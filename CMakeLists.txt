@@ -87,6 +87,7 @@ add_library(ilnet SHARED
   src/track/mdnet_tracker.cpp
   src/track/params.cpp
   src/track/box_regressor.cpp
+  src/track/scale_filter.cpp
   src/eval/otb_eval.cpp
   src/nn/graph.cpp
   src/nn/engine.cpp

@@ -26,6 +26,7 @@ add_executable(ilnet_tests
   test_ilnet_behaviour.cpp
   test_threads.cpp
   test_box_regressor.cpp
+  test_scale_filter.cpp
   test_box_errors.cpp
   test_public_api.cpp
   test_eval_shards.cpp

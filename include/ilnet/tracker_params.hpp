@@ -62,6 +62,8 @@ struct LearnerParams {
   bool bf16_training = false;
 };
 
+enum class ScaleFilterUse { kOff, kReported, kTracked };
+
 // What both trackers share: backbone, heads training and the online update
 // (MDNet's long- and short-term memories, paper IV.D).
 struct OnlineParams {
@@ -98,11 +100,27 @@ struct OnlineParams {
   int box_regression_samples = 500;
   SampleRule box_regression_rule{{SampleKind::kUniform, 0.3, 1.5}, 0.6, 1.0};  // py-MDNet's
   double box_regression_max_shift = 0.2, box_regression_max_scale = 1.15;
+  // DSST's scale filter (Danelljan et al. 2014; src/track/scale_filter.hpp):
+  // a correlation filter over 33 sizes (steps of 1.02) of gradient-histogram
+  // patches at the located box's centre, learning online (rate
+  // scale_filter_rate, DSST's 0.025) from the frames whose samples are
+  // stored. It estimates the size from how the target's look changes with
+  // scale, where the object head scores sizes within a few percent nearly
+  // alike and is biased (README, Accuracy: the size is where the AUC is
+  // lost). kReported: the reported box takes its size (the regressed box's
+  // aspect and centre kept; the tracking itself unchanged); kTracked: the
+  // tracker's own box too (where the next frame searches, and the training
+  // samples of later frames).
+  ScaleFilterUse scale_filter = ScaleFilterUse::kOff;
+  double scale_filter_rate = 0.025;
 };
 
 // Paper IV.B-D.
 struct IlnetParams : OnlineParams {
-  IlnetParams() { box_regression = true; }  // development set, seed 0: AUC 0.592 -> 0.642 (README, Accuracy)
+  // Development set (README, Accuracy): the regressor, seed 0: AUC 0.592 ->
+  // 0.642; the scale filter's size reported, 3 seeds: 0.687 -> 0.698 (the
+  // same tracking; tracked too: 0.700, one seed of Bird1 lost).
+  IlnetParams() { box_regression = true, scale_filter = ScaleFilterUse::kReported; }
   // Three times MDNet's 30 (the paper raises the count). Development set,
   // 3 seeds: 50 (py-MDNet's) 0.661 -> 0.645, set AUC std 0.006 -> 0.026.
   int init_iterations = 90;

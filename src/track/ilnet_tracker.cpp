@@ -151,6 +151,8 @@ TrackResult IlnetTracker::update(const cv::Mat& frame) {
     sample_features(space, {box_}, scratch_);
     result.box = regressed(box_, scratch_.row(0));
   }
+  // The size from the scale filter, which learns where the heads do.
+  result.box = filter_size(frame, result.box, score > online_.success_threshold && trusted);
   reported_ = result.box;
   result.score = reported_score;
   result.located = true;

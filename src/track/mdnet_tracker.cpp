@@ -78,6 +78,14 @@ class MdnetTracker : public OnlineTracker {
     result.located = score > online_.success_threshold;
     if (result.located) {
       box_ = clamp_box(mean, image_);
+      reported_ = box_;
+      if (online_.box_regression) {
+        scratch_.clear();
+        features_->forward(frame, {box_}, 1, scratch_);
+        reported_ = regressed(box_, scratch_.row(0));
+      }
+      // Before the samples are drawn: with kTracked they follow its size.
+      reported_ = filter_size(frame, reported_, true);
       trans_ = p_.candidate_trans;
       StageTimer t(times_, stage::kTrainingData);
       FrameMemory m(dim_);
@@ -88,14 +96,6 @@ class MdnetTracker : public OnlineTracker {
       remember(std::move(m));
     } else {
       trans_ = std::min(trans_ * 1.1, p_.candidate_trans_limit);  // widen the search, as MDNet does
-    }
-    if (result.located) {
-      reported_ = box_;
-      if (online_.box_regression) {
-        scratch_.clear();
-        features_->forward(frame, {box_}, 1, scratch_);
-        reported_ = regressed(box_, scratch_.row(0));
-      }
     }
     result.box = reported_;
     schedule_update(score);

@@ -40,6 +40,12 @@ void OnlineTracker::begin(const cv::Mat& frame, const Box& box) {
   box_ = reported_ = clamp_box(box, image_);
   learner_->reset(seed_);
   regressor_.reset();
+  if (online_.scale_filter != ScaleFilterUse::kOff) {
+    ScaleFilterParams sp;
+    sp.learning_rate = online_.scale_filter_rate;
+    scale_filter_ = ScaleFilter(sp);
+    scale_filter_.init(frame, box_);
+  }
   initialised_ = true;
 }
 
@@ -55,6 +61,19 @@ std::vector<SizeScore> OnlineTracker::size_scores(const Samples& features) const
   std::vector<SizeScore> scores;
   for (std::size_t i = 0; i < margins.size() && i < factors.size(); ++i) scores.push_back({factors[i], margins[i]});
   return scores;
+}
+
+Box OnlineTracker::filter_size(const cv::Mat& frame, const Box& box, bool learn) {
+  if (online_.scale_filter == ScaleFilterUse::kOff) return box;
+  const cv::Point2d centre(box.center_x(), box.center_y());
+  scale_filter_.track(frame, centre, learn);
+  const double area = scale_filter_.box_at(centre).area();
+  auto sized = [&](const Box& b) {
+    const double w = std::sqrt(area * b.w / b.h);
+    return clamp_box(box_at_centre(b.center_x(), b.center_y(), w, area / w), image_);
+  };
+  if (online_.scale_filter == ScaleFilterUse::kTracked) box_ = sized(box_);
+  return sized(box);
 }
 
 Box OnlineTracker::regressed(const Box& box, const float* feature) const {

@@ -13,6 +13,7 @@
 #include "learner.hpp"
 #include "patch_features.hpp"
 #include "samples.hpp"
+#include "scale_filter.hpp"
 #include "sample_store.hpp"
 #include "stage_timer.hpp"
 
@@ -48,6 +49,11 @@ class OnlineTracker : public Tracker, public TrackerDiagnostics {
   // `box` moved by the box regressor given its feature (online_.box_regression
   // and a trained regressor), else `box` itself; kept inside the image.
   Box regressed(const Box& box, const float* feature) const;
+  // Runs the scale filter (online_.scale_filter) at the located `box`'s
+  // centre, learning this frame if `learn`, and returns `box` given its size
+  // (aspect and centre kept); with kTracked box_ takes that size too (its
+  // own aspect kept). Without the filter: `box`, nothing changed.
+  Box filter_size(const cv::Mat& frame, const Box& box, bool learn);
 
   // TrackerDiagnostics::size_profile's boxes about `at`, and the object
   // head's scores of their features (in that order).
@@ -61,6 +67,7 @@ class OnlineTracker : public Tracker, public TrackerDiagnostics {
   std::unique_ptr<PatchFeatures> features_;
   std::unique_ptr<HeadLearner> learner_;
   BoxRegressor regressor_;
+  ScaleFilter scale_filter_;
   bool initialised_ = false;
   Samples scratch_;              // per-frame features
   Samples init_pos_, init_neg_;  // the first frame's training sets

@@ -125,6 +125,21 @@ void online_fields(std::vector<Field<P>>& f) {
                                "its training boxes' sizes vary by 1.05^(this x U(-1, 1)) (py-MDNet's 1.5^U: 8.3), "
                                "within the first frame's maps",
                                &OnlineParams::box_regression_rule, &SamplerParams::scale, {0, 20}));
+  f.push_back({"scale_filter",
+               "DSST's scale filter sizes the box: off, reported (the reported box only) or tracked (the tracker's "
+               "own box too)",
+               [](const P& p) {
+                 const char* names[] = {"off", "reported", "tracked"};
+                 return std::string(names[int(p.scale_filter)]);
+               },
+               [](P& p, const std::string& text) {
+                 if (text == "off") p.scale_filter = ScaleFilterUse::kOff;
+                 else if (text == "reported") p.scale_filter = ScaleFilterUse::kReported;
+                 else if (text == "tracked") p.scale_filter = ScaleFilterUse::kTracked;
+                 else throw Error("expected off, reported or tracked, got '" + text + "'");
+               }});
+  f.push_back(field<P>("scale_filter_rate", "the scale filter's learning rate (DSST's 0.025)",
+                       &OnlineParams::scale_filter_rate, {0, 1}));
   f.push_back(sampler_field<P>("positive_scale", "positives' sizes vary by 1.05^(this x clip(N(0, 0.5), -1, 1))",
                                &OnlineParams::positives, &SamplerParams::scale, {0, 20}));
 }
