@@ -7,10 +7,14 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "cnn_scenes.hpp"
 #include "ilnet/error.hpp"
+#include "ilnet/tracker.hpp"
+#include "model_util.hpp"
 #include "track/scale_filter.hpp"
 
 using namespace ilnet;
+using namespace ilnet::test;
 using namespace ilnet::track;
 
 namespace {
@@ -22,8 +26,8 @@ std::vector<float> cell_bins(const cv::Mat& d) {
   return bins;
 }
 
-// A textured target (seeded random ellipses) of size `base` times `factor`
-// centred in a 320x240 frame on a textured background that does not scale.
+// `target` scaled by `factor`, centred at `centre` on a copy of `background`
+// (which does not scale).
 cv::Mat frame_with_target(const cv::Mat& target, const cv::Mat& background, double factor, cv::Point2d centre) {
   cv::Mat frame = background.clone();
   cv::Mat scaled;
@@ -128,4 +132,49 @@ TEST(ScaleFilter, RejectsBadInput) {
   filter.init(frame, Box{90, 90, 20, 20});
   EXPECT_NO_THROW(filter.track(frame, {200, 200}, true));
   EXPECT_NO_THROW(filter.track(frame, {-500, 40}, true));
+}
+
+// In ILNET (IlnetParams::scale_filter): `reported` sizes the reported box
+// alone, so every frame is located where it is without the filter, with the
+// same centres; `tracked` sizes the tracker's own box too, which changes
+// where later frames search. On a target growing 2% a frame the reported
+// size follows it.
+TEST(ScaleFilter, IlnetReportedSizesOnlyTheReportedBox) {
+  ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
+  const cv::Mat object = textured_object(cv::Scalar(250, 30, 30)), background = wide_background();
+  const int frames = 16;
+  auto truth = [&](int i) { return box_at_centre(200 + 3 * i, 150 + i, 40 * std::pow(1.02, i), 48 * std::pow(1.02, i)); };
+  std::vector<cv::Mat> video;
+  for (int i = 0; i < frames; ++i) video.push_back(frame_with_target(object, background, std::pow(1.02, i),
+                                                                     {truth(i).center_x(), truth(i).center_y()}));
+  auto track = [&](const std::string& use) {
+    TrackerOptions o = light_ilnet_options(3);
+    o.params["scale_filter"] = use;
+    auto t = create_tracker("ilnet", o);
+    t->init(video[0], truth(0));
+    std::vector<TrackResult> out;
+    for (int i = 1; i < frames; ++i) out.push_back(t->update(video[i]));
+    return out;
+  };
+  const auto off = track("off"), reported = track("reported"), tracked = track("tracked");
+  bool sized = false, moved = false;
+  for (std::size_t i = 0; i < off.size(); ++i) {
+    ASSERT_TRUE(off[i].located && reported[i].located) << "frame " << i + 2;
+    EXPECT_NEAR(reported[i].box.center_x(), off[i].box.center_x(), 1e-6) << "frame " << i + 2;
+    EXPECT_NEAR(reported[i].box.center_y(), off[i].box.center_y(), 1e-6) << "frame " << i + 2;
+    EXPECT_EQ(reported[i].score, off[i].score) << "frame " << i + 2;
+    sized = sized || std::abs(reported[i].box.area() / off[i].box.area() - 1) > 1e-3;
+    moved = moved || std::abs(tracked[i].box.center_x() - off[i].box.center_x()) > 1e-3;
+  }
+  EXPECT_TRUE(sized) << "the filter sized no reported box";
+  EXPECT_TRUE(moved) << "the tracked size changed no later search";
+  const Box last = reported.back().box, want = truth(frames - 1);
+  EXPECT_NEAR(std::log(last.area() / want.area()), 0.0, 2 * std::log(1.06)) << last.w << "x" << last.h;
+  EXPECT_GT(iou(last, want), 0.7);
+  for (const auto& [name, value] : std::map<std::string, std::string>{{"scale_filter", "sideways"},
+                                                                      {"scale_filter_rate", "2"}}) {
+    TrackerOptions o{3};
+    o.params[name] = value;
+    EXPECT_NE(error_of([&] { create_tracker("ilnet", o); }).find(name), std::string::npos) << name;
+  }
 }
