@@ -108,6 +108,25 @@ TEST(ScaleFilter, FollowsASyntheticTargetsSize) {
   EXPECT_NEAR(b.center_y(), centre.y, 1e-9);
 }
 
+// Reusing the levels a move keeps learns what describing them afresh does.
+TEST(ScaleFilter, ReusedLevelsMatchFreshOnes) {
+  const cv::Mat target = texture({36, 44}, 50, 9), background = texture({320, 240}, 400, 10);
+  const cv::Point2d centre(150, 110);
+  ScaleFilterParams fresh_params;
+  fresh_params.reuse_levels = false;
+  ScaleFilter reused, fresh(fresh_params);
+  const Box first = box_at_centre(centre.x, centre.y, 36, 44);
+  reused.init(frame_with_target(target, background, 1.0, centre), first);
+  fresh.init(frame_with_target(target, background, 1.0, centre), first);
+  double truth = 1.0;
+  for (int i = 0; i < 30; ++i) {
+    truth *= i < 15 ? 1.03 : 0.97;
+    const cv::Mat frame = frame_with_target(target, background, truth, centre);
+    ASSERT_DOUBLE_EQ(reused.track(frame, centre, true), fresh.track(frame, centre, true)) << "frame " << i;
+  }
+  EXPECT_NE(reused.factor(), 1.0);
+}
+
 // A target that keeps its size keeps the factor at 1, the same on a grey frame.
 TEST(ScaleFilter, StillTargetStaysAtOne) {
   const cv::Mat target = texture({30, 30}, 40, 7), background = texture({200, 160}, 200, 8);

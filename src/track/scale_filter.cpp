@@ -200,7 +200,7 @@ double ScaleFilter::track(const cv::Mat& frame, cv::Point2d centre, bool learn_n
   // shifted by the move (a factor clamped to its limits: all new).
   const int shift = best.x - mid;
   cv::Mat moved;
-  if (factor_ == before * level_factors_[best.x]) {
+  if (p_.reuse_levels && factor_ == before * level_factors_[best.x]) {
     moved.create(levels.rows, levels.cols, CV_32F);
     const int keep_from = std::max(0, -shift), keep_to = std::min(p_.scales, p_.scales - shift);
     levels.colRange(keep_from + shift, keep_to + shift).copyTo(moved.colRange(keep_from, keep_to));

@@ -21,6 +21,9 @@ struct ScaleFilterParams {
   double lambda = 0.01;          // ridge term of the filter
   int max_model_area = 512;      // pixels of the patch each level is resized to
   double min_size = 5.0;         // pixels: the smaller side of the box never below this
+  // Learning after a move, the levels the move keeps are reused, shifted;
+  // false: all described afresh (the reference its test compares with).
+  bool reuse_levels = true;
 };
 
 class ScaleFilter {
