@@ -173,6 +173,11 @@ TEST(ScaleFilter, IlnetReportedSizesOnlyTheReportedBox) {
     t->init(video[0], truth(0));
     std::vector<TrackResult> out;
     for (int i = 1; i < frames; ++i) out.push_back(t->update(video[i]));
+    const auto times = t->diagnostics()->stage_times();  // its time is a stage of its own, within the frames'
+    EXPECT_EQ(times.count(stage::kScaleFilter), use == "off" ? 0u : 1u) << use;
+    if (use != "off") {
+      EXPECT_LT(times.at(stage::kScaleFilter), times.at(stage::kFrames));
+    }
     return out;
   };
   const auto off = track("off"), reported = track("reported"), tracked = track("tracked");

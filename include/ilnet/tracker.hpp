@@ -58,6 +58,8 @@ inline constexpr const char* kTrainingData = "training_data_processing";
 inline constexpr const char* kUpdate = "network_update";
 inline constexpr const char* kFirstFrame = "first_frame_training";  // all of init()
 inline constexpr const char* kFrames = "frame_processing";          // all of each update()
+// The part of kFrames the scale filter takes (absent without one).
+inline constexpr const char* kScaleFilter = "scale_filter";
 // Parts of init(), which add up to it: the training samples' features (maps
 // or patches forwarded, features interpolated; the state reset before them
 // and the samples kept after), each head's SGD (the object head's with its

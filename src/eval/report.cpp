@@ -116,7 +116,8 @@ std::string timing_table(const std::vector<TrackerSummary>& trackers) {
       {stage::kFirstFrameObjectHead, "- its object head's SGD (s / sequence)"},
       {stage::kFirstFrameLocalisationHead, "- its localisation head's SGD (s / sequence)"},
       {stage::kFirstFrameBoxRegression, "- its box regressor (s / sequence)"},
-      {stage::kFrames, "Frame processing without first frame (s / frame)"}};
+      {stage::kFrames, "Frame processing without first frame (s / frame)"},
+      {stage::kScaleFilter, "- of which the scale filter (s / frame)"}};
   std::ostringstream md;
   md << "\n## Timing (paper Table I)\n\n| stage |";
   for (auto* t : timed) md << " " << markdown_cell(t->name) << " |";

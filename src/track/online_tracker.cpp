@@ -65,6 +65,7 @@ std::vector<SizeScore> OnlineTracker::size_scores(const Samples& features) const
 
 Box OnlineTracker::filter_size(const cv::Mat& frame, const Box& box, bool learn) {
   if (online_.scale_filter == ScaleFilterUse::kOff) return box;
+  StageTimer t(times_, stage::kScaleFilter);
   const cv::Point2d centre(box.center_x(), box.center_y());
   scale_filter_.track(frame, centre, learn);
   const double area = scale_filter_.box_at(centre).area();
