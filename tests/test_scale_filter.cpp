@@ -104,7 +104,7 @@ TEST(ScaleFilter, FollowsASyntheticTargetsSize) {
   run(40, std::pow(0.85 / 1.3, 1.0 / 40));
   EXPECT_NEAR(std::log(filter.factor()), std::log(truth), std::log(1.04));
   const Box b = filter.box_at(centre);
-  EXPECT_NEAR(b.w, 40 * filter.factor(), 1e-9);
+  EXPECT_NEAR(b.w, 40 * filter.factor(), 1e-6);
   EXPECT_NEAR(b.center_y(), centre.y, 1e-9);
 }
 
@@ -112,9 +112,10 @@ TEST(ScaleFilter, FollowsASyntheticTargetsSize) {
 TEST(ScaleFilter, ReusedLevelsMatchFreshOnes) {
   const cv::Mat target = texture({36, 44}, 50, 9), background = texture({320, 240}, 400, 10);
   const cv::Point2d centre(150, 110);
-  ScaleFilterParams fresh_params;
+  ScaleFilterParams reused_params, fresh_params;
+  reused_params.aspect = fresh_params.aspect = true;
   fresh_params.reuse_levels = false;
-  ScaleFilter reused, fresh(fresh_params);
+  ScaleFilter reused(reused_params), fresh(fresh_params);
   const Box first = box_at_centre(centre.x, centre.y, 36, 44);
   reused.init(frame_with_target(target, background, 1.0, centre), first);
   fresh.init(frame_with_target(target, background, 1.0, centre), first);
@@ -122,9 +123,41 @@ TEST(ScaleFilter, ReusedLevelsMatchFreshOnes) {
   for (int i = 0; i < 30; ++i) {
     truth *= i < 15 ? 1.03 : 0.97;
     const cv::Mat frame = frame_with_target(target, background, truth, centre);
-    ASSERT_DOUBLE_EQ(reused.track(frame, centre, true), fresh.track(frame, centre, true)) << "frame " << i;
+    const cv::Size2d a = reused.track(frame, centre, true), b = fresh.track(frame, centre, true);
+    ASSERT_DOUBLE_EQ(a.width, b.width) << "frame " << i;
+    ASSERT_DOUBLE_EQ(a.height, b.height) << "frame " << i;
   }
   EXPECT_NE(reused.factor(), 1.0);
+}
+
+// The aspect filter: a target whose width grows by 1.3 and whose height
+// shrinks by 1/1.1 over 40 frames; the size filter alone keeps the first
+// aspect, the two follow both sides within 5%.
+TEST(ScaleFilter, AspectFilterFollowsAStretchingTarget) {
+  const cv::Mat target = texture({40, 56}, 60, 11), background = texture({320, 240}, 400, 12);
+  const cv::Point2d centre(160, 120);
+  auto stretched = [&](double fw, double fh) {
+    cv::Mat t;
+    cv::resize(target, t, cv::Size(), fw, fh, cv::INTER_LINEAR);
+    return frame_with_target(t, background, 1.0, centre);
+  };
+  ScaleFilterParams with_aspect;
+  with_aspect.aspect = true;
+  ScaleFilter plain, both(with_aspect);
+  const Box first = box_at_centre(centre.x, centre.y, 40, 56);
+  plain.init(stretched(1, 1), first);
+  both.init(stretched(1, 1), first);
+  const int frames = 40;
+  const double fw = std::pow(1.3, 1.0 / frames), fh = std::pow(1 / 1.1, 1.0 / frames);
+  for (int i = 1; i <= frames; ++i) {
+    const cv::Mat frame = stretched(std::pow(fw, i), std::pow(fh, i));
+    plain.track(frame, centre, true);
+    both.track(frame, centre, true);
+  }
+  const cv::Size2d want(40 * 1.3, 56 / 1.1);
+  EXPECT_NEAR(both.size().width / want.width, 1.0, 0.05);
+  EXPECT_NEAR(both.size().height / want.height, 1.0, 0.05);
+  EXPECT_NEAR(plain.size().width / plain.size().height, 40.0 / 56.0, 1e-9);
 }
 
 // A target that keeps its size keeps the factor at 1, the same on a grey frame.

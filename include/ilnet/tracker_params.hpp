@@ -113,6 +113,9 @@ struct OnlineParams {
   // samples of later frames).
   ScaleFilterUse scale_filter = ScaleFilterUse::kOff;
   double scale_filter_rate = 0.025;
+  // A second such filter over the box's aspect (33 aspects, steps of 1.02)
+  // after the size's; the box then takes the filters' aspect too.
+  bool scale_filter_aspect = false;
 };
 
 // Paper IV.B-D.

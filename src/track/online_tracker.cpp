@@ -43,6 +43,7 @@ void OnlineTracker::begin(const cv::Mat& frame, const Box& box) {
   if (online_.scale_filter != ScaleFilterUse::kOff) {
     ScaleFilterParams sp;
     sp.learning_rate = online_.scale_filter_rate;
+    sp.aspect = online_.scale_filter_aspect;
     scale_filter_ = ScaleFilter(sp);
     scale_filter_.init(frame, box_);
   }
@@ -66,12 +67,11 @@ std::vector<SizeScore> OnlineTracker::size_scores(const Samples& features) const
 Box OnlineTracker::filter_size(const cv::Mat& frame, const Box& box, bool learn) {
   if (online_.scale_filter == ScaleFilterUse::kOff) return box;
   StageTimer t(times_, stage::kScaleFilter);
-  const cv::Point2d centre(box.center_x(), box.center_y());
-  scale_filter_.track(frame, centre, learn);
-  const double area = scale_filter_.box_at(centre).area();
-  auto sized = [&](const Box& b) {
-    const double w = std::sqrt(area * b.w / b.h);
-    return clamp_box(box_at_centre(b.center_x(), b.center_y(), w, area / w), image_);
+  const cv::Size2d size = scale_filter_.track(frame, {box.center_x(), box.center_y()}, learn);
+  auto sized = [&](const Box& b) {  // the filter's aspect, or b's at the filter's area
+    double w = size.width, h = size.height;
+    if (!online_.scale_filter_aspect) w = std::sqrt(size.area() * b.w / b.h), h = size.area() / w;
+    return clamp_box(box_at_centre(b.center_x(), b.center_y(), w, h), image_);
   };
   if (online_.scale_filter == ScaleFilterUse::kTracked) box_ = sized(box_);
   return sized(box);

@@ -140,6 +140,8 @@ void online_fields(std::vector<Field<P>>& f) {
                }});
   f.push_back(field<P>("scale_filter_rate", "the scale filter's learning rate (DSST's 0.025)",
                        &OnlineParams::scale_filter_rate, {0, 1}));
+  f.push_back(field<P>("scale_filter_aspect", "a second scale filter over the box's aspect, which the box then takes",
+                       &OnlineParams::scale_filter_aspect));
   f.push_back(sampler_field<P>("positive_scale", "positives' sizes vary by 1.05^(this x clip(N(0, 0.5), -1, 1))",
                                &OnlineParams::positives, &SamplerParams::scale, {0, 20}));
 }

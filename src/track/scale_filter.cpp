@@ -99,11 +99,20 @@ ScaleFilter::ScaleFilter(const ScaleFilterParams& p) : p_(p) {
   cv::dft(wanted, wanted_, cv::DFT_COMPLEX_OUTPUT);
 }
 
-cv::Mat ScaleFilter::grey_about(const cv::Mat& frame, cv::Point2d centre, double factor, cv::Point& origin) const {
+cv::Size2d ScaleFilter::level_size(Axis axis, cv::Size2d size, int n) const {
+  const double f = level_factors_[n];
+  if (axis == kSize) return {size.width * f, size.height * f};
+  const double half = std::sqrt(f);
+  return {size.width * half, size.height / half};
+}
+
+cv::Mat ScaleFilter::grey_about(const cv::Mat& frame, cv::Point2d centre, cv::Size2d size, cv::Point& origin) const {
   if (frame.empty() || frame.depth() != CV_8U || (frame.channels() != 1 && frame.channels() != 3))
     throw Error("scale filter: needs a non-empty 8-bit 1- or 3-channel frame");
-  const double f = factor * level_factors_.back();
-  const double w = base_.width * f + 4, h = base_.height * f + 4;  // the rounding of patch()'s corners
+  // A move of the size (up to a^mid) and then of the aspect (up to a^(mid/2)
+  // a side), each level up to as far again: a^(2 mid) covers all.
+  const double f = level_factors_.back() * level_factors_.back();
+  const double w = size.width * f + 4, h = size.height * f + 4;  // the rounding of patch()'s corners
   const cv::Rect want(int(std::floor(centre.x - w / 2)), int(std::floor(centre.y - h / 2)), int(std::ceil(w)),
                       int(std::ceil(h)));
   cv::Rect region = want & cv::Rect(0, 0, frame.cols, frame.rows);
@@ -118,11 +127,10 @@ cv::Mat ScaleFilter::grey_about(const cv::Mat& frame, cv::Point2d centre, double
   return grey;
 }
 
-void ScaleFilter::describe(const cv::Mat& grey, cv::Point2d centre, double factor, int from, int to,
+void ScaleFilter::describe(const cv::Mat& grey, cv::Point2d centre, Axis axis, cv::Size2d size, int from, int to,
                            cv::Mat& levels) const {
   for (int n = from; n < to; ++n) {
-    const double f = factor * level_factors_[n];
-    const cv::Mat d = gradient_histograms(patch(grey, centre, {base_.width * f, base_.height * f}, model_), kCell);
+    const cv::Mat d = gradient_histograms(patch(grey, centre, level_size(axis, size, n), model_), kCell);
     if (levels.empty()) levels.create(d.cols, p_.scales, CV_32F);
     for (int i = 0; i < d.cols; ++i) levels.at<float>(i, n) = d.at<float>(i);
   }
@@ -136,53 +144,54 @@ cv::Mat ScaleFilter::spectra(const cv::Mat& levels) const {
   return out;
 }
 
-void ScaleFilter::learn(const cv::Mat& f, bool replace) {
+void ScaleFilter::learn(Model& m, const cv::Mat& f, bool replace) const {
   cv::Mat num, power, den;
   cv::mulSpectrums(cv::repeat(wanted_, f.rows, 1), f, num, cv::DFT_ROWS, true);
   cv::mulSpectrums(f, f, power, cv::DFT_ROWS, true);
   cv::reduce(power, den, 0, cv::REDUCE_SUM);
   if (replace) {
-    numerator_ = num, denominator_ = den;
+    m.numerator = num, m.denominator = den;
     return;
   }
   const double r = p_.learning_rate;
-  cv::addWeighted(numerator_, 1 - r, num, r, 0, numerator_);
-  cv::addWeighted(denominator_, 1 - r, den, r, 0, denominator_);
+  cv::addWeighted(m.numerator, 1 - r, num, r, 0, m.numerator);
+  cv::addWeighted(m.denominator, 1 - r, den, r, 0, m.denominator);
+}
+
+bool ScaleFilter::within_limits(cv::Size2d s) const {
+  return std::min(s.width, s.height) >= std::min(p_.min_size, std::min(base_.width, base_.height)) &&
+         s.width <= std::max<double>(frame_size_.width, base_.width) &&
+         s.height <= std::max<double>(frame_size_.height, base_.height);
 }
 
 void ScaleFilter::init(const cv::Mat& frame, const Box& box) {
   if (!box.valid()) throw Error("scale filter: init() needs a box of positive size");
-  base_ = {box.w, box.h};
+  base_ = size_ = {box.w, box.h};
+  frame_size_ = frame.size();
   const double shrink = std::min(1.0, std::sqrt(p_.max_model_area / box.area()));
   auto side = [&](double s) { return std::max(2 * kCell, int(std::lround(s * shrink / kCell)) * kCell); };
   model_ = {side(box.w), side(box.h)};
-  factor_ = 1.0;
-  const double lg = std::log(p_.step);
-  min_factor_ = std::pow(p_.step, std::ceil(std::log(p_.min_size / std::min(box.w, box.h)) / lg));
-  max_factor_ = std::pow(p_.step, std::floor(std::log(std::min(frame.cols / box.w, frame.rows / box.h)) / lg));
-  min_factor_ = std::min(min_factor_, 1.0), max_factor_ = std::max(max_factor_, 1.0);
   const cv::Point2d centre(box.center_x(), box.center_y());
   cv::Point origin;
-  const cv::Mat grey = grey_about(frame, centre, 1.0, origin);
-  cv::Mat levels;
-  describe(grey, centre - cv::Point2d(origin), 1.0, 0, p_.scales, levels);
-  learn(spectra(levels), true);
+  const cv::Mat grey = grey_about(frame, centre, size_, origin);
+  for (Axis axis : {kSize, kAspect}) {
+    if (axis == kAspect && !p_.aspect) break;
+    cv::Mat levels;
+    describe(grey, centre - cv::Point2d(origin), axis, size_, 0, p_.scales, levels);
+    learn(models_[axis], spectra(levels), true);
+  }
 }
 
-double ScaleFilter::track(const cv::Mat& frame, cv::Point2d centre, bool learn_now) {
-  if (!initialised()) throw Error("scale filter: track() before init()");
-  const double before = factor_;
-  cv::Point origin;
-  // Large enough for the levels after a move of up to half the pyramid.
-  const cv::Mat grey = grey_about(frame, centre, before * level_factors_.back(), origin);
-  const cv::Point2d at = centre - cv::Point2d(origin);
+void ScaleFilter::step(const cv::Mat& grey, cv::Point2d at, Axis axis, bool learn_now) {
+  Model& m = models_[axis];
+  const cv::Size2d before = size_;
   cv::Mat levels;
-  describe(grey, at, before, 0, p_.scales, levels);
+  describe(grey, at, axis, before, 0, p_.scales, levels);
   cv::Mat product, summed;
-  cv::mulSpectrums(numerator_, spectra(levels), product, cv::DFT_ROWS, false);
+  cv::mulSpectrums(m.numerator, spectra(levels), product, cv::DFT_ROWS, false);
   cv::reduce(product, summed, 0, cv::REDUCE_SUM);
   std::vector<cv::Mat> den_parts;
-  cv::split(denominator_, den_parts);  // the power is real: its first channel
+  cv::split(m.denominator, den_parts);  // the power is real: its first channel
   cv::Mat den = den_parts[0] + p_.lambda, parts[2];
   cv::split(summed, parts);
   parts[0] /= den, parts[1] /= den;
@@ -194,27 +203,37 @@ double ScaleFilter::track(const cv::Mat& frame, cv::Point2d centre, bool learn_n
   cv::Point best;
   cv::minMaxLoc(real[0], nullptr, nullptr, nullptr, &best);
   const int mid = p_.scales / 2;
-  factor_ = std::clamp(before * level_factors_[best.x], min_factor_, max_factor_);
-  if (!learn_now) return factor_;
-  // The levels at the new factor: those the move keeps are the old ones
-  // shifted by the move (a factor clamped to its limits: all new).
-  const int shift = best.x - mid;
+  int shift = best.x - mid;  // toward no move while the move leaves the limits
+  while (shift != 0 && !within_limits(level_size(axis, before, mid + shift))) shift += shift > 0 ? -1 : 1;
+  size_ = level_size(axis, before, mid + shift);
+  if (!learn_now) return;
+  // The levels about the new size: those the move keeps are the old ones
+  // shifted by the move.
   cv::Mat moved;
-  if (p_.reuse_levels && factor_ == before * level_factors_[best.x]) {
+  if (p_.reuse_levels) {
     moved.create(levels.rows, levels.cols, CV_32F);
     const int keep_from = std::max(0, -shift), keep_to = std::min(p_.scales, p_.scales - shift);
     levels.colRange(keep_from + shift, keep_to + shift).copyTo(moved.colRange(keep_from, keep_to));
-    describe(grey, at, factor_, 0, keep_from, moved);
-    describe(grey, at, factor_, keep_to, p_.scales, moved);
+    describe(grey, at, axis, size_, 0, keep_from, moved);
+    describe(grey, at, axis, size_, keep_to, p_.scales, moved);
   } else {
-    describe(grey, at, factor_, 0, p_.scales, moved);
+    describe(grey, at, axis, size_, 0, p_.scales, moved);
   }
-  learn(spectra(moved), false);
-  return factor_;
+  learn(m, spectra(moved), false);
+}
+
+cv::Size2d ScaleFilter::track(const cv::Mat& frame, cv::Point2d centre, bool learn_now) {
+  if (!initialised()) throw Error("scale filter: track() before init()");
+  cv::Point origin;
+  const cv::Mat grey = grey_about(frame, centre, size_, origin);
+  const cv::Point2d at = centre - cv::Point2d(origin);
+  step(grey, at, kSize, learn_now);
+  if (p_.aspect) step(grey, at, kAspect, learn_now);
+  return size_;
 }
 
 Box ScaleFilter::box_at(cv::Point2d centre) const {
-  return box_at_centre(centre.x, centre.y, base_.width * factor_, base_.height * factor_);
+  return box_at_centre(centre.x, centre.y, size_.width, size_.height);
 }
 
 }  // namespace ilnet::track

@@ -21,6 +21,9 @@ struct ScaleFilterParams {
   double lambda = 0.01;          // ridge term of the filter
   int max_model_area = 512;      // pixels of the patch each level is resized to
   double min_size = 5.0;         // pixels: the smaller side of the box never below this
+  // A second filter of the same kind over aspects: levels whose width is
+  // times a^(n/2) and height times a^(-n/2), run after the size's.
+  bool aspect = false;
   // Learning after a move, the levels the move keeps are reused, shifted;
   // false: all described afresh (the reference its test compares with).
   bool reuse_levels = true;
@@ -31,40 +34,53 @@ class ScaleFilter {
   explicit ScaleFilter(const ScaleFilterParams& p = {});
 
   // Requires a non-empty 8-bit 1- or 3-channel frame and a box of positive
-  // size. Learns the target's scale description; the scale factor is 1.
+  // size. Learns the target's description at the box's size (and aspect).
   void init(const cv::Mat& frame, const Box& box);
-  bool initialised() const { return !numerator_.empty(); }
+  bool initialised() const { return !models_[0].numerator.empty(); }
 
-  // The scale factor (relative to the first box) whose description best
-  // matches at `centre`, searched among the current factor times a^n, then
-  // the current factor; with `learn`, the running model then moves toward
-  // the description at `centre` at that factor. Requires initialised().
-  double track(const cv::Mat& frame, cv::Point2d centre, bool learn);
+  // The size whose description best matches at `centre`, searched among the
+  // current size times a^n (then, with params.aspect, among that size's
+  // aspects times a^n), becomes the current size; with `learn`, each model
+  // then moves toward the description at `centre` at the new size. The
+  // box's sides stay within [min_size, the frame's]. Requires initialised().
+  cv::Size2d track(const cv::Mat& frame, cv::Point2d centre, bool learn);
 
-  double factor() const { return factor_; }
-  // The first box's size times the current factor, centred at `centre`.
+  cv::Size2d size() const { return size_; }
+  // The current size relative to the first box's, sqrt(w h / (w0 h0)).
+  double factor() const { return std::sqrt(size_.area() / base_.area()); }
+  // The current size centred at `centre`.
   Box box_at(cv::Point2d centre) const;
 
  private:
-  // The grey frame about `centre`, covering every level up to `factor`
-  // times the largest, and where it lies in the frame.
-  cv::Mat grey_about(const cv::Mat& frame, cv::Point2d centre, double factor, cv::Point& origin) const;
-  // Column n of `levels` (rows: the description's dimensions) described at
-  // `factor` times level n's, for n in [from, to).
-  void describe(const cv::Mat& grey, cv::Point2d centre, double factor, int from, int to, cv::Mat& levels) const;
+  enum Axis { kSize = 0, kAspect = 1 };
+  struct Model {
+    cv::Mat numerator;    // dims x levels, complex
+    cv::Mat denominator;  // 1 x levels, complex (real values)
+  };
+  // Level n's size about `size` along `axis`.
+  cv::Size2d level_size(Axis axis, cv::Size2d size, int n) const;
+  // The grey frame about `centre` covering every level of both axes after
+  // moves of up to half the pyramid from `size`, and where it lies.
+  cv::Mat grey_about(const cv::Mat& frame, cv::Point2d centre, cv::Size2d size, cv::Point& origin) const;
+  // Columns [from, to) of `levels` (rows: the description's dimensions):
+  // the levels about `size` along `axis`.
+  void describe(const cv::Mat& grey, cv::Point2d centre, Axis axis, cv::Size2d size, int from, int to,
+                cv::Mat& levels) const;
   // The levels windowed and transformed along the levels.
   cv::Mat spectra(const cv::Mat& levels) const;
-  // Moves the running model toward these spectra (init: replaces it).
-  void learn(const cv::Mat& spectra, bool replace);
+  // Moves `m` toward these spectra (replace: sets it).
+  void learn(Model& m, const cv::Mat& spectra, bool replace) const;
+  // One axis's step of track().
+  void step(const cv::Mat& grey, cv::Point2d at, Axis axis, bool learn_now);
+  bool within_limits(cv::Size2d size) const;
 
   ScaleFilterParams p_;
-  cv::Size2d base_;     // the first box's size
-  cv::Size model_;      // the patch each level is resized to
+  cv::Size2d base_, size_;  // the first box's size, the current one
+  cv::Size frame_size_;
+  cv::Size model_;          // the patch each level is resized to
   std::vector<double> level_factors_, window_;
-  cv::Mat wanted_;      // the desired response's spectrum, 1 x scales, complex
-  cv::Mat numerator_;   // dims x scales, complex
-  cv::Mat denominator_; // 1 x scales, real
-  double factor_ = 1.0, min_factor_ = 0.0, max_factor_ = 0.0;
+  cv::Mat wanted_;          // the desired response's spectrum, 1 x levels, complex
+  Model models_[2];
 };
 
 // Gradient histograms of an 8-bit grey patch whose sides are multiples of
