@@ -114,15 +114,17 @@ struct OnlineParams {
   ScaleFilterUse scale_filter = ScaleFilterUse::kOff;
   double scale_filter_rate = 0.025;
   // A second such filter over the box's aspect (33 aspects, steps of 1.02)
-  // after the size's; the box then takes the filters' aspect too.
+  // after the size's; the box then takes the filters' aspect too. Off: see
+  // IlnetParams.
   bool scale_filter_aspect = false;
 };
 
 // Paper IV.B-D.
 struct IlnetParams : OnlineParams {
   // Development set (README, Accuracy): the regressor, seed 0: AUC 0.592 ->
-  // 0.642; the scale filter's size reported, 3 seeds: 0.687 -> 0.698 (the
-  // same tracking; tracked too: 0.700, one seed of Bird1 lost).
+  // 0.642; the scale filter's size reported, 6 seeds: 0.684 -> 0.693 (the
+  // same tracking; tracked too: 0.693, Bird1 lost in more seeds; with the
+  // aspect filter, 3 seeds: 0.698 -> 0.684).
   IlnetParams() { box_regression = true, scale_filter = ScaleFilterUse::kReported; }
   // Three times MDNet's 30 (the paper raises the count). Development set,
   // 3 seeds: 50 (py-MDNet's) 0.661 -> 0.645, set AUC std 0.006 -> 0.026.
