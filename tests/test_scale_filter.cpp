@@ -195,10 +195,15 @@ TEST(ScaleFilter, IlnetReportedSizesOnlyTheReportedBox) {
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
   const cv::Mat object = textured_object(cv::Scalar(250, 30, 30)), background = wide_background();
   const int frames = 16;
-  auto truth = [&](int i) { return box_at_centre(200 + 3 * i, 150 + i, 40 * std::pow(1.02, i), 48 * std::pow(1.02, i)); };
+  auto truth = [&](int i) {
+    const double grown = std::pow(1.02, i);
+    return box_at_centre(200 + 3 * i, 150 + i, 40 * grown, 48 * grown);
+  };
   std::vector<cv::Mat> video;
-  for (int i = 0; i < frames; ++i) video.push_back(frame_with_target(object, background, std::pow(1.02, i),
-                                                                     {truth(i).center_x(), truth(i).center_y()}));
+  for (int i = 0; i < frames; ++i) {
+    const cv::Point2d centre(truth(i).center_x(), truth(i).center_y());
+    video.push_back(frame_with_target(object, background, std::pow(1.02, i), centre));
+  }
   auto track = [&](const std::string& use) {
     TrackerOptions o = light_ilnet_options(3);
     o.params["scale_filter"] = use;

@@ -12,9 +12,9 @@
 #include "ilnet/backbone.hpp"
 #include "learner.hpp"
 #include "patch_features.hpp"
+#include "sample_store.hpp"
 #include "samples.hpp"
 #include "scale_filter.hpp"
-#include "sample_store.hpp"
 #include "stage_timer.hpp"
 
 namespace ilnet::track {
