@@ -160,7 +160,7 @@ TEST(ScaleFilter, AspectFilterFollowsAStretchingTarget) {
   EXPECT_NEAR(plain.size().width / plain.size().height, 40.0 / 56.0, 1e-9);
 }
 
-// A target that keeps its size keeps the factor at 1, the same on a grey frame.
+// A target that keeps its size keeps the factor at 1 (on a 1-channel frame).
 TEST(ScaleFilter, StillTargetStaysAtOne) {
   const cv::Mat target = texture({30, 30}, 40, 7), background = texture({200, 160}, 200, 8);
   const cv::Point2d centre(100, 80);
@@ -173,17 +173,25 @@ TEST(ScaleFilter, StillTargetStaysAtOne) {
 }
 
 TEST(ScaleFilter, RejectsBadInput) {
-  EXPECT_THROW(ScaleFilter(ScaleFilterParams{.scales = 4}), Error);
+  ScaleFilterParams even;
+  even.scales = 4;
+  EXPECT_THROW(ScaleFilter{even}, Error);
   ScaleFilter filter;
   const cv::Mat frame(100, 100, CV_8UC3, cv::Scalar(0));
   EXPECT_THROW(filter.track(frame, {50, 50}, true), Error);
   EXPECT_THROW(filter.init(frame, Box{10, 10, 0, 5}), Error);
   EXPECT_THROW(filter.init(cv::Mat(), Box{10, 10, 5, 5}), Error);
   EXPECT_THROW(filter.init(cv::Mat(100, 100, CV_32F, cv::Scalar(0)), Box{10, 10, 5, 5}), Error);
-  // A box near the edge or beyond it is described from repeated edge pixels.
+  EXPECT_THROW(filter.init(frame, Box{500, 10, 20, 20}), Error);     // centred outside the frame
+  EXPECT_THROW(filter.init(frame, Box{-200, -200, 500, 500}), Error);  // sides beyond twice the frame's
+  // A box at the edge, then centres beyond it, described from repeated edge
+  // pixels; a featureless frame (every response 0) moves no size.
   filter.init(frame, Box{90, 90, 20, 20});
-  EXPECT_NO_THROW(filter.track(frame, {200, 200}, true));
-  EXPECT_NO_THROW(filter.track(frame, {-500, 40}, true));
+  for (const cv::Point2d centre : {cv::Point2d(200, 200), cv::Point2d(-500, 40), cv::Point2d(3e12, -4e15)}) {
+    EXPECT_NO_THROW(filter.track(frame, centre, true));
+    EXPECT_EQ(filter.size(), cv::Size2d(20, 20));
+  }
+  EXPECT_THROW(filter.track(frame, {std::nan(""), 4}, true), Error);
 }
 
 // In ILNET (IlnetParams::scale_filter): `reported` sizes the reported box

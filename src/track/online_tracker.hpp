@@ -51,8 +51,10 @@ class OnlineTracker : public Tracker, public TrackerDiagnostics {
   Box regressed(const Box& box, const float* feature) const;
   // Runs the scale filter (online_.scale_filter) at the located `box`'s
   // centre, learning this frame if `learn`, and returns `box` given its size
-  // (aspect and centre kept); with kTracked box_ takes that size too (its
-  // own aspect kept). Without the filter: `box`, nothing changed.
+  // (centre kept; aspect kept too unless scale_filter_aspect, which gives
+  // the filter's); with kTracked box_ is sized the same way. Without the
+  // filter: `box`, nothing changed. (The filter's first frame is learnt in
+  // begin(), so it is timed within stage::kFirstFrameTrainingData.)
   Box filter_size(const cv::Mat& frame, const Box& box, bool learn);
 
   // TrackerDiagnostics::size_profile's boxes about `at`, and the object

@@ -166,12 +166,16 @@ bool ScaleFilter::within_limits(cv::Size2d s) const {
 
 void ScaleFilter::init(const cv::Mat& frame, const Box& box) {
   if (!box.valid()) throw Error("scale filter: init() needs a box of positive size");
+  if (frame.empty()) throw Error("scale filter: needs a non-empty 8-bit 1- or 3-channel frame");
+  const cv::Point2d centre(box.center_x(), box.center_y());
+  if (centre.x < 0 || centre.y < 0 || centre.x > frame.cols || centre.y > frame.rows || box.w > 2.0 * frame.cols ||
+      box.h > 2.0 * frame.rows)
+    throw Error("scale filter: init() needs a box centred in the frame, at most twice its size");
   base_ = size_ = {box.w, box.h};
   frame_size_ = frame.size();
   const double shrink = std::min(1.0, std::sqrt(p_.max_model_area / box.area()));
   auto side = [&](double s) { return std::max(2 * kCell, int(std::lround(s * shrink / kCell)) * kCell); };
   model_ = {side(box.w), side(box.h)};
-  const cv::Point2d centre(box.center_x(), box.center_y());
   cv::Point origin;
   const cv::Mat grey = grey_about(frame, centre, size_, origin);
   for (Axis axis : {kSize, kAspect}) {
@@ -203,6 +207,9 @@ void ScaleFilter::step(const cv::Mat& grey, cv::Point2d at, Axis axis, bool lear
   cv::Point best;
   cv::minMaxLoc(real[0], nullptr, nullptr, nullptr, &best);
   const int mid = p_.scales / 2;
+  // No level matching better than the current size (a featureless patch
+  // answers 0 everywhere): no move.
+  if (real[0].at<float>(best.x) <= real[0].at<float>(mid)) best.x = mid;
   int shift = best.x - mid;  // toward no move while the move leaves the limits
   while (shift != 0 && !within_limits(level_size(axis, before, mid + shift))) shift += shift > 0 ? -1 : 1;
   size_ = level_size(axis, before, mid + shift);
@@ -224,6 +231,12 @@ void ScaleFilter::step(const cv::Mat& grey, cv::Point2d at, Axis axis, bool lear
 
 cv::Size2d ScaleFilter::track(const cv::Mat& frame, cv::Point2d centre, bool learn_now) {
   if (!initialised()) throw Error("scale filter: track() before init()");
+  if (!std::isfinite(centre.x) || !std::isfinite(centre.y)) throw Error("scale filter: track() needs a finite centre");
+  // Beyond the largest level's reach every patch is the nearest edge pixel:
+  // a centre further out is moved in, which keeps the pixel arithmetic small.
+  const double reach = std::max(size_.width, size_.height) * level_factors_.back() * level_factors_.back() + 8;
+  centre.x = std::clamp(centre.x, -reach, frame.cols + reach);
+  centre.y = std::clamp(centre.y, -reach, frame.rows + reach);
   cv::Point origin;
   const cv::Mat grey = grey_about(frame, centre, size_, origin);
   const cv::Point2d at = centre - cv::Point2d(origin);

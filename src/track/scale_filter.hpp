@@ -20,7 +20,7 @@ struct ScaleFilterParams {
   double learning_rate = 0.025;  // of the running numerator and denominator
   double lambda = 0.01;          // ridge term of the filter
   int max_model_area = 512;      // pixels of the patch each level is resized to
-  double min_size = 5.0;         // pixels: the smaller side of the box never below this
+  double min_size = 5.0;         // pixels: no move takes the smaller side below this (or the first box's)
   // A second filter of the same kind over aspects: levels whose width is
   // times a^(n/2) and height times a^(-n/2), run after the size's.
   bool aspect = false;
@@ -34,15 +34,21 @@ class ScaleFilter {
   explicit ScaleFilter(const ScaleFilterParams& p = {});
 
   // Requires a non-empty 8-bit 1- or 3-channel frame and a box of positive
-  // size. Learns the target's description at the box's size (and aspect).
+  // size centred in it, its sides at most twice the frame's (else throws
+  // Error). Learns the target's description at the box's size (and aspect).
   void init(const cv::Mat& frame, const Box& box);
   bool initialised() const { return !models_[0].numerator.empty(); }
 
   // The size whose description best matches at `centre`, searched among the
   // current size times a^n (then, with params.aspect, among that size's
   // aspects times a^n), becomes the current size; with `learn`, each model
-  // then moves toward the description at `centre` at the new size. The
-  // box's sides stay within [min_size, the frame's]. Requires initialised().
+  // then moves toward the description at `centre` at the new size. A move
+  // is taken only where a level matches strictly better than the current
+  // size, and is shortened while it would take the smaller side below
+  // min(min_size, the first box's) or a side beyond max(the frame's, the
+  // first box's). Requires initialised() and a finite centre (else throws
+  // Error); a centre far outside the frame is moved in to where the
+  // patches are the same edge pixels.
   cv::Size2d track(const cv::Mat& frame, cv::Point2d centre, bool learn);
 
   cv::Size2d size() const { return size_; }
