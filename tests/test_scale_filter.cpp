@@ -103,9 +103,8 @@ TEST(ScaleFilter, FollowsASyntheticTargetsSize) {
   EXPECT_NEAR(std::log(filter.factor()), std::log(truth), std::log(1.04));
   run(40, std::pow(0.85 / 1.3, 1.0 / 40));
   EXPECT_NEAR(std::log(filter.factor()), std::log(truth), std::log(1.04));
-  const Box b = filter.box_at(centre);
-  EXPECT_NEAR(b.w, 40 * filter.factor(), 1e-6);
-  EXPECT_NEAR(b.center_y(), centre.y, 1e-9);
+  EXPECT_NEAR(filter.size().width, 40 * filter.factor(), 1e-6);
+  EXPECT_NEAR(filter.size().height, 56 * filter.factor(), 1e-6);
 }
 
 // Reusing the levels a move keeps learns what describing them afresh does.

@@ -151,12 +151,13 @@ TrackResult IlnetTracker::update(const cv::Mat& frame) {
     sample_features(space, {box_}, scratch_);
     result.box = regressed(box_, scratch_.row(0));
   }
+  const bool stores = score > online_.success_threshold && trusted;
   // The size from the scale filter, which learns where the heads do.
-  result.box = filter_size(frame, result.box, score > online_.success_threshold && trusted);
+  result.box = filter_size(frame, result.box, stores);
   reported_ = result.box;
   result.score = reported_score;
   result.located = true;
-  if (score > online_.success_threshold && trusted) collect(space);
+  if (stores) collect(space);
   schedule_update(score);
   return result;
 }

@@ -38,6 +38,11 @@ cv::Mat patch(const cv::Mat& grey, cv::Point2d centre, cv::Size2d size, cv::Size
   return resized;
 }
 
+void check_frame(const cv::Mat& frame) {
+  if (frame.empty() || frame.depth() != CV_8U || (frame.channels() != 1 && frame.channels() != 3))
+    throw Error("scale filter: needs a non-empty 8-bit 1- or 3-channel frame");
+}
+
 }  // namespace
 
 cv::Mat gradient_histograms(const cv::Mat& grey, int cell) {
@@ -107,8 +112,6 @@ cv::Size2d ScaleFilter::level_size(Axis axis, cv::Size2d size, int n) const {
 }
 
 cv::Mat ScaleFilter::grey_about(const cv::Mat& frame, cv::Point2d centre, cv::Size2d size, cv::Point& origin) const {
-  if (frame.empty() || frame.depth() != CV_8U || (frame.channels() != 1 && frame.channels() != 3))
-    throw Error("scale filter: needs a non-empty 8-bit 1- or 3-channel frame");
   // A move of the size (up to a^mid) and then of the aspect (up to a^(mid/2)
   // a side), each level up to as far again: a^(2 mid) covers all.
   const double f = level_factors_.back() * level_factors_.back();
@@ -149,6 +152,7 @@ void ScaleFilter::learn(Model& m, const cv::Mat& f, bool replace) const {
   cv::mulSpectrums(cv::repeat(wanted_, f.rows, 1), f, num, cv::DFT_ROWS, true);
   cv::mulSpectrums(f, f, power, cv::DFT_ROWS, true);
   cv::reduce(power, den, 0, cv::REDUCE_SUM);
+  cv::extractChannel(den, den, 0);  // |F|^2 summed: real
   if (replace) {
     m.numerator = num, m.denominator = den;
     return;
@@ -166,7 +170,7 @@ bool ScaleFilter::within_limits(cv::Size2d s) const {
 
 void ScaleFilter::init(const cv::Mat& frame, const Box& box) {
   if (!box.valid()) throw Error("scale filter: init() needs a box of positive size");
-  if (frame.empty()) throw Error("scale filter: needs a non-empty 8-bit 1- or 3-channel frame");
+  check_frame(frame);
   const cv::Point2d centre(box.center_x(), box.center_y());
   if (centre.x < 0 || centre.y < 0 || centre.x > frame.cols || centre.y > frame.rows || box.w > 2.0 * frame.cols ||
       box.h > 2.0 * frame.rows)
@@ -194,9 +198,8 @@ void ScaleFilter::step(const cv::Mat& grey, cv::Point2d at, Axis axis, bool lear
   cv::Mat product, summed;
   cv::mulSpectrums(m.numerator, spectra(levels), product, cv::DFT_ROWS, false);
   cv::reduce(product, summed, 0, cv::REDUCE_SUM);
-  std::vector<cv::Mat> den_parts;
-  cv::split(m.denominator, den_parts);  // the power is real: its first channel
-  cv::Mat den = den_parts[0] + p_.lambda, parts[2];
+  const cv::Mat den = m.denominator + p_.lambda;
+  cv::Mat parts[2];
   cv::split(summed, parts);
   parts[0] /= den, parts[1] /= den;
   cv::merge(parts, 2, summed);
@@ -231,6 +234,7 @@ void ScaleFilter::step(const cv::Mat& grey, cv::Point2d at, Axis axis, bool lear
 
 cv::Size2d ScaleFilter::track(const cv::Mat& frame, cv::Point2d centre, bool learn_now) {
   if (!initialised()) throw Error("scale filter: track() before init()");
+  check_frame(frame);
   if (!std::isfinite(centre.x) || !std::isfinite(centre.y)) throw Error("scale filter: track() needs a finite centre");
   // Beyond the largest level's reach every patch is the nearest edge pixel:
   // a centre further out is moved in, which keeps the pixel arithmetic small.
@@ -243,10 +247,6 @@ cv::Size2d ScaleFilter::track(const cv::Mat& frame, cv::Point2d centre, bool lea
   step(grey, at, kSize, learn_now);
   if (p_.aspect) step(grey, at, kAspect, learn_now);
   return size_;
-}
-
-Box ScaleFilter::box_at(cv::Point2d centre) const {
-  return box_at_centre(centre.x, centre.y, size_.width, size_.height);
 }
 
 }  // namespace ilnet::track

@@ -54,14 +54,12 @@ class ScaleFilter {
   cv::Size2d size() const { return size_; }
   // The current size relative to the first box's, sqrt(w h / (w0 h0)).
   double factor() const { return std::sqrt(size_.area() / base_.area()); }
-  // The current size centred at `centre`.
-  Box box_at(cv::Point2d centre) const;
 
  private:
   enum Axis { kSize = 0, kAspect = 1 };
   struct Model {
     cv::Mat numerator;    // dims x levels, complex
-    cv::Mat denominator;  // 1 x levels, complex (real values)
+    cv::Mat denominator;  // 1 x levels, real
   };
   // Level n's size about `size` along `axis`.
   cv::Size2d level_size(Axis axis, cv::Size2d size, int n) const;
