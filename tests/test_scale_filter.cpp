@@ -47,6 +47,26 @@ cv::Mat texture(cv::Size size, int blobs, std::uint64_t seed) {
   return m;
 }
 
+// A plain reference for area_sampled_patch: each output pixel weighs every
+// source pixel by the area its footprint covers of it.
+cv::Mat area_sampled_reference(const cv::Mat& grey, cv::Point2d centre, cv::Size2d size, cv::Size out) {
+  cv::Mat ref(out, CV_64F, cv::Scalar(0));
+  const double pw = size.width / out.width, ph = size.height / out.height;
+  for (int j = 0; j < out.height; ++j)
+    for (int i = 0; i < out.width; ++i) {
+      const double x0 = centre.x - size.width / 2 + i * pw, y0 = centre.y - size.height / 2 + j * ph;
+      double total = 0;
+      for (int y = std::max(0, int(std::floor(y0))); y < std::min(grey.rows, int(std::ceil(y0 + ph))); ++y)
+        for (int x = std::max(0, int(std::floor(x0))); x < std::min(grey.cols, int(std::ceil(x0 + pw))); ++x) {
+          const double cover_x = std::min(x + 1.0, x0 + pw) - std::max(double(x), x0);
+          const double cover_y = std::min(y + 1.0, y0 + ph) - std::max(double(y), y0);
+          if (cover_x > 0 && cover_y > 0) total += cover_x * cover_y * grey.at<uchar>(y, x);
+        }
+      ref.at<double>(j, i) = total / (pw * ph);
+    }
+  return ref;
+}
+
 }  // namespace
 
 TEST(GradientHistograms, FlatPatchIsZeroAndSizeIsCellsTimes36) {
@@ -83,6 +103,44 @@ TEST(GradientHistograms, RejectsBadPatches) {
   EXPECT_THROW(gradient_histograms(cv::Mat(), 4), Error);
 }
 
+// Area sampling against the plain reference on seeded random images, at
+// fractional centres and sizes that shrink, keep and enlarge the patch.
+TEST(AreaSampledPatch, MatchesThePlainReference) {
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> unit(0, 1);
+  for (int trial = 0; trial < 40; ++trial) {
+    cv::Mat grey(37 + trial % 5, 45 + trial % 7, CV_8U);
+    cv::randu(grey, 0, 256);
+    cv::Mat sum;
+    cv::integral(grey, sum, CV_64F);
+    const cv::Size out(4 + trial % 9, 3 + trial % 6);
+    const cv::Size2d size(2 + 28 * unit(rng), 2 + 22 * unit(rng));  // 0.1x to 7x the output's side
+    const cv::Point2d centre(size.width / 2 + unit(rng) * (grey.cols - size.width),
+                             size.height / 2 + unit(rng) * (grey.rows - size.height));
+    const cv::Mat got = area_sampled_patch(sum, centre, size, out);
+    const cv::Mat want = area_sampled_reference(grey, centre, size, out);
+    ASSERT_EQ(got.type(), CV_8U);
+    ASSERT_EQ(got.size(), out);
+    for (int j = 0; j < out.height; ++j)
+      for (int i = 0; i < out.width; ++i)
+        ASSERT_NEAR(got.at<uchar>(j, i), want.at<double>(j, i), 0.5 + 1e-6) << "trial " << trial << " at " << i << "," << j;
+  }
+}
+
+// Levels 2% apart of a 20-pixel target, and a centre moved by a third of a
+// pixel, each give another patch (whole-pixel crops gave the same one).
+TEST(AreaSampledPatch, SeesSubPixelChangesOfSizeAndCentre) {
+  const cv::Mat frame = texture({80, 60}, 120, 33);
+  cv::Mat grey, sum;
+  cv::cvtColor(frame, grey, cv::COLOR_BGR2GRAY);
+  cv::integral(grey, sum, CV_64F);
+  const cv::Size out(24, 24);
+  const cv::Point2d centre(40.2, 30.1);
+  const cv::Mat base = area_sampled_patch(sum, centre, {20, 20}, out);
+  EXPECT_GT(cv::norm(base, area_sampled_patch(sum, centre, {20.4, 20.4}, out), cv::NORM_L1), 0.0);
+  EXPECT_GT(cv::norm(base, area_sampled_patch(sum, centre + cv::Point2d(0.33, 0), {20, 20}, out), cv::NORM_L1), 0.0);
+}
+
 // The target grows to 1.3 times its size over 40 frames and shrinks back to
 // 0.85; the filter, given the true centre, follows within 4% at each turn.
 TEST(ScaleFilter, FollowsASyntheticTargetsSize) {
@@ -107,12 +165,43 @@ TEST(ScaleFilter, FollowsASyntheticTargetsSize) {
   EXPECT_NEAR(filter.size().height, 56 * filter.factor(), 1e-6);
 }
 
+// A target growing slowly (0.3% a frame, a sixth of a level): whole levels
+// move the size in steps of 2%, so that it only ever takes 1.02^k; the
+// parabola places it between levels and follows more closely.
+TEST(ScaleFilter, SubLevelFollowsASlowlyGrowingTargetBetweenLevels) {
+  const cv::Mat target = texture({40, 56}, 60, 41), background = texture({320, 240}, 400, 42);
+  const cv::Point2d centre(160, 120);
+  auto run = [&](bool sub_level, bool& only_whole_levels) {
+    ScaleFilterParams p;
+    p.sub_level = sub_level;
+    ScaleFilter filter(p);
+    filter.init(frame_with_target(target, background, 1.0, centre), box_at_centre(centre.x, centre.y, 40, 56));
+    double truth = 1.0, error = 0;
+    only_whole_levels = true;
+    for (int i = 0; i < 60; ++i) {
+      truth *= 1.003;
+      filter.track(frame_with_target(target, background, truth, centre), centre, true);
+      const double levels = std::log(filter.factor()) / std::log(p.step);
+      only_whole_levels = only_whole_levels && std::abs(levels - std::round(levels)) < 1e-6;
+      error += std::abs(std::log(filter.factor() / truth)) / 60;
+    }
+    return error;
+  };
+  bool whole_only_plain = false, whole_only_sub = true;
+  const double plain = run(false, whole_only_plain), sub = run(true, whole_only_sub);
+  EXPECT_TRUE(whole_only_plain);
+  EXPECT_FALSE(whole_only_sub);
+  EXPECT_LT(sub, plain);
+  EXPECT_LT(sub, std::log(1.02));
+}
+
 // Reusing the levels a move keeps learns what describing them afresh does.
 TEST(ScaleFilter, ReusedLevelsMatchFreshOnes) {
   const cv::Mat target = texture({36, 44}, 50, 9), background = texture({320, 240}, 400, 10);
   const cv::Point2d centre(150, 110);
   ScaleFilterParams reused_params, fresh_params;
   reused_params.aspect = fresh_params.aspect = true;
+  reused_params.sub_level = fresh_params.sub_level = false;  // reuse is for whole-level moves
   fresh_params.reuse_levels = false;
   ScaleFilter reused(reused_params), fresh(fresh_params);
   const Box first = box_at_centre(centre.x, centre.y, 36, 44);
@@ -168,7 +257,7 @@ TEST(ScaleFilter, StillTargetStaysAtOne) {
   ScaleFilter filter;
   filter.init(grey, box_at_centre(centre.x, centre.y, 30, 30));
   for (int i = 0; i < 10; ++i) filter.track(grey, centre, true);
-  EXPECT_DOUBLE_EQ(filter.factor(), 1.0);
+  EXPECT_NEAR(filter.factor(), 1.0, 1e-6);  // the parabola through a float response: within rounding
 }
 
 TEST(ScaleFilter, RejectsBadInput) {

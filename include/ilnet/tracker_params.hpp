@@ -117,6 +117,10 @@ struct OnlineParams {
   // after the size's; the box then takes the filters' aspect too. Off: see
   // IlnetParams.
   bool scale_filter_aspect = false;
+  // The size placed between the filter's levels by a parabola through its
+  // response's peak, where whole levels (2% apart) would make the size a
+  // random walk of 2% steps.
+  bool scale_filter_sub_level = true;
 };
 
 // Paper IV.B-D.

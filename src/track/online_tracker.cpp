@@ -44,6 +44,7 @@ void OnlineTracker::begin(const cv::Mat& frame, const Box& box) {
     ScaleFilterParams sp;
     sp.learning_rate = online_.scale_filter_rate;
     sp.aspect = online_.scale_filter_aspect;
+    sp.sub_level = online_.scale_filter_sub_level;
     scale_filter_ = ScaleFilter(sp);
     scale_filter_.init(frame, box_);
   }

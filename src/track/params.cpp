@@ -142,6 +142,9 @@ void online_fields(std::vector<Field<P>>& f) {
                        &OnlineParams::scale_filter_rate, {0, 1}));
   f.push_back(field<P>("scale_filter_aspect", "a second scale filter over the box's aspect, which the box then takes",
                        &OnlineParams::scale_filter_aspect));
+  f.push_back(field<P>("scale_filter_sub_level",
+                       "the scale filter's size placed between its levels by a parabola through the peak",
+                       &OnlineParams::scale_filter_sub_level));
   f.push_back(sampler_field<P>("positive_scale", "positives' sizes vary by 1.05^(this x clip(N(0, 0.5), -1, 1))",
                                &OnlineParams::positives, &SamplerParams::scale, {0, 20}));
 }

@@ -16,34 +16,42 @@ constexpr int kBins = 9;
 constexpr int kCell = 4;
 constexpr float kClip = 0.2f;
 
-// The patch of `size` centred at `centre`, the frame's edge pixels repeated
-// beyond it, resized to `out`.
-cv::Mat patch(const cv::Mat& grey, cv::Point2d centre, cv::Size2d size, cv::Size out) {
-  const int w = std::max(1, int(std::lround(size.width))), h = std::max(1, int(std::lround(size.height)));
-  const int x0 = int(std::floor(centre.x - w / 2.0)), y0 = int(std::floor(centre.y - h / 2.0));
-  const cv::Rect want(x0, y0, w, h), inside = want & cv::Rect(0, 0, grey.cols, grey.rows);
-  cv::Mat crop;
-  if (inside == want) {
-    crop = grey(want);
-  } else if (inside.area() == 0) {  // wholly outside: the nearest edge pixel
-    const int x = std::clamp(x0 + w / 2, 0, grey.cols - 1), y = std::clamp(y0 + h / 2, 0, grey.rows - 1);
-    crop = cv::Mat(h, w, CV_8U, cv::Scalar(grey.at<uchar>(y, x)));
-  } else {
-    cv::copyMakeBorder(grey(inside), crop, inside.y - y0, want.br().y - inside.br().y, inside.x - x0,
-                       want.br().x - inside.br().x, cv::BORDER_REPLICATE);
-  }
-  cv::Mat resized;
-  const bool shrink = crop.cols > out.width || crop.rows > out.height;
-  cv::resize(crop, resized, out, 0, 0, shrink ? cv::INTER_AREA : cv::INTER_LINEAR);
-  return resized;
-}
-
 void check_frame(const cv::Mat& frame) {
   if (frame.empty() || frame.depth() != CV_8U || (frame.channels() != 1 && frame.channels() != 3))
     throw Error("scale filter: needs a non-empty 8-bit 1- or 3-channel frame");
 }
 
 }  // namespace
+
+cv::Mat area_sampled_patch(const cv::Mat& sum, cv::Point2d centre, cv::Size2d size, cv::Size out) {
+  const double left = centre.x - size.width / 2, top = centre.y - size.height / 2;
+  const double pixel_w = size.width / out.width, pixel_h = size.height / out.height;
+  auto clamped = [](double v, int n) { return std::clamp(v, 0.0, double(n - 1)); };
+  std::vector<double> xs(out.width + 1), ys(out.height + 1);
+  for (int i = 0; i <= out.width; ++i) xs[i] = clamped(left + i * pixel_w, sum.cols);
+  for (int j = 0; j <= out.height; ++j) ys[j] = clamped(top + j * pixel_h, sum.rows);
+  // The integral is bilinear within each pixel: it is read exactly there.
+  cv::Mat corners(out.height + 1, out.width + 1, CV_64F);
+  for (int j = 0; j <= out.height; ++j) {
+    const int y = std::min(int(ys[j]), sum.rows - 2);
+    const double fy = ys[j] - y;
+    const double *r0 = sum.ptr<double>(y), *r1 = sum.ptr<double>(y + 1);
+    double* c = corners.ptr<double>(j);
+    for (int i = 0; i <= out.width; ++i) {
+      const int x = std::min(int(xs[i]), sum.cols - 2);
+      const double fx = xs[i] - x;
+      c[i] = (1 - fy) * ((1 - fx) * r0[x] + fx * r0[x + 1]) + fy * ((1 - fx) * r1[x] + fx * r1[x + 1]);
+    }
+  }
+  cv::Mat grey(out, CV_8U);
+  const double area = pixel_w * pixel_h;
+  for (int j = 0; j < out.height; ++j) {
+    const double *c0 = corners.ptr<double>(j), *c1 = corners.ptr<double>(j + 1);
+    uchar* g = grey.ptr<uchar>(j);
+    for (int i = 0; i < out.width; ++i) g[i] = cv::saturate_cast<uchar>((c1[i + 1] - c1[i] - c0[i + 1] + c0[i]) / area);
+  }
+  return grey;
+}
 
 cv::Mat gradient_histograms(const cv::Mat& grey, int cell) {
   if (grey.type() != CV_8U || cell < 1 || grey.cols % cell || grey.rows % cell || grey.empty())
@@ -105,35 +113,49 @@ ScaleFilter::ScaleFilter(const ScaleFilterParams& p) : p_(p) {
 }
 
 cv::Size2d ScaleFilter::level_size(Axis axis, cv::Size2d size, int n) const {
-  const double f = level_factors_[n];
+  return scaled(axis, size, level_factors_[n]);
+}
+
+cv::Size2d ScaleFilter::scaled(Axis axis, cv::Size2d size, double f) const {
   if (axis == kSize) return {size.width * f, size.height * f};
   const double half = std::sqrt(f);
   return {size.width * half, size.height / half};
 }
 
-cv::Mat ScaleFilter::grey_about(const cv::Mat& frame, cv::Point2d centre, cv::Size2d size, cv::Point& origin) const {
+cv::Mat ScaleFilter::integral_about(const cv::Mat& frame, cv::Point2d centre, cv::Size2d size,
+                                    cv::Point& origin) const {
   // A move of the size (up to a^mid) and then of the aspect (up to a^(mid/2)
   // a side), each level up to as far again: a^(2 mid) covers all.
   const double f = level_factors_.back() * level_factors_.back();
-  const double w = size.width * f + 4, h = size.height * f + 4;  // the rounding of patch()'s corners
+  const double w = size.width * f + 4, h = size.height * f + 4;
   const cv::Rect want(int(std::floor(centre.x - w / 2)), int(std::floor(centre.y - h / 2)), int(std::ceil(w)),
                       int(std::ceil(h)));
-  cv::Rect region = want & cv::Rect(0, 0, frame.cols, frame.rows);
-  if (region.area() == 0) {  // wholly outside: the nearest pixel stands for all
-    const int x = std::clamp(int(centre.x), 0, frame.cols - 1), y = std::clamp(int(centre.y), 0, frame.rows - 1);
-    region = cv::Rect(x, y, 1, 1);
-  }
-  origin = region.tl();
-  if (frame.channels() == 1) return frame(region);
+  const cv::Rect inside = want & cv::Rect(0, 0, frame.cols, frame.rows);
   cv::Mat grey;
-  cv::cvtColor(frame(region), grey, cv::COLOR_BGR2GRAY);
-  return grey;
+  if (inside.area() == 0) {  // wholly outside: the nearest pixel stands for all
+    const int x = std::clamp(int(centre.x), 0, frame.cols - 1), y = std::clamp(int(centre.y), 0, frame.rows - 1);
+    const cv::Mat nearest = frame(cv::Rect(x, y, 1, 1));
+    cv::Mat one;
+    if (frame.channels() == 1) one = nearest;
+    else cv::cvtColor(nearest, one, cv::COLOR_BGR2GRAY);
+    grey = cv::Mat(want.size(), CV_8U, cv::Scalar(one.at<uchar>(0, 0)));
+  } else {
+    cv::Mat part;
+    if (frame.channels() == 1) part = frame(inside);
+    else cv::cvtColor(frame(inside), part, cv::COLOR_BGR2GRAY);
+    cv::copyMakeBorder(part, grey, inside.y - want.y, want.br().y - inside.br().y, inside.x - want.x,
+                       want.br().x - inside.br().x, cv::BORDER_REPLICATE);
+  }
+  origin = want.tl();
+  cv::Mat sum;
+  cv::integral(grey, sum, CV_64F);
+  return sum;
 }
 
-void ScaleFilter::describe(const cv::Mat& grey, cv::Point2d centre, Axis axis, cv::Size2d size, int from, int to,
+void ScaleFilter::describe(const cv::Mat& sum, cv::Point2d centre, Axis axis, cv::Size2d size, int from, int to,
                            cv::Mat& levels) const {
   for (int n = from; n < to; ++n) {
-    const cv::Mat d = gradient_histograms(patch(grey, centre, level_size(axis, size, n), model_), kCell);
+    const cv::Mat d = gradient_histograms(area_sampled_patch(sum, centre, level_size(axis, size, n), model_), kCell);
     if (levels.empty()) levels.create(d.cols, p_.scales, CV_32F);
     for (int i = 0; i < d.cols; ++i) levels.at<float>(i, n) = d.at<float>(i);
   }
@@ -147,9 +169,10 @@ cv::Mat ScaleFilter::spectra(const cv::Mat& levels) const {
   return out;
 }
 
-void ScaleFilter::learn(Model& m, const cv::Mat& f, bool replace) const {
+void ScaleFilter::learn(Model& m, const cv::Mat& f, bool replace) {
   cv::Mat num, power, den;
-  cv::mulSpectrums(cv::repeat(wanted_, f.rows, 1), f, num, cv::DFT_ROWS, true);
+  if (wanted_rows_.rows != f.rows) wanted_rows_ = cv::repeat(wanted_, f.rows, 1);  // once: the rows are fixed
+  cv::mulSpectrums(wanted_rows_, f, num, cv::DFT_ROWS, true);
   cv::mulSpectrums(f, f, power, cv::DFT_ROWS, true);
   cv::reduce(power, den, 0, cv::REDUCE_SUM);
   cv::extractChannel(den, den, 0);  // |F|^2 summed: real
@@ -181,20 +204,20 @@ void ScaleFilter::init(const cv::Mat& frame, const Box& box) {
   auto side = [&](double s) { return std::max(2 * kCell, int(std::lround(s * shrink / kCell)) * kCell); };
   model_ = {side(box.w), side(box.h)};
   cv::Point origin;
-  const cv::Mat grey = grey_about(frame, centre, size_, origin);
+  const cv::Mat sum = integral_about(frame, centre, size_, origin);
   for (Axis axis : {kSize, kAspect}) {
     if (axis == kAspect && !p_.aspect) break;
     cv::Mat levels;
-    describe(grey, centre - cv::Point2d(origin), axis, size_, 0, p_.scales, levels);
+    describe(sum, centre - cv::Point2d(origin), axis, size_, 0, p_.scales, levels);
     learn(models_[axis], spectra(levels), true);
   }
 }
 
-void ScaleFilter::step(const cv::Mat& grey, cv::Point2d at, Axis axis, bool learn_now) {
+void ScaleFilter::step(const cv::Mat& sum, cv::Point2d at, Axis axis, bool learn_now) {
   Model& m = models_[axis];
   const cv::Size2d before = size_;
   cv::Mat levels;
-  describe(grey, at, axis, before, 0, p_.scales, levels);
+  describe(sum, at, axis, before, 0, p_.scales, levels);
   cv::Mat product, summed;
   cv::mulSpectrums(m.numerator, spectra(levels), product, cv::DFT_ROWS, false);
   cv::reduce(product, summed, 0, cv::REDUCE_SUM);
@@ -216,18 +239,30 @@ void ScaleFilter::step(const cv::Mat& grey, cv::Point2d at, Axis axis, bool lear
   int shift = best.x - mid;  // toward no move while the move leaves the limits
   while (shift != 0 && !within_limits(level_size(axis, before, mid + shift))) shift += shift > 0 ? -1 : 1;
   size_ = level_size(axis, before, mid + shift);
+  // A parabola through the peak and its neighbours places the size between
+  // levels (half a level at most either way).
+  double fraction = 0;
+  const int peak = mid + shift;
+  if (p_.sub_level && peak == best.x && peak > 0 && peak < p_.scales - 1) {
+    const float l = real[0].at<float>(peak - 1), c = real[0].at<float>(peak), r = real[0].at<float>(peak + 1);
+    const double curvature = l - 2.0 * c + r;
+    if (curvature < 0) fraction = std::clamp(0.5 * (l - r) / curvature, -0.5, 0.5);
+    const cv::Size2d between = scaled(axis, before, std::pow(p_.step, shift + fraction));
+    if (within_limits(between)) size_ = between;
+    else fraction = 0;
+  }
   if (!learn_now) return;
   // The levels about the new size: those the move keeps are the old ones
   // shifted by the move.
   cv::Mat moved;
-  if (p_.reuse_levels) {
+  if (p_.reuse_levels && fraction == 0) {
     moved.create(levels.rows, levels.cols, CV_32F);
     const int keep_from = std::max(0, -shift), keep_to = std::min(p_.scales, p_.scales - shift);
     levels.colRange(keep_from + shift, keep_to + shift).copyTo(moved.colRange(keep_from, keep_to));
-    describe(grey, at, axis, size_, 0, keep_from, moved);
-    describe(grey, at, axis, size_, keep_to, p_.scales, moved);
+    describe(sum, at, axis, size_, 0, keep_from, moved);
+    describe(sum, at, axis, size_, keep_to, p_.scales, moved);
   } else {
-    describe(grey, at, axis, size_, 0, p_.scales, moved);
+    describe(sum, at, axis, size_, 0, p_.scales, moved);
   }
   learn(m, spectra(moved), false);
 }
@@ -242,10 +277,10 @@ cv::Size2d ScaleFilter::track(const cv::Mat& frame, cv::Point2d centre, bool lea
   centre.x = std::clamp(centre.x, -reach, frame.cols + reach);
   centre.y = std::clamp(centre.y, -reach, frame.rows + reach);
   cv::Point origin;
-  const cv::Mat grey = grey_about(frame, centre, size_, origin);
+  const cv::Mat sum = integral_about(frame, centre, size_, origin);
   const cv::Point2d at = centre - cv::Point2d(origin);
-  step(grey, at, kSize, learn_now);
-  if (p_.aspect) step(grey, at, kAspect, learn_now);
+  step(sum, at, kSize, learn_now);
+  if (p_.aspect) step(sum, at, kAspect, learn_now);
   return size_;
 }
 

@@ -27,6 +27,9 @@ struct ScaleFilterParams {
   // Learning after a move, the levels the move keeps are reused, shifted;
   // false: all described afresh (the reference its test compares with).
   bool reuse_levels = true;
+  // The size placed between levels by a parabola through the response's
+  // peak and its neighbours; the learning levels are then described afresh.
+  bool sub_level = true;
 };
 
 class ScaleFilter {
@@ -63,19 +66,23 @@ class ScaleFilter {
   };
   // Level n's size about `size` along `axis`.
   cv::Size2d level_size(Axis axis, cv::Size2d size, int n) const;
-  // The grey frame about `centre` covering every level of both axes after
-  // moves of up to half the pyramid from `size`, and where it lies.
-  cv::Mat grey_about(const cv::Mat& frame, cv::Point2d centre, cv::Size2d size, cv::Point& origin) const;
+  // `size` moved by the factor f along `axis` (the size: both sides times
+  // f; the aspect: the width times sqrt(f), the height over it).
+  cv::Size2d scaled(Axis axis, cv::Size2d size, double f) const;
+  // The integral (CV_64F) of the grey frame about `centre` covering every
+  // level of both axes after moves of up to half the pyramid from `size`,
+  // the frame's edge pixels repeated beyond it, and where it lies.
+  cv::Mat integral_about(const cv::Mat& frame, cv::Point2d centre, cv::Size2d size, cv::Point& origin) const;
   // Columns [from, to) of `levels` (rows: the description's dimensions):
   // the levels about `size` along `axis`.
-  void describe(const cv::Mat& grey, cv::Point2d centre, Axis axis, cv::Size2d size, int from, int to,
+  void describe(const cv::Mat& sum, cv::Point2d centre, Axis axis, cv::Size2d size, int from, int to,
                 cv::Mat& levels) const;
   // The levels windowed and transformed along the levels.
   cv::Mat spectra(const cv::Mat& levels) const;
   // Moves `m` toward these spectra (replace: sets it).
-  void learn(Model& m, const cv::Mat& spectra, bool replace) const;
+  void learn(Model& m, const cv::Mat& spectra, bool replace);
   // One axis's step of track().
-  void step(const cv::Mat& grey, cv::Point2d at, Axis axis, bool learn_now);
+  void step(const cv::Mat& sum, cv::Point2d at, Axis axis, bool learn_now);
   bool within_limits(cv::Size2d size) const;
 
   ScaleFilterParams p_;
@@ -84,6 +91,7 @@ class ScaleFilter {
   cv::Size model_;          // the patch each level is resized to
   std::vector<double> level_factors_, window_;
   cv::Mat wanted_;          // the desired response's spectrum, 1 x levels, complex
+  cv::Mat wanted_rows_;         // wanted_ repeated to the description's rows (built by the first learn())
   Model models_[2];
 };
 
@@ -92,5 +100,16 @@ class ScaleFilter {
 // four 2x2-cell blocks around it and clipped at 0.2 (Dalal and Triggs), as
 // one row of (rows/cell) x (cols/cell) x 36 floats. Exposed for its test.
 cv::Mat gradient_histograms(const cv::Mat& grey, int cell);
+
+// The 8-bit patch of `size` centred at `centre` (both exact, not rounded to
+// whole pixels) brought to `out` by area sampling: each output pixel is the
+// mean of the grey image over its footprint, read from the image's integral
+// `sum` (cv::integral, CV_64F); a footprint's part beyond the image adds
+// nothing (the filter's integrals cover every level, the frame's edge
+// repeated, so no level reaches there). Rounding the crop to whole pixels instead would make neighbouring
+// levels of a small target one crop (levels 2% apart differ by under a pixel
+// at 20 px) and the choice among them hang on the centre's rounding.
+// Exposed for its test.
+cv::Mat area_sampled_patch(const cv::Mat& sum, cv::Point2d centre, cv::Size2d size, cv::Size out);
 
 }  // namespace ilnet::track
