@@ -48,7 +48,8 @@ cv::Mat texture(cv::Size size, int blobs, std::uint64_t seed) {
 }
 
 // A plain reference for area_sampled_patch: each output pixel weighs every
-// source pixel by the area its footprint covers of it.
+// pixel of the image, its edge pixels repeated beyond it, by the area its
+// footprint covers of it.
 cv::Mat area_sampled_reference(const cv::Mat& grey, cv::Point2d centre, cv::Size2d size, cv::Size out) {
   cv::Mat ref(out, CV_64F, cv::Scalar(0));
   const double pw = size.width / out.width, ph = size.height / out.height;
@@ -56,11 +57,12 @@ cv::Mat area_sampled_reference(const cv::Mat& grey, cv::Point2d centre, cv::Size
     for (int i = 0; i < out.width; ++i) {
       const double x0 = centre.x - size.width / 2 + i * pw, y0 = centre.y - size.height / 2 + j * ph;
       double total = 0;
-      for (int y = std::max(0, int(std::floor(y0))); y < std::min(grey.rows, int(std::ceil(y0 + ph))); ++y)
-        for (int x = std::max(0, int(std::floor(x0))); x < std::min(grey.cols, int(std::ceil(x0 + pw))); ++x) {
+      for (int y = int(std::floor(y0)); y < int(std::ceil(y0 + ph)); ++y)
+        for (int x = int(std::floor(x0)); x < int(std::ceil(x0 + pw)); ++x) {
           const double cover_x = std::min(x + 1.0, x0 + pw) - std::max(double(x), x0);
           const double cover_y = std::min(y + 1.0, y0 + ph) - std::max(double(y), y0);
-          if (cover_x > 0 && cover_y > 0) total += cover_x * cover_y * grey.at<uchar>(y, x);
+          const uchar v = grey.at<uchar>(std::clamp(y, 0, grey.rows - 1), std::clamp(x, 0, grey.cols - 1));
+          if (cover_x > 0 && cover_y > 0) total += cover_x * cover_y * v;
         }
       ref.at<double>(j, i) = total / (pw * ph);
     }
@@ -104,19 +106,21 @@ TEST(GradientHistograms, RejectsBadPatches) {
 }
 
 // Area sampling against the plain reference on seeded random images, at
-// fractional centres and sizes that shrink, keep and enlarge the patch.
+// fractional centres and sizes that shrink, keep and enlarge the patch,
+// inside the image, across its edges and wholly beyond them.
 TEST(AreaSampledPatch, MatchesThePlainReference) {
   std::mt19937_64 rng(31);
   std::uniform_real_distribution<double> unit(0, 1);
-  for (int trial = 0; trial < 40; ++trial) {
-    cv::Mat grey(37 + trial % 5, 45 + trial % 7, CV_8U);
+  for (int trial = 0; trial < 60; ++trial) {
+    cv::Mat grey(trial == 0 ? 1 : 37 + trial % 5, trial == 0 ? 1 : 45 + trial % 7, CV_8U);  // and one pixel
     cv::randu(grey, 0, 256);
     cv::Mat sum;
     cv::integral(grey, sum, CV_64F);
     const cv::Size out(4 + trial % 9, 3 + trial % 6);
     const cv::Size2d size(2 + 28 * unit(rng), 2 + 22 * unit(rng));  // 0.1x to 7x the output's side
-    const cv::Point2d centre(size.width / 2 + unit(rng) * (grey.cols - size.width),
-                             size.height / 2 + unit(rng) * (grey.rows - size.height));
+    // Centres from a patch's width beyond the left edge to beyond the right.
+    const cv::Point2d centre(-size.width + unit(rng) * (grey.cols + 2 * size.width),
+                             -size.height + unit(rng) * (grey.rows + 2 * size.height));
     const cv::Mat got = area_sampled_patch(sum, centre, size, out);
     const cv::Mat want = area_sampled_reference(grey, centre, size, out);
     ASSERT_EQ(got.type(), CV_8U);

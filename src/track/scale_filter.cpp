@@ -26,20 +26,26 @@ void check_frame(const cv::Mat& frame) {
 cv::Mat area_sampled_patch(const cv::Mat& sum, cv::Point2d centre, cv::Size2d size, cv::Size out) {
   const double left = centre.x - size.width / 2, top = centre.y - size.height / 2;
   const double pixel_w = size.width / out.width, pixel_h = size.height / out.height;
-  auto clamped = [](double v, int n) { return std::clamp(v, 0.0, double(n - 1)); };
-  std::vector<double> xs(out.width + 1), ys(out.height + 1);
-  for (int i = 0; i <= out.width; ++i) xs[i] = clamped(left + i * pixel_w, sum.cols);
-  for (int j = 0; j <= out.height; ++j) ys[j] = clamped(top + j * pixel_h, sum.rows);
-  // The integral is bilinear within each pixel: it is read exactly there.
+  // The integral is bilinear within each pixel, so it is read exactly
+  // there; beyond the image, the edge pixels' bilinear pieces continued are
+  // the integral of those pixels repeated.
+  auto cell = [](double v, int n, double& fraction) {
+    const int i = std::clamp(int(std::floor(v)), 0, n - 2);
+    fraction = v - i;
+    return i;
+  };
+  std::vector<int> xs(out.width + 1);
+  std::vector<double> fxs(out.width + 1);
+  for (int i = 0; i <= out.width; ++i) xs[i] = cell(left + i * pixel_w, sum.cols, fxs[i]);
   cv::Mat corners(out.height + 1, out.width + 1, CV_64F);
   for (int j = 0; j <= out.height; ++j) {
-    const int y = std::min(int(ys[j]), sum.rows - 2);
-    const double fy = ys[j] - y;
+    double fy;
+    const int y = cell(top + j * pixel_h, sum.rows, fy);
     const double *r0 = sum.ptr<double>(y), *r1 = sum.ptr<double>(y + 1);
     double* c = corners.ptr<double>(j);
     for (int i = 0; i <= out.width; ++i) {
-      const int x = std::min(int(xs[i]), sum.cols - 2);
-      const double fx = xs[i] - x;
+      const int x = xs[i];
+      const double fx = fxs[i];
       c[i] = (1 - fy) * ((1 - fx) * r0[x] + fx * r0[x + 1]) + fy * ((1 - fx) * r1[x] + fx * r1[x + 1]);
     }
   }
@@ -130,24 +136,15 @@ cv::Mat ScaleFilter::integral_about(const cv::Mat& frame, cv::Point2d centre, cv
   const double w = size.width * f + 4, h = size.height * f + 4;
   const cv::Rect want(int(std::floor(centre.x - w / 2)), int(std::floor(centre.y - h / 2)), int(std::ceil(w)),
                       int(std::ceil(h)));
-  const cv::Rect inside = want & cv::Rect(0, 0, frame.cols, frame.rows);
-  cv::Mat grey;
-  if (inside.area() == 0) {  // wholly outside: the nearest pixel stands for all
+  // Only the part within the frame: area_sampled_patch() repeats its edge.
+  cv::Rect region = want & cv::Rect(0, 0, frame.cols, frame.rows);
+  if (region.area() == 0) {  // wholly outside: the nearest pixel stands for all
     const int x = std::clamp(int(centre.x), 0, frame.cols - 1), y = std::clamp(int(centre.y), 0, frame.rows - 1);
-    const cv::Mat nearest = frame(cv::Rect(x, y, 1, 1));
-    cv::Mat one;
-    if (frame.channels() == 1) one = nearest;
-    else cv::cvtColor(nearest, one, cv::COLOR_BGR2GRAY);
-    grey = cv::Mat(want.size(), CV_8U, cv::Scalar(one.at<uchar>(0, 0)));
-  } else {
-    cv::Mat part;
-    if (frame.channels() == 1) part = frame(inside);
-    else cv::cvtColor(frame(inside), part, cv::COLOR_BGR2GRAY);
-    cv::copyMakeBorder(part, grey, inside.y - want.y, want.br().y - inside.br().y, inside.x - want.x,
-                       want.br().x - inside.br().x, cv::BORDER_REPLICATE);
+    region = cv::Rect(x, y, 1, 1);
   }
-  origin = want.tl();
-  cv::Mat sum;
+  origin = region.tl();
+  cv::Mat grey = frame(region), sum;
+  if (frame.channels() != 1) cv::cvtColor(frame(region), grey, cv::COLOR_BGR2GRAY);
   cv::integral(grey, sum, CV_64F);
   return sum;
 }

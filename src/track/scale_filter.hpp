@@ -70,8 +70,8 @@ class ScaleFilter {
   // f; the aspect: the width times sqrt(f), the height over it).
   cv::Size2d scaled(Axis axis, cv::Size2d size, double f) const;
   // The integral (CV_64F) of the grey frame about `centre` covering every
-  // level of both axes after moves of up to half the pyramid from `size`,
-  // the frame's edge pixels repeated beyond it, and where it lies.
+  // level of both axes after moves of up to half the pyramid from `size`
+  // (its part within the frame), and where it lies.
   cv::Mat integral_about(const cv::Mat& frame, cv::Point2d centre, cv::Size2d size, cv::Point& origin) const;
   // Columns [from, to) of `levels` (rows: the description's dimensions):
   // the levels about `size` along `axis`.
@@ -104,12 +104,11 @@ cv::Mat gradient_histograms(const cv::Mat& grey, int cell);
 // The 8-bit patch of `size` centred at `centre` (both exact, not rounded to
 // whole pixels) brought to `out` by area sampling: each output pixel is the
 // mean of the grey image over its footprint, read from the image's integral
-// `sum` (cv::integral, CV_64F); a footprint's part beyond the image adds
-// nothing (the filter's integrals cover every level, the frame's edge
-// repeated, so no level reaches there). Rounding the crop to whole pixels instead would make neighbouring
-// levels of a small target one crop (levels 2% apart differ by under a pixel
-// at 20 px) and the choice among them hang on the centre's rounding.
-// Exposed for its test.
+// `sum` (cv::integral, CV_64F, of an image of at least 1 x 1 pixels), the
+// image's edge pixels repeated beyond it. Rounding the crop to whole pixels
+// instead would make neighbouring levels of a small target one crop
+// (levels 2% apart differ by under a pixel at 20 px) and the choice among
+// them hang on the centre's rounding. Exposed for its test.
 cv::Mat area_sampled_patch(const cv::Mat& sum, cv::Point2d centre, cv::Size2d size, cv::Size out);
 
 }  // namespace ilnet::track
