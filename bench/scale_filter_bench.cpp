@@ -11,6 +11,7 @@
 //
 // --shift D moves every centre given by D pixels right and down: how much
 // the filter's path hangs on its centre's last pixel.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -44,7 +45,11 @@ SizeErrors run_sequence(const Sequence& seq, const track::ScaleFilterParams& par
     const bool valid = truth.valid() && !(i < seq.absent.size() && seq.absent[i]);
     if (i == 0) {
       if (!valid) throw Error(seq.name + ": the first frame has no valid ground truth");
-      filter.init(frame, truth);
+      try {
+        filter.init(frame, truth);
+      } catch (const Error& e) {
+        throw Error(seq.name + ": " + e.what());
+      }
       first = last = truth;
       continue;
     }
@@ -67,15 +72,30 @@ double number(const std::string& option, const char* text) {
   return v;
 }
 
+int whole_number(const std::string& option, const char* text, int lo, int hi) {
+  char* end = nullptr;
+  const long v = std::strtol(text, &end, 10);
+  if (end == text || *end != '\0' || v < lo || v > hi)
+    throw Error(option + ": needs a whole number from " + std::to_string(lo) + " to " + std::to_string(hi) + ": " +
+                text);
+  return int(v);
+}
+
+const char* const kUsage =
+    "usage: %s DATASET [--model-area N] [--rate R] [--step S] [--scales N] [--sub-level 0|1] [--shift D] "
+    "[--sequences A,B]\n";
+
 }  // namespace
 
 int main(int argc, char** argv) try {
-  if (argc < 2 || std::string(argv[1]) == "--help") {
-    std::fprintf(stderr,
-                 "usage: %s DATASET [--model-area N] [--rate R] [--step S] [--scales N] [--sub-level 0|1] [--shift D] "
-                 "[--sequences A,B]\n",
-                 argv[0]);
-    return argc < 2 ? 2 : 0;
+  for (int i = 1; i < argc; ++i)
+    if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") {
+      std::printf(kUsage, argv[0]);
+      return 0;
+    }
+  if (argc < 2 || argv[1][0] == '-') {
+    std::fprintf(stderr, kUsage, argv[0]);
+    return 2;
   }
   track::ScaleFilterParams params;
   std::vector<std::string> only;
@@ -84,22 +104,23 @@ int main(int argc, char** argv) try {
     const std::string option = argv[i];
     if (i + 1 >= argc) throw Error(option + ": needs a value");
     const char* value = argv[i + 1];
-    if (option == "--model-area") params.max_model_area = int(number(option, value));
+    if (option == "--model-area") params.max_model_area = whole_number(option, value, 16, 1 << 20);
     else if (option == "--rate") params.learning_rate = number(option, value);
     else if (option == "--step") params.step = number(option, value);
-    else if (option == "--scales") params.scales = int(number(option, value));
-    else if (option == "--sub-level") params.sub_level = number(option, value) != 0;
+    else if (option == "--scales") params.scales = whole_number(option, value, 3, 255);
+    else if (option == "--sub-level") params.sub_level = whole_number(option, value, 0, 1) == 1;
     else if (option == "--shift") shift = number(option, value);
     else if (option == "--sequences") {
-      std::string list = value;
+      const std::string list = value;
       for (std::size_t at = 0; at <= list.size();) {
         const std::size_t comma = std::min(list.find(',', at), list.size());
-        if (comma > at) only.push_back(list.substr(at, comma - at));
+        if (comma == at) throw Error("--sequences: an empty name in \"" + list + "\"");
+        only.push_back(list.substr(at, comma - at));
         at = comma + 1;
       }
     } else throw Error("unknown option " + option);
   }
-  if (params.max_model_area < 16) throw Error("--model-area: at least 16 pixels");
+  track::ScaleFilter check(params);  // the parameters' errors before the dataset is read
   const std::vector<Sequence> seqs = load_dataset(argv[1], only);
   std::printf("Scale filter alone, given the truth's centres (moved by %.2f px): scales %d, step %.3f, rate %.3f, "
               "model area %d, sub-level %s\n\n",
@@ -108,16 +129,20 @@ int main(int argc, char** argv) try {
   std::printf("| sequence | frames | mean \\|log size error\\| | mean signed | worst | first size kept |\n");
   std::printf("|---|---|---|---|---|---|\n");
   double sum_abs = 0, sum_kept = 0;
+  int measured = 0;
   for (const Sequence& seq : seqs) {
     const SizeErrors e = run_sequence(seq, params, shift);
+    if (e.frames == 0) {  // no truth after the first frame (a test split): not in the mean
+      std::printf("| %s | 0 | - | - | - | - |\n", seq.name.c_str());
+      continue;
+    }
     std::printf("| %s | %d | %.3f | %+.3f | %.3f | %.3f |\n", seq.name.c_str(), e.frames, e.mean_abs, e.mean_signed,
                 e.worst, e.kept_first);
     std::fflush(stdout);
-    sum_abs += e.mean_abs, sum_kept += e.kept_first;
+    sum_abs += e.mean_abs, sum_kept += e.kept_first, ++measured;
   }
-  if (!seqs.empty())
-    std::printf("| mean | %zu sequences | %.4f | | | %.4f |\n", seqs.size(), sum_abs / seqs.size(),
-                sum_kept / seqs.size());
+  if (measured > 0)
+    std::printf("| mean | %d sequences | %.4f | | | %.4f |\n", measured, sum_abs / measured, sum_kept / measured);
   return 0;
 } catch (const std::exception& e) {
   std::fprintf(stderr, "ilnet_scale_filter_bench: error: %s\n", e.what());

@@ -24,6 +24,11 @@ void check_frame(const cv::Mat& frame) {
 }  // namespace
 
 cv::Mat area_sampled_patch(const cv::Mat& sum, cv::Point2d centre, cv::Size2d size, cv::Size out) {
+  if (sum.type() != CV_64F || sum.rows < 2 || sum.cols < 2 || out.width < 1 || out.height < 1 ||
+      !(size.width > 0) || !(size.height > 0) || !std::isfinite(size.width) || !std::isfinite(size.height) ||
+      !std::isfinite(centre.x) || !std::isfinite(centre.y))
+    throw Error("area_sampled_patch: needs a CV_64F integral of at least 1 x 1 pixels, a finite centre, a finite "
+                "positive size and a positive output size");
   const double left = centre.x - size.width / 2, top = centre.y - size.height / 2;
   const double pixel_w = size.width / out.width, pixel_h = size.height / out.height;
   // The integral is bilinear within each pixel, so it is read exactly
@@ -105,8 +110,15 @@ cv::Mat gradient_histograms(const cv::Mat& grey, int cell) {
 }
 
 ScaleFilter::ScaleFilter(const ScaleFilterParams& p) : p_(p) {
-  if (p_.scales < 3 || p_.scales % 2 == 0) throw Error("scale filter: scales must be odd and at least 3");
-  if (!(p_.step > 1.0)) throw Error("scale filter: step must exceed 1");
+  if (p_.scales < 3 || p_.scales % 2 == 0 || p_.scales > 255)
+    throw Error("scale filter: scales must be odd, from 3 to 255");
+  // The largest level's reach (a^(2 mid), integral_about()) stays a few
+  // times the box, which keeps the pixel arithmetic small.
+  if (!(p_.step > 1.0) || !(std::pow(p_.step, p_.scales - 1) <= 4.0))
+    throw Error("scale filter: step must exceed 1, and step^(scales - 1) be at most 4");
+  if (!(p_.learning_rate >= 0 && p_.learning_rate <= 1)) throw Error("scale filter: learning rate must be in [0, 1]");
+  if (!(p_.lambda > 0) || !(p_.sigma_factor > 0)) throw Error("scale filter: lambda and sigma factor must be positive");
+  if (p_.max_model_area < 16) throw Error("scale filter: the model area must be at least 16 pixels");
   const int mid = p_.scales / 2;
   const double sigma = std::sqrt(double(p_.scales)) * p_.sigma_factor;
   cv::Mat wanted(1, p_.scales, CV_32F);
@@ -136,12 +148,16 @@ cv::Mat ScaleFilter::integral_about(const cv::Mat& frame, cv::Point2d centre, cv
   const double w = size.width * f + 4, h = size.height * f + 4;
   const cv::Rect want(int(std::floor(centre.x - w / 2)), int(std::floor(centre.y - h / 2)), int(std::ceil(w)),
                       int(std::ceil(h)));
-  // Only the part within the frame: area_sampled_patch() repeats its edge.
-  cv::Rect region = want & cv::Rect(0, 0, frame.cols, frame.rows);
-  if (region.area() == 0) {  // wholly outside: the nearest pixel stands for all
-    const int x = std::clamp(int(centre.x), 0, frame.cols - 1), y = std::clamp(int(centre.y), 0, frame.rows - 1);
-    region = cv::Rect(x, y, 1, 1);
-  }
+  // Only the part within the frame, at least its nearest row or column of
+  // pixels where the levels lie wholly beyond it on a side:
+  // area_sampled_patch() repeats the part's edge.
+  auto span = [](int from, int to, int n) {
+    const int lo = std::clamp(from, 0, n - 1);
+    return std::make_pair(lo, std::clamp(to, lo + 1, n));
+  };
+  const auto [x0, x1] = span(want.x, want.br().x, frame.cols);
+  const auto [y0, y1] = span(want.y, want.br().y, frame.rows);
+  const cv::Rect region(x0, y0, x1 - x0, y1 - y0);
   origin = region.tl();
   cv::Mat grey = frame(region), sum;
   if (frame.channels() != 1) cv::cvtColor(frame(region), grey, cv::COLOR_BGR2GRAY);
@@ -166,9 +182,8 @@ cv::Mat ScaleFilter::spectra(const cv::Mat& levels) const {
   return out;
 }
 
-void ScaleFilter::learn(Model& m, const cv::Mat& f, bool replace) {
+void ScaleFilter::learn(Model& m, const cv::Mat& f, bool replace) const {
   cv::Mat num, power, den;
-  if (wanted_rows_.rows != f.rows) wanted_rows_ = cv::repeat(wanted_, f.rows, 1);  // once: the rows are fixed
   cv::mulSpectrums(wanted_rows_, f, num, cv::DFT_ROWS, true);
   cv::mulSpectrums(f, f, power, cv::DFT_ROWS, true);
   cv::reduce(power, den, 0, cv::REDUCE_SUM);
@@ -206,6 +221,7 @@ void ScaleFilter::init(const cv::Mat& frame, const Box& box) {
     if (axis == kAspect && !p_.aspect) break;
     cv::Mat levels;
     describe(sum, centre - cv::Point2d(origin), axis, size_, 0, p_.scales, levels);
+    wanted_rows_ = cv::repeat(wanted_, levels.rows, 1);  // the description's rows are fixed from here
     learn(models_[axis], spectra(levels), true);
   }
 }

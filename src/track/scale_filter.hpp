@@ -1,8 +1,8 @@
 #pragma once
 // A discriminative scale-space filter (DSST, Danelljan et al., BMVC 2014): a
 // one-dimensional correlation filter over a pyramid of patches centred on
-// the target, each of the target's shape times a^n, resized to one small
-// size and described by gradient histograms. It learns online which
+// the target, each of the target's shape times a^n, area-sampled to one
+// small size and described by gradient histograms. It learns online which
 // scale's description looks like the target's, so it estimates the target's
 // size from how the target's appearance changes with scale, not from the
 // object head's scores (which rank sizes within a few percent nearly alike).
@@ -19,22 +19,32 @@ struct ScaleFilterParams {
   double sigma_factor = 0.25;    // the desired response's width: sqrt(scales) x this, in levels
   double learning_rate = 0.025;  // of the running numerator and denominator
   double lambda = 0.01;          // ridge term of the filter
-  int max_model_area = 512;      // pixels of the patch each level is resized to
+  int max_model_area = 512;      // pixels of the patch each level is sampled to
   double min_size = 5.0;         // pixels: no move takes the smaller side below this (or the first box's)
   // A second filter of the same kind over aspects: levels whose width is
   // times a^(n/2) and height times a^(-n/2), run after the size's.
   bool aspect = false;
-  // Learning after a move, the levels the move keeps are reused, shifted;
-  // false: all described afresh (the reference its test compares with).
+  // Learning after a move of whole levels, the levels the move keeps are
+  // reused, shifted; false: all described afresh (the reference its test
+  // compares with).
   bool reuse_levels = true;
   // The size placed between levels by a parabola through the response's
-  // peak and its neighbours; the learning levels are then described afresh.
+  // peak and its neighbours. After such a move (most frames) the learning
+  // levels are described afresh: about 1 ms more a learning frame.
   bool sub_level = true;
 };
 
 class ScaleFilter {
  public:
+  // Throws Error unless scales is odd, 3-255, step > 1 with step^(scales-1)
+  // <= 4, the learning rate in [0, 1], lambda and sigma_factor positive and
+  // the model area at least 16 pixels.
   explicit ScaleFilter(const ScaleFilterParams& p = {});
+  // Not copied: a copy's learning would write into the other's models.
+  ScaleFilter(const ScaleFilter&) = delete;
+  ScaleFilter& operator=(const ScaleFilter&) = delete;
+  ScaleFilter(ScaleFilter&&) = default;
+  ScaleFilter& operator=(ScaleFilter&&) = default;
 
   // Requires a non-empty 8-bit 1- or 3-channel frame and a box of positive
   // size centred in it, its sides at most twice the frame's (else throws
@@ -46,8 +56,11 @@ class ScaleFilter {
   // current size times a^n (then, with params.aspect, among that size's
   // aspects times a^n), becomes the current size; with `learn`, each model
   // then moves toward the description at `centre` at the new size. A move
-  // is taken only where a level matches strictly better than the current
-  // size, and is shortened while it would take the smaller side below
+  // of whole levels is taken only where a level matches strictly better
+  // than the current size; with params.sub_level the size then moves by up
+  // to half a level more toward the better neighbour of the peak (none on
+  // a flat response). A move is shortened while it would take the smaller
+  // side below
   // min(min_size, the first box's) or a side beyond max(the frame's, the
   // first box's). Requires initialised() and a finite centre (else throws
   // Error); a centre far outside the frame is moved in to where the
@@ -80,7 +93,7 @@ class ScaleFilter {
   // The levels windowed and transformed along the levels.
   cv::Mat spectra(const cv::Mat& levels) const;
   // Moves `m` toward these spectra (replace: sets it).
-  void learn(Model& m, const cv::Mat& spectra, bool replace);
+  void learn(Model& m, const cv::Mat& spectra, bool replace) const;
   // One axis's step of track().
   void step(const cv::Mat& sum, cv::Point2d at, Axis axis, bool learn_now);
   bool within_limits(cv::Size2d size) const;
@@ -88,10 +101,10 @@ class ScaleFilter {
   ScaleFilterParams p_;
   cv::Size2d base_, size_;  // the first box's size, the current one
   cv::Size frame_size_;
-  cv::Size model_;          // the patch each level is resized to
+  cv::Size model_;          // the patch each level is sampled to
   std::vector<double> level_factors_, window_;
   cv::Mat wanted_;          // the desired response's spectrum, 1 x levels, complex
-  cv::Mat wanted_rows_;         // wanted_ repeated to the description's rows (built by the first learn())
+  cv::Mat wanted_rows_;     // wanted_ repeated to the description's rows (built by init())
   Model models_[2];
 };
 
