@@ -30,7 +30,7 @@ struct ScaleFilterParams {
   bool reuse_levels = true;
   // The size placed between levels by a parabola through the response's
   // peak and its neighbours. After such a move (most frames) the learning
-  // levels are described afresh: about 1 ms more a learning frame.
+  // levels are described afresh: up to about 1 ms more a learning frame.
   bool sub_level = true;
 };
 
