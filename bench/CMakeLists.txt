@@ -7,4 +7,4 @@ target_link_libraries(ilnet_bench PRIVATE ilnet ilnet_eval ilnet_testing OpenMP:
 # from the tracker's).
 add_executable(ilnet_scale_filter_bench scale_filter_bench.cpp)
 target_include_directories(ilnet_scale_filter_bench PRIVATE ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(ilnet_scale_filter_bench PRIVATE ilnet ${OpenCV_LIBS})
+target_link_libraries(ilnet_scale_filter_bench PRIVATE ilnet CLI11::CLI11 ${OpenCV_LIBS})

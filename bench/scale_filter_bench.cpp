@@ -11,10 +11,10 @@
 //
 // --shift D moves every centre given by D pixels right and down: how much
 // the filter's path hangs on its centre's last pixel.
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <exception>
 #include <string>
 #include <vector>
@@ -65,63 +65,31 @@ SizeErrors run_sequence(const Sequence& seq, const track::ScaleFilterParams& par
   return e;
 }
 
-double number(const std::string& option, const char* text) {
-  char* end = nullptr;
-  const double v = std::strtod(text, &end);
-  if (end == text || *end != '\0' || !std::isfinite(v)) throw Error(option + ": not a number: " + text);
-  return v;
-}
-
-int whole_number(const std::string& option, const char* text, int lo, int hi) {
-  char* end = nullptr;
-  const long v = std::strtol(text, &end, 10);
-  if (end == text || *end != '\0' || v < lo || v > hi)
-    throw Error(option + ": needs a whole number from " + std::to_string(lo) + " to " + std::to_string(hi) + ": " +
-                text);
-  return int(v);
-}
-
-const char* const kUsage =
-    "usage: %s DATASET [--model-area N] [--rate R] [--step S] [--scales N] [--sub-level 0|1] [--shift D] "
-    "[--sequences A,B]\n";
-
 }  // namespace
 
 int main(int argc, char** argv) try {
-  for (int i = 1; i < argc; ++i)
-    if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") {
-      std::printf(kUsage, argv[0]);
-      return 0;
-    }
-  if (argc < 2 || argv[1][0] == '-') {
-    std::fprintf(stderr, kUsage, argv[0]);
-    return 2;
-  }
+  CLI::App app{"The scale filter alone, given the truth's centres: its size error per sequence"};
   track::ScaleFilterParams params;
+  std::string dataset;
   std::vector<std::string> only;
   double shift = 0;
-  for (int i = 2; i < argc; i += 2) {
-    const std::string option = argv[i];
-    if (i + 1 >= argc) throw Error(option + ": needs a value");
-    const char* value = argv[i + 1];
-    if (option == "--model-area") params.max_model_area = whole_number(option, value, 16, 1 << 20);
-    else if (option == "--rate") params.learning_rate = number(option, value);
-    else if (option == "--step") params.step = number(option, value);
-    else if (option == "--scales") params.scales = whole_number(option, value, 3, 255);
-    else if (option == "--sub-level") params.sub_level = whole_number(option, value, 0, 1) == 1;
-    else if (option == "--shift") shift = number(option, value);
-    else if (option == "--sequences") {
-      const std::string list = value;
-      for (std::size_t at = 0; at <= list.size();) {
-        const std::size_t comma = std::min(list.find(',', at), list.size());
-        if (comma == at) throw Error("--sequences: an empty name in \"" + list + "\"");
-        only.push_back(list.substr(at, comma - at));
-        at = comma + 1;
-      }
-    } else throw Error("unknown option " + option);
-  }
+  app.add_option("DATASET", dataset, "A dataset folder (any layout the library reads)")->required();
+  app.add_option("--model-area", params.max_model_area, "Pixels of the patch each level is sampled to")
+      ->check(CLI::Range(16, 1 << 20));
+  app.add_option("--rate", params.learning_rate, "The filter's learning rate")->check(CLI::Range(0.0, 1.0));
+  app.add_option("--step", params.step, "One level's size factor");
+  app.add_option("--scales", params.scales, "The pyramid's levels (odd)")->check(CLI::Range(3, 255));
+  int sub_level = params.sub_level;
+  app.add_option("--sub-level", sub_level, "The size placed between levels (0 or 1)")->check(CLI::Range(0, 1));
+  app.add_option("--shift", shift, "Pixels every given centre is moved right and down")
+      ->check(CLI::Range(-1e6, 1e6));
+  app.add_option("--sequences", only, "Only these sequences (comma-separated)")->delimiter(',');
+  CLI11_PARSE(app, argc, argv);
+  params.sub_level = sub_level == 1;
+  for (const std::string& name : only)
+    if (name.empty()) throw Error("--sequences: an empty name");
   track::ScaleFilter check(params);  // the parameters' errors before the dataset is read
-  const std::vector<Sequence> seqs = load_dataset(argv[1], only);
+  const std::vector<Sequence> seqs = load_dataset(dataset, only);
   std::printf("Scale filter alone, given the truth's centres (moved by %.2f px): scales %d, step %.3f, rate %.3f, "
               "model area %d, sub-level %s\n\n",
               shift, params.scales, params.step, params.learning_rate, params.max_model_area,

@@ -145,7 +145,7 @@ cv::Mat ScaleFilter::integral_about(const cv::Mat& frame, cv::Point2d centre, cv
   // A move of the size (up to a^mid) and then of the aspect (up to a^(mid/2)
   // a side), each level up to as far again: a^(2 mid) covers all.
   const double f = level_factors_.back() * level_factors_.back();
-  const double w = size.width * f + 4, h = size.height * f + 4;
+  const double w = size.width * f + 4, h = size.height * f + 4;  // and two pixels' margin a side
   const cv::Rect want(int(std::floor(centre.x - w / 2)), int(std::floor(centre.y - h / 2)), int(std::ceil(w)),
                       int(std::ceil(h)));
   // Only the part within the frame, at least its nearest row or column of

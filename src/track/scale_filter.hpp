@@ -60,11 +60,10 @@ class ScaleFilter {
   // than the current size; with params.sub_level the size then moves by up
   // to half a level more toward the better neighbour of the peak (none on
   // a flat response). A move is shortened while it would take the smaller
-  // side below
-  // min(min_size, the first box's) or a side beyond max(the frame's, the
-  // first box's). Requires initialised() and a finite centre (else throws
-  // Error); a centre far outside the frame is moved in to where the
-  // patches are the same edge pixels.
+  // side below min(min_size, the first box's) or a side beyond max(the
+  // frame's, the first box's). Requires initialised() and a finite centre
+  // (else throws Error); a centre far outside the frame is moved in to
+  // where the patches are the same edge pixels.
   cv::Size2d track(const cv::Mat& frame, cv::Point2d centre, bool learn);
 
   cv::Size2d size() const { return size_; }
