@@ -91,6 +91,7 @@ add_library(ilnet SHARED
   src/eval/otb_eval.cpp
   src/nn/graph.cpp
   src/nn/engine.cpp
+  src/nn/channel_means.cpp
   src/nn/graph_backbone.cpp
   src/nn/vggm.cpp
   src/nn/import_matconvnet.cpp

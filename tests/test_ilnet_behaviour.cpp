@@ -343,11 +343,12 @@ TEST(CnnTrackers, IlnetCoarseFallbackRunsTheFineStepOnlyWithoutObjectCandidates)
 }
 
 // coarse_fallback, on Bird1 (skipped without ../shared): the flapping
-// bird's frames 2 and 3 leave every coarse grid candidate below 0.5 while
-// the fine step finds the bird. With the fallback (the default, 5) both
-// frames are located and move the box, so the first starts no loss (else
-// the second would run without the fallback and be lost); without it (0)
-// frame 2 is lost and keeps the first frame's box.
+// bird's frame 2 leaves every coarse grid candidate below 0.5 while the
+// fine step finds the bird. With the fallback (the default, 5) the frame is
+// located and moves the box; without it (0) it is lost and keeps the first
+// frame's box. (Frame 3 was such a frame too until the engine's global
+// average pool summed in double: the last bits moved, and the fine step
+// now finds nothing above 0.5 there either; the bird is re-acquired later.)
 TEST(CnnTrackers, IlnetFallbackKeepsBird1sFramesWithoutCoarseCandidates) {
   ILNET_REQUIRE_SHARED();
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
@@ -370,19 +371,16 @@ TEST(CnnTrackers, IlnetFallbackKeepsBird1sFramesWithoutCoarseCandidates) {
     cv::Mat frame;
     frames->next(frame);
     t->init(frame, seq.groundtruth[0]);
-    Box last = seq.groundtruth[0];
-    for (int i = 2; i <= (on ? 3 : 2); ++i) {
-      ASSERT_TRUE(frames->next(frame));
-      const TrackResult r = t->update(frame);
-      const auto maps = t->diagnostics()->score_maps();
-      const auto coarse = best_of(maps, "coarse");
-      ASSERT_TRUE(coarse) << "frame " << i << ": no coarse map";
-      ASSERT_LE(*coarse, 0.5) << "frame " << i << " has a coarse object candidate: nothing to test";
-      EXPECT_EQ(r.located, on) << "frame " << i << ", coarse_fallback " << fallback;
-      EXPECT_EQ(best_of(maps, "fine").value_or(0.0) > 0.5, on) << "frame " << i << ", coarse_fallback " << fallback;
-      if (on) EXPECT_FALSE(r.box == last) << "frame " << i << ": the box did not follow the fine step";
-      else EXPECT_EQ(r.box, last) << "frame " << i << ": a lost frame keeps the box";
-      last = r.box;
-    }
+    const Box last = seq.groundtruth[0];
+    ASSERT_TRUE(frames->next(frame));
+    const TrackResult r = t->update(frame);
+    const auto maps = t->diagnostics()->score_maps();
+    const auto coarse = best_of(maps, "coarse");
+    ASSERT_TRUE(coarse) << "no coarse map";
+    ASSERT_LE(*coarse, 0.5) << "frame 2 has a coarse object candidate: nothing to test";
+    EXPECT_EQ(r.located, on) << "coarse_fallback " << fallback;
+    EXPECT_EQ(best_of(maps, "fine").value_or(0.0) > 0.5, on) << "coarse_fallback " << fallback;
+    if (on) EXPECT_FALSE(r.box == last) << "the box did not follow the fine step";
+    else EXPECT_EQ(r.box, last) << "a lost frame keeps the box";
   }
 }

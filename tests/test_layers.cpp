@@ -6,6 +6,7 @@
 
 #include <omp.h>
 
+#include "nn/channel_means.hpp"
 #include "nn/engine.hpp"
 #include "nn/graph_backbone.hpp"
 #include "nn/reference.hpp"
@@ -156,6 +157,28 @@ TEST(ElementwiseLayers, ActivationsAffineAddMulMatchReference) {
     g.add_softmax("softmax", g.add_global_avg_pool("mean", g.add_input("in", 5)));
     expect_engine_matches_reference(g, random_tensor({3, 2, 2, 5}, 9, -5.f, 5.f));
   }
+}
+
+// The engine's own global average pool against the reference's, bit for
+// bit, over a table of shapes (channel counts below, at and across the
+// kernel's 64-channel blocks; maps below and above its parallel threshold),
+// with a team of 1 and of 2.
+TEST(GlobalAvgPoolKernel, MatchesTheReferenceBitForBitForAnyTeam) {
+  const Shape shapes[] = {{1, 1, 1, 1},   {1, 3, 5, 7},    {2, 4, 4, 64},   {3, 9, 9, 65},
+                          {1, 38, 38, 96}, {2, 19, 19, 528}, {8, 7, 7, 384}, {1, 62, 62, 130}};
+  const int team = omp_get_max_threads();
+  unsigned seed = 20;
+  for (const Shape& s : shapes) {
+    const Tensor x = random_tensor(s, ++seed, -4.f, 12.f);
+    const Tensor want = reference::global_avg_pool(x);
+    for (int threads : {1, 2}) {
+      omp_set_num_threads(threads);
+      std::vector<float> got(want.data.size(), -1.f);
+      channel_means_nhwc(x.data.data(), got.data(), s.n, s.h * s.w, s.c);
+      EXPECT_EQ(got, want.data) << s.n << "x" << s.h << "x" << s.w << "x" << s.c << ", team " << threads;
+    }
+  }
+  omp_set_num_threads(team);
 }
 
 // Engines over one graph sharing an EngineShared (as a Model's backbones

@@ -8,6 +8,7 @@
 #include <omp.h>
 #include <oneapi/dnnl/dnnl.hpp>
 
+#include "channel_means.hpp"
 #include "ilnet/error.hpp"
 
 namespace ilnet::nn {
@@ -184,11 +185,16 @@ Engine::Plan& Engine::plan_for(const Shape& input, const std::vector<int>& taps)
     std::unordered_map<int, memory> args = {{DNNL_ARG_SRC_0, a}, {DNNL_ARG_SRC_1, b}, {DNNL_ARG_DST, dst}};
     p.steps.push_back([prim, args](dnnl::stream& s) { prim.execute(s, args); });
   };
-  auto add_mean = [&](const memory& src, const memory& dst) {
-    const dnnl::reduction::desc d(dnnl::algorithm::reduction_mean, src.get_desc(), dst.get_desc(), 0.f, 0.f);
-    dnnl::reduction prim(dnnl::reduction::primitive_desc(d, eng));
-    std::unordered_map<int, memory> args = {{DNNL_ARG_SRC, src}, {DNNL_ARG_DST, dst}};
-    p.steps.push_back([prim, args](dnnl::stream& s) { prim.execute(s, args); });
+  // Our own kernel (channel_means.hpp says why). The memories are read at
+  // run time, as each forward sets the input's data handle, after the
+  // stream's earlier primitives are done.
+  auto add_mean = [&](const memory& src, const memory& dst, const Shape& in_shape) {
+    const int images = in_shape.n, cells = in_shape.h * in_shape.w, channels = in_shape.c;
+    p.steps.push_back([src, dst, images, cells, channels](dnnl::stream& s) {
+      s.wait();
+      channel_means_nhwc(static_cast<const float*>(src.get_data_handle()), static_cast<float*>(dst.get_data_handle()),
+                         images, cells, channels);
+    });
   };
 
   for (int id : order) {
@@ -239,7 +245,7 @@ Engine::Plan& Engine::plan_for(const Shape& input, const std::vector<int>& taps)
         break;
       }
       case OpKind::kGlobalAvgPool:
-        add_mean(src, dst);
+        add_mean(src, dst, in_shape);
         break;
       case OpKind::kAdd:
         add_binary(dnnl::algorithm::binary_add, src, p.node_memory[n.inputs[1]], dst);
