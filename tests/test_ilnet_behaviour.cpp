@@ -343,12 +343,13 @@ TEST(CnnTrackers, IlnetCoarseFallbackRunsTheFineStepOnlyWithoutObjectCandidates)
 }
 
 // coarse_fallback, on Bird1 (skipped without ../shared): the flapping
-// bird's frame 2 leaves every coarse grid candidate below 0.5 while the
-// fine step finds the bird. With the fallback (the default, 5) the frame is
-// located and moves the box; without it (0) it is lost and keeps the first
-// frame's box. (Frame 3 was such a frame too until the engine's global
-// average pool summed in double: the last bits moved, and the fine step
-// now finds nothing above 0.5 there either; the bird is re-acquired later.)
+// bird's frames 2 and 3 leave every coarse grid candidate below 0.5. On
+// frame 2 the fine step finds the bird: with the fallback (the default, 5)
+// the frame is located and moves the box; without it (0) it is lost and
+// keeps the first frame's box. A frame the fallback located starts no
+// loss, so frame 3 runs the fallback's fine step again (it finds nothing
+// above 0.5 there since the engine's global average pool sums in double,
+// the last bits of every forward moved; the bird is re-acquired later).
 TEST(CnnTrackers, IlnetFallbackKeepsBird1sFramesWithoutCoarseCandidates) {
   ILNET_REQUIRE_SHARED();
   ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
@@ -382,5 +383,13 @@ TEST(CnnTrackers, IlnetFallbackKeepsBird1sFramesWithoutCoarseCandidates) {
     EXPECT_EQ(best_of(maps, "fine").value_or(0.0) > 0.5, on) << "coarse_fallback " << fallback;
     if (on) EXPECT_FALSE(r.box == last) << "the box did not follow the fine step";
     else EXPECT_EQ(r.box, last) << "a lost frame keeps the box";
+    if (!on) continue;
+    ASSERT_TRUE(frames->next(frame));
+    t->update(frame);
+    const auto third = t->diagnostics()->score_maps();
+    const auto coarse3 = best_of(third, "coarse");
+    ASSERT_TRUE(coarse3) << "frame 3: no coarse map";
+    ASSERT_LE(*coarse3, 0.5) << "frame 3 has a coarse object candidate: nothing to test";
+    EXPECT_TRUE(best_of(third, "fine").has_value()) << "frame 3: the fallback's fine step did not run after a located frame";
   }
 }

@@ -152,6 +152,13 @@ TEST(ElementwiseLayers, ActivationsAffineAddMulMatchReference) {
     g.add_mul("mul", in, s);
     expect_engine_matches_reference(g, random_tensor({2, 5, 4, 8}, 8));
   }
+  {  // the pool reading a map an earlier primitive wrote, as in the trunk's squeeze-and-excite blocks
+    Graph g;
+    const int in = g.add_input("in", 8);
+    const int a = g.add_conv("a", in, random_conv(8, 24, 1, window(3, 1, 1), true, Activation::kRelu, 3));
+    g.add_mul("mul", a, g.add_global_avg_pool("mean", a));
+    expect_engine_matches_reference(g, random_tensor({2, 9, 7, 8}, 10));
+  }
   {
     Graph g;
     g.add_softmax("softmax", g.add_global_avg_pool("mean", g.add_input("in", 5)));
@@ -161,24 +168,36 @@ TEST(ElementwiseLayers, ActivationsAffineAddMulMatchReference) {
 
 // The engine's own global average pool against the reference's, bit for
 // bit, over a table of shapes (channel counts below, at and across the
-// kernel's 64-channel blocks; maps below and above its parallel threshold),
-// with a team of 1 and of 2.
+// kernel's 16-channel blocks; maps below and above its parallel threshold),
+// with a team of 1 and of 2: on seeded random data, and on data whose sums
+// any other order of addition changes (+-1e17 absorbing the small values
+// between them: in cell order only the last small value survives).
 TEST(GlobalAvgPoolKernel, MatchesTheReferenceBitForBitForAnyTeam) {
-  const Shape shapes[] = {{1, 1, 1, 1},   {1, 3, 5, 7},    {2, 4, 4, 64},   {3, 9, 9, 65},
+  const Shape shapes[] = {{1, 1, 1, 1},    {1, 3, 5, 7},      {2, 4, 4, 16},  {3, 9, 9, 65},
                           {1, 38, 38, 96}, {2, 19, 19, 528}, {8, 7, 7, 384}, {1, 62, 62, 130}};
   const int team = omp_get_max_threads();
   unsigned seed = 20;
-  for (const Shape& s : shapes) {
-    const Tensor x = random_tensor(s, ++seed, -4.f, 12.f);
+  auto expect_same = [&](const Tensor& x, const char* data) {
+    const Shape& s = x.shape;
     const Tensor want = reference::global_avg_pool(x);
     for (int threads : {1, 2}) {
       omp_set_num_threads(threads);
       std::vector<float> got(want.data.size(), -1.f);
       channel_means_nhwc(x.data.data(), got.data(), s.n, s.h * s.w, s.c);
-      EXPECT_EQ(got, want.data) << s.n << "x" << s.h << "x" << s.w << "x" << s.c << ", team " << threads;
+      EXPECT_EQ(got, want.data) << data << " " << s.n << "x" << s.h << "x" << s.w << "x" << s.c << ", team "
+                                << threads;
     }
+    omp_set_num_threads(team);
+  };
+  for (const Shape& s : shapes) {
+    expect_same(random_tensor(s, ++seed, -4.f, 12.f), "random");
+    Tensor absorbing(s);
+    for (std::size_t i = 0; i < absorbing.data.size(); ++i) {
+      const std::size_t cell = i / std::size_t(s.c), channel = i % std::size_t(s.c);
+      absorbing.data[i] = cell % 4 == 0 ? 1e17f : cell % 4 == 2 ? -1e17f : float(1 + channel % 7);
+    }
+    expect_same(absorbing, "absorbing");
   }
-  omp_set_num_threads(team);
 }
 
 // Engines over one graph sharing an EngineShared (as a Model's backbones

@@ -6,8 +6,9 @@
 namespace ilnet::nn {
 
 namespace {
-// Channels one task sums: a few cache lines of each cell's row.
-constexpr int kChannelBlock = 64;
+// Channels one task sums: one cache line of each cell's row, so that a
+// team of 2 shares even a few dozen channels evenly.
+constexpr int kChannelBlock = 16;
 // Below this many floats the team's start costs more than the sums.
 constexpr std::size_t kParallelFloats = std::size_t(1) << 16;
 }  // namespace

@@ -1,5 +1,6 @@
 #pragma once
-// Runs a Graph with oneDNN primitives (CPU, NHWC float32). Primitives are
+// Runs a Graph with oneDNN primitives (CPU, NHWC float32; the global average
+// pool by the project's own kernel, channel_means.hpp). Primitives are
 // built once per input shape, set of taps and OpenMP team size (oneDNN sizes
 // a primitive's work split for the team it is created under) and then
 // cached; intermediate buffers are reused as soon as no later layer reads
