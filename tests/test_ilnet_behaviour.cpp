@@ -390,6 +390,7 @@ TEST(CnnTrackers, IlnetFallbackKeepsBird1sFramesWithoutCoarseCandidates) {
     const auto coarse3 = best_of(third, "coarse");
     ASSERT_TRUE(coarse3) << "frame 3: no coarse map";
     ASSERT_LE(*coarse3, 0.5) << "frame 3 has a coarse object candidate: nothing to test";
-    EXPECT_TRUE(best_of(third, "fine").has_value()) << "frame 3: the fallback's fine step did not run after a located frame";
+    EXPECT_TRUE(best_of(third, "fine").has_value())
+        << "frame 3: the fallback's fine step did not run after a located frame";
   }
 }

@@ -170,8 +170,8 @@ TEST(ElementwiseLayers, ActivationsAffineAddMulMatchReference) {
 // bit, over a table of shapes (channel counts below, at and across the
 // kernel's 16-channel blocks; maps below and above its parallel threshold),
 // with a team of 1 and of 2: on seeded random data, and on data whose sums
-// any other order of addition changes (+-1e17 absorbing the small values
-// between them: in cell order only the last small value survives).
+// depend on the order of addition (+-1e17 cancelling each other with small
+// values between them, which one order absorbs and another keeps).
 TEST(GlobalAvgPoolKernel, MatchesTheReferenceBitForBitForAnyTeam) {
   const Shape shapes[] = {{1, 1, 1, 1},    {1, 3, 5, 7},      {2, 4, 4, 16},  {3, 9, 9, 65},
                           {1, 38, 38, 96}, {2, 19, 19, 528}, {8, 7, 7, 384}, {1, 62, 62, 130}};

@@ -1,7 +1,6 @@
 #include "channel_means.hpp"
 
 #include <algorithm>
-#include <vector>
 
 namespace ilnet::nn {
 
