@@ -227,6 +227,7 @@ TEST(ScaleFilter, SubLevelFollowsASlowlyGrowingTargetBetweenLevels) {
   EXPECT_TRUE(whole_only_plain);
   EXPECT_FALSE(whole_only_sub);
   EXPECT_LT(sub, plain);
+  EXPECT_LT(sub, std::log(1.02));  // within a level of the truth on average
 }
 
 // Reusing the levels a move keeps learns what describing them afresh does.
