@@ -394,3 +394,42 @@ TEST(CnnTrackers, IlnetFallbackKeepsBird1sFramesWithoutCoarseCandidates) {
         << "frame 3: the fallback's fine step did not run after a located frame";
   }
 }
+
+// reacquire_gap: after a short absence the target shows only every other
+// frame (as a bird's wing beat or a blinking light can make it). Lost, each
+// detection waits for confirmation; with the default (detections in a row)
+// a miss drops it and the target is never re-acquired, while with a gap of
+// one missed frame the second sighting confirms the first.
+TEST(CnnTrackers, IlnetReacquiresATargetSeenEveryOtherFrameOnlyWithAGap) {
+  ILNET_REQUIRE_MODEL("mobilenet_v3_centernet");
+  const cv::Mat background = wide_background();
+  const cv::Mat object = textured_object(cv::Scalar(250, 30, 30));
+  const Box target{300, 150, 40, 48};
+  // Frames 2-3 shown, 4-5 hidden, from frame 6 on shown on even frames only.
+  auto shown = [](int frame) { return frame <= 3 || (frame >= 6 && frame % 2 == 0); };
+  auto frame_at = [&](int frame) {
+    cv::Mat f = background.clone();
+    if (shown(frame)) object.copyTo(f(cv::Rect(int(target.x), int(target.y), 40, 48)));
+    return f;
+  };
+  for (int gap : {0, 1}) {
+    TrackerOptions options = light_ilnet_options(4);
+    options.params["reacquire_gap"] = std::to_string(gap);
+    auto t = create_tracker("ilnet", options);
+    t->init(frame_at(1), target);
+    int located_after_absence = 0;
+    for (int frame = 2; frame <= 14; ++frame) {
+      const TrackResult r = t->update(frame_at(frame));
+      if (frame >= 6 && r.located) {
+        ++located_after_absence;
+        EXPECT_TRUE(shown(frame)) << "gap " << gap << ", frame " << frame << ": located on an empty frame";
+        EXPECT_GT(iou(r.box, target), 0.5) << "gap " << gap << ", frame " << frame;
+      }
+    }
+    if (gap == 0) {
+      EXPECT_EQ(located_after_absence, 0) << "detections in a row never come";
+    } else {
+      EXPECT_GE(located_after_absence, 2) << "each second sighting should end the loss (frames 8 and 12)";
+    }
+  }
+}

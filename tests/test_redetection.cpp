@@ -131,3 +131,29 @@ TEST(Redetection, ADetectionWhereTheTargetWasLastSeenEndsTheLossAtOnce) {
   off.miss();
   EXPECT_EQ(off.detect({130, 100, 40, 48}, kLast), Redetection::Detection::kPending);
 }
+
+TEST(Redetection, WithAGapAPendingDetectionOutlivesThatManyMisses) {
+  RedetectionParams p;
+  p.confirm_gap = 1;
+  Redetection r(p);
+  r.miss();
+  const Box seen{400, 200, 40, 48};
+  EXPECT_EQ(r.detect(seen, kLast), Redetection::Detection::kPending);
+  r.miss();
+  // Still pending: the search stays on it, and the loss counts on.
+  EXPECT_EQ(r.next(kLast, kImage, half_cover).centre, cv::Point2d(420, 224));
+  EXPECT_EQ(r.lost_frames(), 3u);
+  // A detection one miss later, within a mean size of it, confirms.
+  EXPECT_EQ(r.detect({410, 205, 40, 48}, kLast), Redetection::Detection::kConfirmed);
+  EXPECT_FALSE(r.lost());
+  // Two misses in a row drop it: the next detection waits again.
+  r.miss();
+  EXPECT_EQ(r.detect(seen, kLast), Redetection::Detection::kPending);
+  r.miss();
+  r.miss();
+  const auto s = r.next(kLast, kImage, half_cover);
+  EXPECT_NE(s.centre, cv::Point2d(420, 224)) << "no longer searched at the dropped detection";
+  EXPECT_EQ(s.input, 491);
+  EXPECT_EQ(r.detect(seen, kLast), Redetection::Detection::kPending);
+  EXPECT_EQ(r.detect(seen, kLast), Redetection::Detection::kConfirmed);
+}

@@ -295,6 +295,14 @@ struct IlnetParams : OnlineParams {
   // ends it.
   bool redetection = true;               // development set, 3 seeds: AUC 0.633 -> 0.637, seq. std 0.069 -> 0.050
   int reacquire_frames = 2;
+  // Frames without a confident detection allowed between those that confirm
+  // (0: they come in a row). A target whose look cycles, as a bird's wing
+  // beat, may score as an object only every other frame while lost (Bird1
+  // seed 4: detections at frames 4, 8, 10, 12, re-acquired at 13; with 1, at
+  // 10). Development set, nine seeds (docs/ablation.md): 1 and 2 level (AUC
+  // 0.703 and 0.704 against 0.703; frames lost 460 and 448 against 467):
+  // off.
+  int reacquire_gap = 0;
   // A confident detection within this many widths (and heights) of the
   // last box before the loss ends it at once: confirmation guards against a
   // look-alike elsewhere, and one found where the target was last seen is

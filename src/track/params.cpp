@@ -241,6 +241,8 @@ const std::vector<Field<IlnetParams>>& ilnet_fields() {
                                         "detections", &P::redetection));
     f.push_back(field<P>("reacquire_frames", "confident detections in a row that end a loss", &P::reacquire_frames,
                          {1, 100}));
+    f.push_back(field<P>("reacquire_gap", "frames without a confident detection allowed between those that end a "
+                                          "loss (0: in a row)", &P::reacquire_gap, {0, 100}));
     f.push_back(field<P>("reacquire_near", "with redetection, a confident detection within this many widths (and "
                                            "heights) of the last box before a loss ends it at once (0: off)",
                          &P::reacquire_near, {0, 100}));

@@ -11,12 +11,18 @@ void Redetection::reset() {
   lost_frames_ = 0;
   pending_.reset();
   confirmed_ = 0;
+  misses_since_pending_ = 0;
 }
 
 void Redetection::miss() {
   ++lost_frames_;
+  if (pending_ && misses_since_pending_ < p_.confirm_gap) {
+    ++misses_since_pending_;
+    return;
+  }
   pending_.reset();
   confirmed_ = 0;
+  misses_since_pending_ = 0;
 }
 
 namespace {
@@ -34,6 +40,7 @@ Redetection::Detection Redetection::detect(const Box& b, const Box& last) {
   const bool agrees = pending_ && near(b, *pending_, p_.confirm_distance);
   confirmed_ = agrees ? confirmed_ + 1 : 1;
   pending_ = b;
+  misses_since_pending_ = 0;
   if (confirmed_ < p_.confirm_frames) {
     ++lost_frames_;
     return Detection::kPending;

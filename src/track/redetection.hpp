@@ -26,6 +26,9 @@ struct RedetectionParams {
   int max_search_input = 491;   // the largest search input
   int confirm_frames = 2;       // confident detections in a row that end the loss (1: the first)
   double confirm_distance = 1.0;  // between successive detections' centres, in mean sizes (w + h) / 2
+  // Frames without a confident detection that a pending detection outlives
+  // (0: the detections that confirm come in a row).
+  int confirm_gap = 0;
   bool scan = true;             // widened to the most, scan the whole frame (else stay at the last position)
   // A confident detection whose centre lies within this many widths across
   // and heights down of the last box before the loss ends it at once (0:
@@ -65,8 +68,8 @@ class Redetection {
     return {tiles[(since_max / 2) % tiles.size()], widened};
   }
 
-  // This frame brought no confident detection: (still) lost, and any
-  // pending detection is dropped.
+  // This frame brought no confident detection: (still) lost, and a pending
+  // detection is dropped once confirm_gap such frames have followed it.
   void miss();
 
   // What a confident detection while lost did: it awaits confirmation, or
@@ -87,6 +90,7 @@ class Redetection {
   std::size_t lost_frames_ = 0;
   std::optional<Box> pending_;
   int confirmed_ = 0;
+  int misses_since_pending_ = 0;
 };
 
 }  // namespace ilnet::track
