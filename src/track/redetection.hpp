@@ -7,8 +7,9 @@
 // searches one tile of a scan over the whole frame, the others the last
 // position again (a target that was hidden mostly comes back where it left).
 // A confident detection is only believed when confirm_frames of them in a
-// row agree (each centre within confirm_distance mean sizes of the last); the
-// search stays on the pending detection meanwhile. With accept_near, one
+// row agree (each centre within confirm_distance mean sizes of the last;
+// with confirm_gap, up to that many frames without one may come between
+// them); the search stays on the pending detection meanwhile. With accept_near, one
 // near the last box before the loss is believed at once.
 #include <cstddef>
 #include <optional>
