@@ -177,8 +177,11 @@ RedetectionParams IlnetTracker::redetection_params(const IlnetParams& p) {
   r.search_input = p.search_input;
   r.max_search_input = p.max_search_input;
   r.widen_step = p.search_widen_step;
-  if (p.redetection) r.confirm_frames = p.reacquire_frames, r.accept_near = p.reacquire_near, r.confirm_gap = p.reacquire_gap;
-  else r.confirm_frames = 1, r.scan = false;
+  if (p.redetection) {
+    r.confirm_frames = p.reacquire_frames, r.confirm_gap = p.reacquire_gap, r.accept_near = p.reacquire_near;
+  } else {
+    r.confirm_frames = 1, r.scan = false;
+  }
   return r;
 }
 

@@ -9,8 +9,8 @@
 // A confident detection is only believed when confirm_frames of them in a
 // row agree (each centre within confirm_distance mean sizes of the last;
 // with confirm_gap, up to that many frames without one may come between
-// them); the search stays on the pending detection meanwhile. With accept_near, one
-// near the last box before the loss is believed at once.
+// them); the search stays on the pending detection meanwhile. With
+// accept_near, one near the last box before the loss is believed at once.
 #include <cstddef>
 #include <optional>
 #include <vector>
