@@ -102,6 +102,25 @@ class PyTracker {
     const auto* d = tracker_->diagnostics();
     return d ? d->stage_times() : ilnet::StageTimes();
   }
+  // The last update()'s candidate score maps, each a dict: name, probability
+  // (rows x cols float32 copy, NaN where no candidate was scored) and area
+  // (the image area the grid covers, in box-file coordinates).
+  py::list score_maps() const {
+    py::list out;
+    const auto* d = tracker_->diagnostics();
+    if (!d) return out;
+    for (const auto& m : d->score_maps()) {
+      py::array_t<float> probability({m.probability.rows, m.probability.cols});
+      for (int r = 0; r < m.probability.rows; ++r)
+        std::copy_n(m.probability.ptr<float>(r), m.probability.cols, probability.mutable_data(r, 0));
+      py::dict map;
+      map["name"] = m.name;
+      map["probability"] = probability;
+      map["area"] = to_tuple(ilnet::to_otb(m.area));
+      out.append(map);
+    }
+    return out;
+  }
 
  private:
   ilnet::TrackerInfo info_;
@@ -146,7 +165,8 @@ PYBIND11_MODULE(_ilnet, m) {
       .def_property_readonly("name", &PyTracker::name)
       .def_property_readonly("randomised", &PyTracker::randomised)
       .def_property_readonly("provides_score", &PyTracker::provides_score)
-      .def("stage_times", &PyTracker::stage_times);
+      .def("stage_times", &PyTracker::stage_times)
+      .def("score_maps", &PyTracker::score_maps);
 
   m.def("tracker_names", &ilnet::tracker_names);
   m.def("default_tracker_name", &ilnet::default_tracker_name);

@@ -20,7 +20,7 @@ from ._ilnet import (Error, Model, default_models_dir, default_tracker_name, for
                      load_model, read_box_file, tracker_names)
 from . import _ilnet
 
-__all__ = ["Error", "Model", "load_model", "Tracker", "TrackResult", "create_tracker", "tracker_names", "tracker_params",
+__all__ = ["Error", "Model", "load_model", "Tracker", "TrackResult", "ScoreMap", "create_tracker", "tracker_names", "tracker_params",
            "default_tracker_name", "default_models_dir", "is_randomised", "read_box_file", "format_box",
            "score", "evaluate", "track"]
 
@@ -28,6 +28,11 @@ TrackResult = namedtuple("TrackResult", ["box", "score", "located"])
 TrackResult.__doc__ = """One frame's result: box (x, y, w, h) in box-file coordinates; score, the
 confidence in [0, 1] or None for trackers without one; located, False when the tracker
 lost the target (the box is then the last located one)."""
+
+ScoreMap = namedtuple("ScoreMap", ["name", "probability", "area"])
+ScoreMap.__doc__ = """One step's candidate scores (Tracker.score_maps()): name (ILNET: "coarse",
+"fine", "trusted"); probability, a rows x cols float32 array, NaN where no candidate was
+scored; area (x, y, w, h), the image area the grid covers in box-file coordinates."""
 
 
 def _params(params):
@@ -69,6 +74,15 @@ class Tracker:
     def stage_times(self):
         """Accumulated seconds per stage (CNN trackers), keyed by stage name."""
         return self._t.stage_times()
+
+    def score_maps(self):
+        """The last update's candidate score maps (ILNET: "coarse", "fine", and
+        "trusted" when the trusted place was searched; [] for other trackers):
+        a list of ScoreMap(name, probability, area), probability a rows x cols
+        float32 array of the object head's probabilities, NaN where no
+        candidate was scored, over ``area`` (x, y, w, h, box-file
+        coordinates), cell (0, 0) at its top left."""
+        return [ScoreMap(m["name"], m["probability"], m["area"]) for m in self._t.score_maps()]
 
 
 def create_tracker(name=None, seed=0, params=None, backbone="", models_dir="", threads=0, model=None):

@@ -1,5 +1,6 @@
 """Tests of the Python module (run by ctest: PYTHONPATH=<build>/python,
 ILNET_CLI=<build>/ilnet, ILNET_SOURCE_DIR=<source>)."""
+import json
 import os
 import subprocess
 import tempfile
@@ -99,6 +100,46 @@ class TrackerTest(unittest.TestCase):
             with open(out) as f:
                 cli = [line.strip() for line in f if line.strip()]
         self.assertEqual(cli, [ilnet.format_box(b) for b in self.alone])
+
+    def test_score_maps_are_the_grids_the_cli_reports(self):
+        t = light_tracker(seed=3)
+        t.init(self.frames[0], self.box)
+        self.assertEqual(t.score_maps(), [], "no maps before the first update")
+        best = []  # per frame 2..N: each map's best probability
+        for i, f in enumerate(self.frames[1:], 2):
+            box = t.update(f).box
+            maps = {m.name: m for m in t.score_maps()}
+            self.assertIn("coarse", maps)
+            self.assertIn("fine", maps)
+            coarse = maps["coarse"]
+            self.assertEqual(coarse.probability.shape, (13, 13))  # grid_radius 6
+            self.assertEqual(coarse.probability.dtype, np.float32)
+            scored = coarse.probability[~np.isnan(coarse.probability)]
+            self.assertTrue(np.all((scored >= 0) & (scored <= 1)))
+            x, y, w, h = coarse.area  # box-file coordinates, as the box
+            cx, cy = box[0] + box[2] / 2, box[1] + box[3] / 2
+            self.assertTrue(x < cx < x + w and y < cy < y + h, "frame %d: the box outside the coarse grid" % i)
+            best.append({n: float(np.nanmax(m.probability)) for n, m in maps.items()})
+        # The CLI's --stats reports each map's best candidate (rounded to 1e-6).
+        with tempfile.TemporaryDirectory() as d:
+            write_sequence(os.path.join(d, "seq"), self.frames)
+            stats = os.path.join(d, "stats.json")
+            subprocess.run([CLI, "track", os.path.join(d, "seq"), "--init", ",".join("%g" % v for v in self.box),
+                            "--seed", "3", "-o", os.path.join(d, "boxes.txt"), "--stats", stats, "--no-progress"]
+                           + LIGHT_CLI, check=True, capture_output=True)
+            with open(stats) as f:
+                frames = json.load(f)["per_frame"][1:]
+        self.assertEqual(len(frames), len(best))
+        for mine, cli in zip(best, frames):
+            self.assertEqual(sorted(mine), sorted(cli["best_candidate"]))
+            for name, p in mine.items():
+                self.assertAlmostEqual(p, cli["best_candidate"][name], delta=1e-6)
+
+    def test_trackers_without_maps_give_none(self):
+        t = ilnet.create_tracker("csrt")
+        t.init(self.frames[0], self.box)
+        t.update(self.frames[1])
+        self.assertEqual(t.score_maps(), [])
 
     @unittest.skipUnless(os.path.isdir(SHARED_COUPLE), "../shared/data/otb/Couple not present")
     def test_same_boxes_as_the_cli_on_a_real_sequence(self):
