@@ -20,9 +20,9 @@ from ._ilnet import (Error, Model, default_models_dir, default_tracker_name, for
                      load_model, read_box_file, tracker_names)
 from . import _ilnet
 
-__all__ = ["Error", "Model", "load_model", "Tracker", "TrackResult", "ScoreMap", "create_tracker", "tracker_names", "tracker_params",
-           "default_tracker_name", "default_models_dir", "is_randomised", "read_box_file", "format_box",
-           "score", "evaluate", "track"]
+__all__ = ["Error", "Model", "load_model", "Tracker", "TrackResult", "ScoreMap", "create_tracker", "tracker_names",
+           "tracker_params", "default_tracker_name", "default_models_dir", "is_randomised", "read_box_file",
+           "format_box", "score", "evaluate", "track"]
 
 TrackResult = namedtuple("TrackResult", ["box", "score", "located"])
 TrackResult.__doc__ = """One frame's result: box (x, y, w, h) in box-file coordinates; score, the
