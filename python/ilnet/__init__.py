@@ -76,12 +76,14 @@ class Tracker:
         return self._t.stage_times()
 
     def score_maps(self):
-        """The last update's candidate score maps (ILNET: "coarse", "fine", and
-        "trusted" when the trusted place was searched; [] for other trackers):
-        a list of ScoreMap(name, probability, area), probability a rows x cols
-        float32 array of the object head's probabilities, NaN where no
-        candidate was scored, over ``area`` (x, y, w, h, box-file
-        coordinates), cell (0, 0) at its top left."""
+        """The last update's candidate score maps: a list of ScoreMap(name,
+        probability, area), probability a rows x cols float32 array of the
+        object head's probabilities, NaN where no candidate was scored, over
+        ``area`` (x, y, w, h, box-file coordinates), cell (0, 0) at its top
+        left. ILNET: "coarse" (13 x 13 while tracking, larger while lost),
+        "fine" (10 x 10, absent on frames without a fine step) and "trusted"
+        when the trusted place was searched. [] after init() and for
+        trackers without maps."""
         return [ScoreMap(m["name"], m["probability"], m["area"]) for m in self._t.score_maps()]
 
 

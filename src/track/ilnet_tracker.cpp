@@ -34,6 +34,7 @@ IlnetTracker::IlnetTracker(const IlnetParams& p, std::uint64_t seed, std::shared
 
 void IlnetTracker::init(const cv::Mat& frame, const Box& box) {
   times_.clear();
+  maps_.clear();  // the first frame scores no candidates (score_maps())
   StageTimer total(times_, stage::kFirstFrame);
   StageLaps part(times_, stage::kFirstFrameTrainingData);
   begin(frame, box);

@@ -135,7 +135,15 @@ class TrackerTest(unittest.TestCase):
             for name, p in mine.items():
                 self.assertAlmostEqual(p, cli["best_candidate"][name], delta=1e-6)
 
-    def test_trackers_without_maps_give_none(self):
+    def test_a_new_init_clears_the_last_sequences_maps(self):
+        t = light_tracker(seed=3)
+        t.init(self.frames[0], self.box)
+        t.update(self.frames[1])
+        self.assertNotEqual(t.score_maps(), [])
+        t.init(self.frames[0], self.box)
+        self.assertEqual(t.score_maps(), [])
+
+    def test_trackers_without_maps_give_an_empty_list(self):
         t = ilnet.create_tracker("csrt")
         t.init(self.frames[0], self.box)
         t.update(self.frames[1])
