@@ -31,8 +31,9 @@ lost the target (the box is then the last located one)."""
 
 ScoreMap = namedtuple("ScoreMap", ["name", "probability", "area"])
 ScoreMap.__doc__ = """One step's candidate scores (Tracker.score_maps()): name (ILNET: "coarse",
-"fine", "trusted"); probability, a rows x cols float32 array, NaN where no candidate was
-scored; area (x, y, w, h), the image area the grid covers in box-file coordinates."""
+"fine", "trusted"); probability, a rows x cols float32 array of the object head's
+probabilities, NaN where no candidate was scored; area (x, y, w, h), the image area the
+grid covers in box-file coordinates, cell (0, 0) at its top left."""
 
 
 def _params(params):
@@ -76,14 +77,10 @@ class Tracker:
         return self._t.stage_times()
 
     def score_maps(self):
-        """The last update's candidate score maps: a list of ScoreMap(name,
-        probability, area), probability a rows x cols float32 array of the
-        object head's probabilities, NaN where no candidate was scored, over
-        ``area`` (x, y, w, h, box-file coordinates), cell (0, 0) at its top
-        left. ILNET: "coarse" (13 x 13 while tracking, larger while lost),
-        "fine" (10 x 10, absent on frames without a fine step) and "trusted"
-        when the trusted place was searched. [] after init() and for
-        trackers without maps."""
+        """The last update's candidate score maps, a list of ScoreMap. ILNET:
+        "coarse" (13 x 13 while tracking, larger while lost), "fine" (10 x 10,
+        absent on frames without a fine step) and "trusted" when the trusted
+        place was searched. [] after init() and for trackers without maps."""
         return [ScoreMap(m["name"], m["probability"], m["area"]) for m in self._t.score_maps()]
 
 

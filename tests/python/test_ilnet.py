@@ -64,6 +64,18 @@ class TrackerTest(unittest.TestCase):
     def setUpClass(cls):
         cls.frames, cls.box = synthetic_frames()
         cls.alone = track_all(light_tracker(seed=3), cls.frames, cls.box)
+        # The CLI on the same frames, seed and parameters, once for the tests
+        # that compare with it: its box lines and its --stats' frames.
+        with tempfile.TemporaryDirectory() as d:
+            write_sequence(os.path.join(d, "seq"), cls.frames)
+            out, stats = os.path.join(d, "boxes.txt"), os.path.join(d, "stats.json")
+            subprocess.run([CLI, "track", os.path.join(d, "seq"), "--init", ",".join("%g" % v for v in cls.box),
+                            "--seed", "3", "-o", out, "--stats", stats, "--no-progress"] + LIGHT_CLI,
+                           check=True, capture_output=True)
+            with open(out) as f:
+                cls.cli_boxes = [line.strip() for line in f if line.strip()]
+            with open(stats) as f:
+                cls.cli_frames = json.load(f)["per_frame"]
 
     def test_follows_the_target(self):
         last = self.alone[-1]
@@ -92,14 +104,7 @@ class TrackerTest(unittest.TestCase):
         self.assertEqual(track_all(light_tracker(seed=3), padded, self.box), self.alone)
 
     def test_same_boxes_as_the_cli(self):
-        with tempfile.TemporaryDirectory() as d:
-            write_sequence(os.path.join(d, "seq"), self.frames)
-            out = os.path.join(d, "boxes.txt")
-            subprocess.run([CLI, "track", os.path.join(d, "seq"), "--init", ",".join("%g" % v for v in self.box),
-                            "--seed", "3", "-o", out, "--no-progress"] + LIGHT_CLI, check=True, capture_output=True)
-            with open(out) as f:
-                cli = [line.strip() for line in f if line.strip()]
-        self.assertEqual(cli, [ilnet.format_box(b) for b in self.alone])
+        self.assertEqual(self.cli_boxes, [ilnet.format_box(b) for b in self.alone])
 
     def test_score_maps_are_the_grids_the_cli_reports(self):
         t = light_tracker(seed=3)
@@ -121,14 +126,7 @@ class TrackerTest(unittest.TestCase):
             self.assertTrue(x < cx < x + w and y < cy < y + h, "frame %d: the box outside the coarse grid" % i)
             best.append({n: float(np.nanmax(m.probability)) for n, m in maps.items()})
         # The CLI's --stats reports each map's best candidate (rounded to 1e-6).
-        with tempfile.TemporaryDirectory() as d:
-            write_sequence(os.path.join(d, "seq"), self.frames)
-            stats = os.path.join(d, "stats.json")
-            subprocess.run([CLI, "track", os.path.join(d, "seq"), "--init", ",".join("%g" % v for v in self.box),
-                            "--seed", "3", "-o", os.path.join(d, "boxes.txt"), "--stats", stats, "--no-progress"]
-                           + LIGHT_CLI, check=True, capture_output=True)
-            with open(stats) as f:
-                frames = json.load(f)["per_frame"][1:]
+        frames = self.cli_frames[1:]
         self.assertEqual(len(frames), len(best))
         for mine, cli in zip(best, frames):
             self.assertEqual(sorted(mine), sorted(cli["best_candidate"]))
